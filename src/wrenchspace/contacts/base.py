@@ -1,0 +1,309 @@
+"""Contact wrench sets: the one object every contact model produces.
+
+A :class:`WrenchSet` is a convex set of 6D wrenches ``[f; tau]`` that a contact can apply
+to the object, expressed in the contact frame (z along the inward normal). It has two
+views, and each metric takes the one it needs (DESIGN.md, "The one idea"):
+
+- **H-view** (constraints): variables ``x`` (``n``) with ``F x <= h``, ``E x = e``, second
+  order cones ``C_j x + d_j in Q`` (``Q = {s | ||s[1:]|| <= s[0]}``) and the wrench basis
+  ``W`` (``6 x n``) with ``w = W x``. QPs and LPs use this view.
+- **V-view** (generators): ``generators`` (``k x 6``), wrenches at *unit load* (unit normal
+  force for point contacts: their normal component is 1). With ``0 <= load <= max_force``
+  the set is ``conv({0} U max_force * generators)``. Hull metrics use this view.
+
+For polyhedral models the two views describe the same polytope. For exact (conic)
+models the H-view is exact and the V-view is the model's inner linearisation, whose
+worst-case relative shortfall is ``error``: ``(1 - error) S ⊆ conv(V) ⊆ S``. For outer
+(circumscribed) linearisations ``S ⊆ conv(V) = H ⊆ (1 + error) S``.
+
+A :class:`Contact` places a contact model at a frame on the object.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+
+from ..errors import InvalidInputError
+from ..geometry import contact_frame
+from ..tolerances import tol
+
+__all__ = [
+    "Contact",
+    "ContactModel",
+    "Linearisation",
+    "SecondOrderCone",
+    "Section",
+    "WrenchSet",
+    "basis",
+    "check_bounded",
+    "polyhedral_cone",
+]
+
+#: How a wrench set's H-view relates to the model's exact set.
+Linearisation = str  # "inner" | "outer" | "exact"
+
+
+@dataclass(frozen=True, eq=False)
+class SecondOrderCone:
+    """The constraint ``C x + d in Q^k``, ``Q^k = {s in R^k | ||s[1:]||_2 <= s[0]}``.
+
+    Attributes:
+        C: ``(k, n)`` matrix.
+        d: ``(k,)`` offset.
+    """
+
+    C: NDArray
+    d: NDArray
+
+    def violation(self, x: NDArray) -> float:
+        """How far ``x`` is outside the cone (0 inside)."""
+        s = self.C @ x + self.d
+        return float(max(np.linalg.norm(s[1:]) - s[0], 0.0))
+
+
+@dataclass(frozen=True, eq=False)
+class WrenchSet:
+    """A convex contact wrench set in the contact frame, with its H- and V-views.
+
+    Attributes:
+        W: ``(6, n)`` wrench basis, ``w_C = W x``.
+        F, h: ``(r, n)`` and ``(r,)``: inequalities ``F x <= h``.
+        E, e: ``(q, n)`` and ``(q,)``: equalities ``E x = e``.
+        cones: second-order cone constraints on ``x`` (empty for polyhedral sets).
+        generators: ``(k, 6)`` V-view wrenches at unit load.
+        max_force: the largest load (normal force of a point contact), newtons.
+        linearisation: ``"inner"``, ``"outer"`` or ``"exact"`` (see the module docstring).
+        error: relative linearisation error of the V-view (0 when exact).
+        variables: names of the components of ``x``.
+    """
+
+    W: NDArray
+    F: NDArray
+    h: NDArray
+    E: NDArray
+    e: NDArray
+    cones: tuple[SecondOrderCone, ...]
+    generators: NDArray
+    max_force: float
+    linearisation: Linearisation
+    error: float
+    variables: tuple[str, ...] = field(default=())
+
+    @property
+    def n_vars(self) -> int:
+        """Number of H-view variables."""
+        return self.W.shape[1]
+
+    @property
+    def is_conic(self) -> bool:
+        """Whether the H-view has second-order cone constraints."""
+        return bool(self.cones)
+
+    def vertices(self) -> NDArray:
+        """``(k + 1, 6)`` points whose hull is the V-view set: 0 and ``max_force * generators``."""
+        return np.vstack([np.zeros((1, 6)), self.max_force * self.generators])
+
+    def violation(self, x: ArrayLike) -> float:
+        """Largest violation of the H-view constraints by the variables ``x`` (0 if feasible)."""
+        x = np.asarray(x, dtype=float)
+        v = 0.0
+        if self.F.size:
+            v = max(v, float(np.max(self.F @ x - self.h)))
+        if self.E.size:
+            v = max(v, float(np.max(np.abs(self.E @ x - self.e))))
+        for cone in self.cones:
+            v = max(v, cone.violation(x))
+        return max(v, 0.0)
+
+
+@runtime_checkable
+class ContactModel(Protocol):
+    """What every contact model offers: its wrench set in the contact frame."""
+
+    max_force: float
+
+    def wrench_set(self) -> WrenchSet:
+        """The contact wrench set in the contact frame."""
+        ...
+
+    def exact(self) -> ContactModel:
+        """The same model with its exact (conic) constraints; polyhedral models return self."""
+        ...
+
+
+@dataclass(frozen=True, eq=False)
+class Contact:
+    """A contact model placed on the object.
+
+    Attributes:
+        model: the contact model.
+        R_OC: ``(3, 3)`` rotation of the contact frame in the object frame; its third
+            column is the inward normal.
+        p_OC: ``(3,)`` contact point in the object frame, metres.
+    """
+
+    model: ContactModel
+    R_OC: NDArray
+    p_OC: NDArray
+
+    @classmethod
+    def at(
+        cls,
+        model: ContactModel,
+        position: ArrayLike,
+        normal: ArrayLike,
+        tangent: ArrayLike | None = None,
+    ) -> Contact:
+        """Place ``model`` at ``position`` with inward ``normal`` (normalised here).
+
+        ``tangent`` fixes the direction of the frame's x axis (the first cone edge); without
+        it :func:`~wrenchspace.geometry.contact_frame` makes a deterministic choice.
+        """
+        R, p = contact_frame(position, normal, tangent)
+        return cls(model, R, p)
+
+    @property
+    def position(self) -> NDArray:
+        """Contact point in the object frame."""
+        return self.p_OC
+
+    @property
+    def normal(self) -> NDArray:
+        """Unit inward normal in the object frame."""
+        return self.R_OC[:, 2]
+
+    @cached_property
+    def wrench_set(self) -> WrenchSet:
+        """The model's wrench set (contact frame), computed once."""
+        return self.model.wrench_set()
+
+    def with_model(self, model: ContactModel) -> Contact:
+        """The same frame with another model."""
+        return Contact(model, self.R_OC, self.p_OC)
+
+
+# ----------------------------------------------------------- polyhedral cone sections
+
+
+@dataclass(frozen=True, eq=False)
+class Section:
+    """A bounded polytope in normalised tangential coordinates ``u`` at unit load.
+
+    For a point contact, ``u`` are the tangential wrench components divided by their
+    exact limits at unit normal force (``fx/mu, fy/mu`` and, for soft contacts,
+    ``tz/gamma``), so the exact section is the unit ball. Both representations are kept:
+
+    Attributes:
+        vertices: ``(k, d)`` vertices.
+        A: ``(r, d)`` unit facet normals and ``b`` (``(r,)``) offsets: ``A u <= b``.
+    """
+
+    vertices: NDArray
+    A: NDArray
+    b: NDArray
+
+    @classmethod
+    def from_vertices(cls, U: ArrayLike) -> Section:
+        """Hull of the points ``U`` (``(k, d)``, ``d >= 2``); facets from Qhull."""
+        U = np.asarray(U, dtype=float)
+        hull = ConvexHull(U)
+        eq = hull.equations  # a.u + c <= 0 inside, with |a| = 1
+        # Triangulated facets repeat coplanar planes: keep each plane once.
+        _, keep = np.unique(np.round(eq, 12), axis=0, return_index=True)
+        eq = eq[np.sort(keep)]
+        return cls(U[np.sort(hull.vertices)], eq[:, :-1], -eq[:, -1])
+
+    @classmethod
+    def from_halfspaces(cls, A: ArrayLike, b: ArrayLike) -> Section:
+        """Intersection of ``A u <= b`` (``b > 0``, so the origin is interior)."""
+        A = np.asarray(A, dtype=float)
+        b = np.asarray(b, dtype=float)
+        norms = np.linalg.norm(A, axis=1)
+        A, b = A / norms[:, None], b / norms
+        try:
+            hs = HalfspaceIntersection(np.hstack([A, -b[:, None]]), np.zeros(A.shape[1]))
+        except QhullError as exc:  # pragma: no cover - guarded by callers' checks
+            raise InvalidInputError(f"halfspaces: do not bound a polytope ({exc})") from exc
+        V = hs.intersections
+        if not np.all(np.isfinite(V)):
+            raise InvalidInputError("halfspaces: do not bound a polytope")
+        _, keep = np.unique(np.round(V, 10), axis=0, return_index=True)
+        return cls(V[np.sort(keep)], A, b)
+
+    @property
+    def inradius(self) -> float:
+        """Radius of the largest origin-centred ball inside."""
+        return float(np.min(self.b))
+
+    @property
+    def circumradius(self) -> float:
+        """Radius of the smallest origin-centred ball containing the polytope."""
+        return float(np.max(np.linalg.norm(self.vertices, axis=1)))
+
+
+def polyhedral_cone(
+    section: Section,
+    *,
+    W: NDArray,
+    normal_index: int,
+    tangent_indices: tuple[int, ...],
+    scales: ArrayLike,
+    max_force: float,
+    linearisation: Linearisation,
+    variables: tuple[str, ...],
+) -> WrenchSet:
+    """The wrench set of a point contact whose section at unit normal force is ``section``.
+
+    With ``x[tangent_indices] = f_n * scales * u`` and ``f_n = x[normal_index]``, the
+    section's facets ``a.u <= b`` become the homogeneous rows
+    ``sum_j a_j x[t_j] / scales_j - b f_n <= 0``, completed by ``0 <= f_n <= max_force``.
+    The generators are ``W x_k`` with ``f_n = 1`` and ``u`` at each vertex.
+    """
+    scales = np.asarray(scales, dtype=float)
+    n = W.shape[1]
+    rows = np.zeros((len(section.b), n))
+    rows[:, list(tangent_indices)] = section.A / scales
+    rows[:, normal_index] = -section.b
+    bounds = np.zeros((2, n))
+    bounds[0, normal_index] = -1.0
+    bounds[1, normal_index] = 1.0
+    F = np.vstack([rows, bounds])
+    h = np.concatenate([np.zeros(len(section.b)), [0.0, max_force]])
+    X = np.zeros((len(section.vertices), n))
+    X[:, normal_index] = 1.0
+    X[:, list(tangent_indices)] = section.vertices * scales
+    error = 1.0 - section.inradius if linearisation == "inner" else section.circumradius - 1.0
+    return WrenchSet(
+        W=W,
+        F=F,
+        h=h,
+        E=np.zeros((0, n)),
+        e=np.zeros(0),
+        cones=(),
+        generators=X @ W.T,
+        max_force=max_force,
+        linearisation=linearisation,
+        error=max(float(error), 0.0),
+        variables=variables,
+    )
+
+
+def basis(*axes: int) -> NDArray:
+    """The ``6 x len(axes)`` selection basis of the given wrench components."""
+    return np.eye(6)[:, list(axes)]
+
+
+def check_bounded(normals: NDArray, name: str) -> None:
+    """Raise unless the directions positively span their space (a bounded section)."""
+    try:
+        hull = ConvexHull(normals)
+    except QhullError:
+        raise InvalidInputError(f"{name}: too few to bound the friction set") from None
+    if not np.all(hull.equations[:, -1] < -tol.hull):
+        raise InvalidInputError(f"{name}: too few to bound the friction set")

@@ -1,0 +1,256 @@
+"""Numerical back ends: conic QPs and LPs, registered by name.
+
+Metrics build one problem and hand it here; which solver runs it is a registry lookup,
+not an ``if/elif`` chain in the metric (STYLE.md, after qpsolvers).
+
+QPs have the form (``cones`` optional)::
+
+    minimise    1/2 x^T P x + q^T x
+    subject to  F x <= h,   E x = e,   C_j x + d_j in Q^{k_j}
+
+with ``Q^k = {s | ||s[1:]|| <= s[0]}``. Registered back ends:
+
+- ``"daqp"`` (default for polyhedral problems): dense active-set solver, through qpsolvers.
+  It takes a positive *semi*-definite ``P`` as it is.
+- ``"piqp"``: proximal interior point, through qpsolvers; the fallback when DAQP fails.
+- ``"clarabel"`` (default, and required, for problems with cones): interior-point conic
+  solver, called directly because qpsolvers passes only linear constraints.
+
+LPs (``minimise c^T x`` subject to ``A_ub x <= b_ub``, ``A_eq x = b_eq``, bounds) go to
+HiGHS through :func:`scipy.optimize.linprog`, with a time limit.
+
+Every answer is checked: a reported solution whose constraint violation exceeds
+``tol.feasibility`` (relative to the problem's bounds) raises
+:class:`~wrenchspace.errors.SolverError`, as does a failed solve.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.optimize import linprog
+
+from .errors import InvalidInputError, SolverError
+from .tolerances import Tolerances, tol
+
+__all__ = [
+    "LPSolution",
+    "QPProblem",
+    "QPSolution",
+    "QP_SOLVERS",
+    "register_qp_solver",
+    "solve_lp",
+    "solve_qp",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class QPProblem:
+    """A convex QP with optional second-order cones (see the module docstring).
+
+    Attributes:
+        P: ``(n, n)`` symmetric PSD matrix; q: ``(n,)``.
+        F, h: inequalities ``F x <= h``; E, e: equalities ``E x = e``.
+        cones: ``(C_j, d_j)`` pairs, ``C_j x + d_j in Q``.
+    """
+
+    P: NDArray
+    q: NDArray
+    F: NDArray
+    h: NDArray
+    E: NDArray
+    e: NDArray
+    cones: tuple[tuple[NDArray, NDArray], ...] = ()
+
+    def violation(self, x: NDArray) -> float:
+        """Largest constraint violation of ``x``."""
+        v = 0.0
+        if self.F.size:
+            v = max(v, float(np.max(self.F @ x - self.h)))
+        if self.E.size:
+            v = max(v, float(np.max(np.abs(self.E @ x - self.e))))
+        for C, d in self.cones:
+            s = C @ x + d
+            v = max(v, float(np.linalg.norm(s[1:]) - s[0]))
+        return max(v, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class QPSolution:
+    """A QP answer and how it was obtained."""
+
+    x: NDArray
+    solver: str
+    status: str
+    solve_time: float
+    violation: float
+
+
+@dataclass(frozen=True)
+class QPBackend:
+    """A registered QP back end."""
+
+    name: str
+    solve: Callable[[QPProblem, Tolerances], tuple[NDArray | None, str]]
+    conic: bool
+    fallback: str | None = None
+
+
+QP_SOLVERS: dict[str, QPBackend] = {}
+
+
+def register_qp_solver(backend: QPBackend) -> None:
+    """Add (or replace) a QP back end in the registry."""
+    QP_SOLVERS[backend.name] = backend
+
+
+def _qpsolvers_backend(
+    name: str, settings: Callable[[QPProblem], dict] | None = None
+) -> Callable[[QPProblem, Tolerances], tuple]:
+    def solve(problem: QPProblem, tolerances: Tolerances) -> tuple[NDArray | None, str]:
+        import qpsolvers
+
+        E = problem.E if problem.E.size else None
+        e = problem.e if problem.E.size else None
+        qp = qpsolvers.Problem(problem.P, problem.q, problem.F, problem.h, E, e)
+        kwargs = settings(problem) if settings else {}
+        try:
+            sol = qpsolvers.solve_problem(qp, solver=name, **kwargs)
+        except Exception as exc:  # a back end's own failure is reported, not hidden
+            return None, f"{type(exc).__name__}: {exc}"
+        if not sol.found or sol.x is None:
+            return None, "not found"
+        return np.asarray(sol.x, dtype=float), "optimal"
+
+    return solve
+
+
+def _clarabel_solve(problem: QPProblem, tolerances: Tolerances) -> tuple[NDArray | None, str]:
+    import clarabel
+
+    blocks, rhs, cones = [], [], []
+    if problem.E.size:
+        blocks.append(problem.E)
+        rhs.append(problem.e)
+        cones.append(clarabel.ZeroConeT(problem.E.shape[0]))
+    if problem.F.size:
+        blocks.append(problem.F)
+        rhs.append(problem.h)
+        cones.append(clarabel.NonnegativeConeT(problem.F.shape[0]))
+    for C, d in problem.cones:
+        # Clarabel: A x + s = b, s in K.  With s = C x + d: A = -C, b = d.
+        blocks.append(-C)
+        rhs.append(d)
+        cones.append(clarabel.SecondOrderConeT(C.shape[0]))
+    A = sp.csc_matrix(np.vstack(blocks))
+    b = np.concatenate(rhs)
+    P = sp.triu(sp.csc_matrix(problem.P), format="csc")
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = tolerances.conic_gap
+    settings.tol_gap_rel = tolerances.conic_gap
+    settings.tol_feas = tolerances.conic_gap
+    sol = clarabel.DefaultSolver(P, problem.q, A, b, cones, settings).solve()
+    status = str(sol.status)
+    if status not in ("Solved", "AlmostSolved"):
+        return None, status
+    return np.asarray(sol.x, dtype=float), status
+
+
+def _daqp_settings(problem: QPProblem) -> dict:
+    # Wrench-resistance Hessians 2 G^T G are singular (rank <= 6). DAQP's proximal-point
+    # iterations (eps_prox > 0), run to a tight proximal tolerance (eta_prox), converge
+    # to the exact minimiser of such a QP; without them its answer carries residuals of
+    # ~1e-11 N^2 where the true minimum is 0 (measured; see tests/test_solvers.py). The
+    # proximal weight is scaled to the Hessian so the iterations behave alike in any units.
+    scale = float(np.max(np.abs(np.diag(problem.P)))) if problem.P.size else 1.0
+    return {"eps_prox": 1e-6 * max(scale, 1e-12), "eta_prox": 1e-12}
+
+
+register_qp_solver(QPBackend("daqp", _qpsolvers_backend("daqp", _daqp_settings), conic=False,
+                             fallback="piqp"))
+register_qp_solver(QPBackend("piqp", _qpsolvers_backend("piqp"), conic=False))
+register_qp_solver(QPBackend("clarabel", _clarabel_solve, conic=True))
+
+
+def solve_qp(
+    problem: QPProblem, solver: str | None = None, tolerances: Tolerances = tol
+) -> QPSolution:
+    """Solve a QP with a registered back end.
+
+    Args:
+        problem: the QP.
+        solver: a name in :data:`QP_SOLVERS`; default ``"clarabel"`` when the problem
+            has cones, else ``"daqp"`` (falling back to ``"piqp"`` if DAQP fails).
+        tolerances: the feasibility check applied to the answer.
+
+    Raises:
+        InvalidInputError: unknown solver, or a polyhedral-only solver given cones.
+        SolverError: the solver (and its fallback) failed, or returned an infeasible x.
+    """
+    name = solver or ("clarabel" if problem.cones else "daqp")
+    if name not in QP_SOLVERS:
+        raise InvalidInputError(f"solver: must be one of {', '.join(QP_SOLVERS)}; got {name!r}")
+    backend = QP_SOLVERS[name]
+    if problem.cones and not backend.conic:
+        raise InvalidInputError(f"solver: {name!r} cannot solve second-order cone constraints")
+    scale = max(1.0, float(np.max(np.abs(problem.h)))) if problem.h.size else 1.0
+    failures = []
+    while backend is not None:
+        start = time.perf_counter()
+        x, status = backend.solve(problem, tolerances)
+        elapsed = time.perf_counter() - start
+        if x is not None:
+            violation = problem.violation(x)
+            if violation <= tolerances.feasibility * scale:
+                return QPSolution(x, backend.name, status, elapsed, violation)
+            status = f"infeasible answer (violation {violation:.3g})"
+        failures.append(f"{backend.name}: {status}")
+        backend = QP_SOLVERS.get(backend.fallback) if backend.fallback else None
+    raise SolverError("QP failed: " + "; ".join(failures))
+
+
+@dataclass(frozen=True, eq=False)
+class LPSolution:
+    """An LP answer: ``status`` is ``"optimal"``, ``"infeasible"`` or ``"unbounded"``."""
+
+    x: NDArray | None
+    objective: float
+    status: str
+    solver: str = "highs"
+    solve_time: float = 0.0
+    message: str = field(default="")
+
+
+_LP_STATUS = {0: "optimal", 2: "infeasible", 3: "unbounded"}
+
+
+def solve_lp(
+    c: NDArray,
+    A_ub=None,
+    b_ub=None,
+    A_eq=None,
+    b_eq=None,
+    bounds: Sequence | tuple = (0, None),
+    time_limit: float = 60.0,
+) -> LPSolution:
+    """Solve ``min c^T x`` with HiGHS (:func:`scipy.optimize.linprog`).
+
+    Infeasible and unbounded problems are answers (``status``); an iteration or time
+    limit, or numerical trouble, raises :class:`~wrenchspace.errors.SolverError`.
+    """
+    start = time.perf_counter()
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds,
+                  method="highs", options={"time_limit": time_limit})
+    elapsed = time.perf_counter() - start
+    status = _LP_STATUS.get(res.status)
+    if status is None:
+        raise SolverError(f"LP failed (HiGHS status {res.status}): {res.message}")
+    x = np.asarray(res.x, dtype=float) if status == "optimal" else None
+    objective = float(res.fun) if status == "optimal" else float("nan")
+    return LPSolution(x, objective, status, "highs", elapsed, str(res.message))
