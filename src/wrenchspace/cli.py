@@ -1,0 +1,308 @@
+"""The ``wrenchspace`` command line.
+
+Commands:
+
+- ``wrenchspace quality CONTACTS.json --metric M``: one metric of a grasp given as
+  contacts (format: :mod:`wrenchspace.io`); ``--example NAME`` uses a bundled file.
+- ``wrenchspace demo``: every metric on every bundled example, as a table (or ``--json``).
+
+User errors print one line and exit with status 2; a solver failure prints one line and
+exits with status 1. Nothing here is imported by the library.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, NoReturn
+
+import numpy as np
+
+from . import __version__
+from .errors import InvalidInputError, SolverError, WrenchSpaceError
+from .grasps import weight_wrench
+from .io import GraspFile, example_names, example_path, read_contacts
+from .quality import (
+    ferrari_canny,
+    force_closure,
+    grasp_caliber,
+    gws_volume,
+    task_scale,
+    wrench_resistance,
+)
+
+STANDARD_GRAVITY = (0.0, 0.0, -9.81)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (and exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+@dataclass(frozen=True)
+class _Job:
+    """What a metric needs, resolved from the arguments and the file."""
+
+    data: GraspFile
+    norm: str
+    torque_scale: float | None
+    wrenches: tuple[np.ndarray, ...]  # external wrenches to resist (about the COM)
+    solver: str | None
+    release: bool = False
+
+
+def _external_wrenches(args: argparse.Namespace, data: GraspFile) -> tuple[np.ndarray, ...]:
+    wrenches = [np.asarray(w, dtype=float) for w in (args.wrench or [])]
+    for w in wrenches:
+        if not np.all(np.isfinite(w)):
+            raise InvalidInputError(f"--wrench: must be finite, got {w.tolist()}")
+    mass = args.gravity if args.gravity is not None else None
+    if mass is not None:
+        grasp = data.grasp
+        wrenches.append(weight_wrench(mass, grasp.com, grasp.com, args.g))
+    return tuple(wrenches)
+
+
+def _need_wrenches(job: _Job, metric: str) -> tuple[np.ndarray, ...]:
+    if not job.wrenches:
+        hint = f" (the file gives mass {job.data.mass} kg: add --gravity {job.data.mass})" \
+            if job.data.mass is not None else ""
+        raise InvalidInputError(f"--wrench/--gravity: metric {metric!r} needs an external "
+                                f"wrench{hint}")
+    return job.wrenches
+
+
+def _resistance(job: _Job) -> dict[str, Any]:
+    wrenches = _need_wrenches(job, "resistance")
+    w = np.sum(wrenches, axis=0)
+    r = wrench_resistance(job.data.grasp, w, solver=job.solver)
+    return {"resists": r.resists, "residual": r.residual, "detail": r.to_dict()}
+
+
+def _task_scale(job: _Job) -> dict[str, Any]:
+    tasks = -np.stack(_need_wrenches(job, "task-scale"))
+    r = task_scale(job.data.grasp, tasks, release=job.release)
+    return {"value": r.q, "detail": r.to_dict()}
+
+
+def _ferrari_canny(job: _Job) -> dict[str, Any]:
+    r = ferrari_canny(job.data.grasp, job.norm, job.torque_scale)
+    return {"value": r.epsilon, "detail": r.to_dict()}
+
+
+def _volume(job: _Job) -> dict[str, Any]:
+    r = gws_volume(job.data.grasp, job.norm, job.torque_scale)
+    return {"value": r.volume, "detail": r.to_dict()}
+
+
+def _force_closure(job: _Job) -> dict[str, Any]:
+    r = force_closure(job.data.grasp)
+    return {"value": r.force_closure, "detail": r.to_dict()}
+
+
+def _caliber(job: _Job) -> dict[str, Any]:
+    r = grasp_caliber(job.data.grasp)
+    return {"value": r.caliber, "detail": r.to_dict()}
+
+
+#: Metric name -> (runner, one-line description).
+METRICS: dict[str, tuple[Callable[[_Job], dict[str, Any]], str]] = {
+    "ferrari-canny": (_ferrari_canny, "radius of the largest ball in the GWS (Ferrari-Canny)"),
+    "force-closure": (_force_closure, "origin strictly inside the GWS (LP), with rank(G)"),
+    "resistance": (_resistance, "QP: can the grasp resist --wrench/--gravity? (Dex-Net 3.0)"),
+    "task-scale": (_task_scale, "largest q with q * (task wrenches) producible (Krug 2016)"),
+    "volume": (_volume, "volume of the GWS hull"),
+    "caliber": (_caliber, "smallest singular value of G (Singh & Ambike 2015)"),
+}
+
+
+def _load(args: argparse.Namespace) -> GraspFile:
+    if args.contacts and args.example:
+        raise InvalidInputError("CONTACTS/--example: give one, not both")
+    if not args.contacts and not args.example:
+        raise InvalidInputError(
+            f"CONTACTS: give a contacts file or --example NAME ({', '.join(example_names())})")
+    data = read_contacts(args.contacts or example_path(args.example))
+    if args.cone == "exact":
+        data = GraspFile(data.grasp.exact(), data.mass, data.name, data.description,
+                         data.source)
+    return data
+
+
+def _describe(metric: str, out: dict[str, Any]) -> str:
+    d = out["detail"]
+    if metric == "resistance":
+        verdict = "resists" if out["resists"] else "does NOT resist"
+        return (f"resistance: the grasp {verdict} the wrench {np.round(d['wrench'], 6).tolist()}"
+                f"  (residual {d['residual']:.3g}, relative {d['relative_residual']:.3g}, "
+                f"tolerance {d['tolerance']:.0e}, solver {d['solver']})")
+    if metric == "force-closure":
+        verdict = "force closure" if out["value"] else "NOT force closure"
+        return f"force-closure: {verdict}  (rank(G) = {d['rank']}, LP margin {d['margin']:.3g})"
+    if metric == "task-scale":
+        note = "" if d["feasible"] else "  (the contacts cannot even balance each other)"
+        return f"task-scale: q* = {d['q']:.6g}  ({d['n_tasks']} task wrenches){note}"
+    if metric == "caliber":
+        return (f"caliber: s_6 = {d['caliber']:.6g}  (singular values of G: "
+                f"{np.round(d['singular_values'], 6).tolist()})")
+    unit = "epsilon" if metric == "ferrari-canny" else "volume"
+    return (f"{metric} ({d['norm']}): {unit} = {out['value']:.6g}  "
+            f"(torques scaled by {d['torque_scale']:.6g} 1/m)")
+
+
+def _cmd_quality(args: argparse.Namespace) -> int:
+    data = _load(args)
+    job = _Job(data, args.norm, args.torque_scale, _external_wrenches(args, data), args.solver,
+               args.release)
+    out = METRICS[args.metric][0](job)
+    if args.json:
+        payload = {"metric": args.metric, **{k: v for k, v in out.items() if k != "detail"},
+                   "settings": {"contacts": data.source, "cone": args.cone, "norm": args.norm,
+                                "torque_scale": out["detail"].get("torque_scale",
+                                                                  args.torque_scale),
+                                "solver": out["detail"].get("solver", args.solver),
+                                "wrenches": [w.tolist() for w in job.wrenches]},
+                   "result": out["detail"]}
+        print(json.dumps(payload))
+    else:
+        print(_describe(args.metric, out))
+    return 0
+
+
+def demo_rows() -> list[dict[str, Any]]:
+    """Every metric on every bundled example (the ``demo`` command's data)."""
+    rows = []
+    for name in example_names():
+        data = read_contacts(example_path(name))
+        grasp = data.grasp
+        fc = force_closure(grasp)
+        row: dict[str, Any] = {
+            "example": name,
+            "contacts": len(grasp.contacts),
+            "force_closure": fc.force_closure,
+            "rank": fc.rank,
+            "ferrari_canny_L1": ferrari_canny(grasp).epsilon,
+            "caliber": grasp_caliber(grasp).caliber,
+            "mass": data.mass,
+        }
+        if data.mass is not None:
+            w = weight_wrench(data.mass, grasp.com, grasp.com, STANDARD_GRAVITY)
+            row["holds_weight"] = wrench_resistance(grasp, w).resists
+            row["holds_weight_exact"] = wrench_resistance(grasp.exact(), w).resists
+            row["task_scale_weight"] = task_scale(grasp, -w).q
+        rows.append(row)
+    return rows
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    rows = demo_rows()
+    if args.json:
+        print(json.dumps(rows))
+        return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    def yes(flag: bool) -> str:
+        return "yes" if flag else "no"
+
+    table = Table(title="wrenchspace demo: the bundled example grasps",
+                  caption="closure: force closure (LP); eps: Ferrari-Canny L1; caliber: "
+                          "s_6 of G; holds: resists its weight, linear / exact cones; "
+                          "q*: task scale of the weight with every contact at its "
+                          "max_force (Krug 2016 eq. 8; > 1 holds)")
+    for col in ("example", "contacts", "closure", "rank G", "eps", "caliber", "holds", "q*"):
+        table.add_column(col, no_wrap=True)
+    for r in rows:
+        weighed = r["mass"] is not None
+        table.add_row(
+            r["example"], str(r["contacts"]), yes(r["force_closure"]), str(r["rank"]),
+            f"{r['ferrari_canny_L1']:.4f}", f"{r['caliber']:.4g}",
+            f"{yes(r['holds_weight'])} / {yes(r['holds_weight_exact'])}" if weighed else "n/a",
+            f"{r['task_scale_weight'] + 0.0:.3g}" if weighed else "n/a",
+        )
+    Console(width=max(Console().width, 110)).print(table)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``wrenchspace`` command."""
+    parser = _Parser(
+        prog="wrenchspace",
+        description="Analytic grasp analysis with soft and area contacts: contact wrench "
+                    "sets, grasp wrench spaces and quality metrics.",
+    )
+    parser.add_argument("--version", action="version", version=f"wrenchspace {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    metrics_help = "; ".join(f"{k}: {v[1]}" for k, v in METRICS.items())
+    q = sub.add_parser(
+        "quality",
+        help="compute one quality metric of a grasp given as contacts",
+        description="Compute a quality metric of a grasp given as a contacts JSON file. "
+                    "Units are SI; wrenches are [fx fy fz tx ty tz] in the object frame "
+                    "about the centre of mass. Metrics: " + metrics_help + ".",
+    )
+    q.add_argument("contacts", nargs="?", metavar="CONTACTS.json",
+                   help="contacts file (see the README for its format)")
+    q.add_argument("--example", choices=example_names(), metavar="NAME",
+                   help=f"use a bundled contacts file instead: {', '.join(example_names())}")
+    q.add_argument("--metric", required=True, choices=list(METRICS), metavar="METRIC",
+                   help=f"one of: {', '.join(METRICS)}")
+    q.add_argument("--wrench", nargs=6, type=float, action="append", metavar="W",
+                   help="external wrench to resist, FX FY FZ TX TY TZ (N, N m); "
+                        "task-scale takes several")
+    q.add_argument("--gravity", type=float, metavar="MASS",
+                   help="add the weight of MASS kg at the COM to the wrenches to resist")
+    q.add_argument("--g", nargs=3, type=float, default=list(STANDARD_GRAVITY),
+                   metavar=("GX", "GY", "GZ"),
+                   help="gravity in the object frame, m/s^2 (default 0 0 -9.81)")
+    q.add_argument("--cone", choices=("linear", "exact"), default="linear",
+                   help="linear: each contact's linearisation from the file (default); "
+                        "exact: second-order cones (resistance only; hull metrics and "
+                        "task-scale use the V-view)")
+    q.add_argument("--norm", choices=("L1", "Linf"), default="L1",
+                   help="GWS for ferrari-canny and volume: L1 (sum of normal forces <= 1, "
+                        "default) or Linf (each normal force <= its max_force)")
+    q.add_argument("--torque-scale", type=float, metavar="S",
+                   help="factor (1/m) applied to torques by hull metrics (default: the "
+                        "file's, else 1 / largest COM-to-contact distance)")
+    q.add_argument("--solver", metavar="NAME",
+                   help="QP back end for resistance: daqp, piqp or clarabel")
+    q.add_argument("--release", action="store_true",
+                   help="task-scale: let contacts push with less than max_force "
+                        "(default: every contact at max_force, as in Krug 2016 eq. 8)")
+    q.add_argument("--json", action="store_true", help="print one JSON object")
+    q.set_defaults(func=_cmd_quality)
+
+    d = sub.add_parser("demo", help="every metric on the bundled example grasps",
+                       description="Evaluate force closure, Ferrari-Canny, caliber and "
+                                   "gravity resistance on each bundled example grasp.")
+    d.add_argument("--json", action="store_true", help="print one JSON list")
+    d.set_defaults(func=_cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``wrenchspace`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return args.func(args)
+    except SolverError as exc:
+        print(f"wrenchspace: solver error: {exc}", file=sys.stderr)
+        return 1
+    except WrenchSpaceError as exc:
+        print(f"wrenchspace: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
