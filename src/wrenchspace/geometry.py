@@ -211,8 +211,8 @@ def contact_frame(
     xn = np.linalg.norm(x, axis=-1, keepdims=True)
     if np.any(xn <= tol.zero * np.maximum(1.0, np.linalg.norm(hint, axis=-1, keepdims=True))):
         raise InvalidInputError(
-            f"tangent: must not be parallel to the normal, got tangent {np.asarray(tangent).tolist()}"
-            f" for normal {n.tolist()}"
+            f"tangent: must not be parallel to the normal, got tangent "
+            f"{np.asarray(tangent).tolist()} for normal {n.tolist()}"
         )
     x = x / xn
     y = np.cross(z, x)

@@ -28,7 +28,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-
 from . import _validate
 from .contacts import Contact, Frictionless, PointWithFriction, SoftPoint
 from .errors import InvalidInputError

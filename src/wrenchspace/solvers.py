@@ -39,10 +39,10 @@ from .errors import InvalidInputError, SolverError
 from .tolerances import Tolerances, tol
 
 __all__ = [
+    "QP_SOLVERS",
     "LPSolution",
     "QPProblem",
     "QPSolution",
-    "QP_SOLVERS",
     "register_qp_solver",
     "solve_lp",
     "solve_qp",

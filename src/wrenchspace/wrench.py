@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -92,8 +93,7 @@ def stack_constraints(sets: Sequence[WrenchSet]) -> StackedConstraints:
         E=block_diag(*[s.E for s in sets]) if any(s.E.size for s in sets) else np.zeros((0, n)),
         e=np.concatenate([s.e for s in sets]),
         cones=tuple(cones),
-        slices=tuple(slice(int(a), int(b)) for a, b in zip(offsets[:-1], offsets[1:],
-                                                           strict=True)),
+        slices=tuple(slice(int(a), int(b)) for a, b in pairwise(offsets)),
     )
 
 

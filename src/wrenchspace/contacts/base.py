@@ -234,7 +234,11 @@ class Section:
         if not np.all(np.isfinite(V)):
             raise InvalidInputError("halfspaces: do not bound a polytope")
         _, keep = np.unique(np.round(V, 10), axis=0, return_index=True)
-        return cls(V[np.sort(keep)], A, b)
+        V = V[keep]
+        if V.shape[1] == 2:  # in angle order from +x, so the first edge lies along +x
+            angle = np.mod(np.arctan2(V[:, 1], V[:, 0]) + 1e-12, 2 * np.pi)
+            V = V[np.argsort(angle)]
+        return cls(V, A, b)
 
     @property
     def inradius(self) -> float:

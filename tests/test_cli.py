@@ -1,0 +1,101 @@
+"""The wrenchspace command line: outputs, JSON, and one-line errors with exit status 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from wrenchspace import __version__, cli
+
+
+def run(capsys, *argv):
+    code = cli.main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"wrenchspace {__version__}"
+
+
+@pytest.mark.parametrize("metric", list(cli.METRICS))
+def test_every_metric_prints_json(capsys, metric):
+    code, out, _ = run(capsys, "quality", "--example", "golf_ball_soft", "--metric", metric,
+                       "--gravity", "0.046", "--json")
+    assert code == 0
+    payload = json.loads(out)
+    assert payload["metric"] == metric
+    assert ("value" in payload) or ("resists" in payload and "residual" in payload)
+    assert payload["settings"]["cone"] == "linear"
+
+
+def test_resistance_on_a_file(tmp_path, capsys):
+    path = tmp_path / "pinch.json"
+    path.write_text(json.dumps({"contacts": [
+        {"position": [0, 0, -0.04], "normal": [0, 0, 1], "model": "soft_point", "mu": 0.5,
+         "gamma": 0.004, "max_force": 10.0},
+        {"position": [0, 0, 0.04], "normal": [0, 0, -1], "model": "soft_point", "mu": 0.5,
+         "gamma": 0.004, "max_force": 10.0}]}), encoding="utf-8")
+    # 2 mu f_max = 10 N of tangential capacity along an edge (the default +x tangent).
+    for F, expected in ((9.9, True), (10.1, False)):
+        code, out, _ = run(capsys, "quality", str(path), "--metric", "resistance",
+                           "--wrench", str(F), "0", "0", "0", "0", "0", "--cone", "exact",
+                           "--json")
+        assert code == 0 and json.loads(out)["resists"] is expected
+    code, out, _ = run(capsys, "quality", str(path), "--metric", "force-closure")
+    assert code == 0 and "force closure" in out and "NOT" not in out
+
+
+def test_golf_ball_thimbles_are_not_force_closure(capsys):
+    code, out, _ = run(capsys, "quality", "--example", "golf_ball_thimbles", "--metric",
+                       "force-closure", "--json")
+    payload = json.loads(out)
+    assert code == 0 and payload["value"] is False and payload["result"]["rank"] == 5
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["quality", "missing.json", "--metric", "caliber"], "no such file"),
+        (["quality", "--metric", "caliber"], "CONTACTS"),
+        (["quality", "--example", "golf_ball_soft", "--metric", "resistance"], "--gravity"),
+        (["quality", "--example", "golf_ball_soft", "--metric", "nope"], "invalid choice"),
+        (["quality", "--example", "golf_ball_soft", "--metric", "resistance", "--wrench",
+          "nan", "0", "0", "0", "0", "0"], "must be finite"),
+    ],
+)
+def test_user_errors_are_one_line_with_status_2(capsys, argv, needle):
+    try:
+        code = cli.main(argv)
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2
+    assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_bad_file_field_from_the_console_script(tmp_path):
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps({"contacts": [{"position": [0, 0, 0], "normal": [0, 0, 1],
+                                              "model": "point", "mu": -1}]}), encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "wrenchspace.cli", "quality", str(path),
+                           "--metric", "caliber"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "wrenchspace: error: contacts[0].mu: must be > 0, got -1"
+
+
+def test_demo(capsys):
+    code, out, _ = run(capsys, "demo", "--json")
+    rows = {r["example"]: r for r in json.loads(out)}
+    assert code == 0
+    assert rows["golf_ball_soft"]["force_closure"]
+    assert not rows["golf_ball_thimbles"]["force_closure"]
+    assert not rows["box_frictionless"]["force_closure"] and rows["can_tripod"]["holds_weight"]
+    code, out, _ = run(capsys, "demo")
+    assert code == 0 and "golf_ball_soft" in out

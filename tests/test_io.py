@@ -1,0 +1,93 @@
+"""Contacts JSON: parsing, errors that name the field, round trips (wrenchspace.io)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import wrenchspace as ws
+from wrenchspace import io
+
+GOOD = {"com": [0, 0, 0], "torque_scale": None,
+        "contacts": [{"position": [0, 0, -0.04], "normal": [0, 0, 2], "model": "soft_point",
+                      "mu": 0.5, "gamma": 0.004, "max_force": 10.0, "edges": 8,
+                      "tangent": [1, 0, 0]},
+                     {"position": [0, 0, 0.04], "normal": [0, 0, -1], "model": "point",
+                      "mu": 0.5}]}
+
+
+def with_contact(**changes):
+    data = json.loads(json.dumps(GOOD))
+    data["contacts"][0].update(changes)
+    return data
+
+
+def test_parse_the_issue_example():
+    f = io.parse_contacts(GOOD)
+    c0, c1 = f.grasp.contacts
+    np.testing.assert_allclose(c0.normal, [0, 0, 1])  # normalised on load
+    assert isinstance(c0.model, ws.SoftPoint) and c0.model.max_force == 10.0
+    assert isinstance(c1.model, ws.PointWithFriction) and c1.model.max_force == 1.0
+    assert c1.model.edges == 8
+    assert f.grasp.resolved_torque_scale == pytest.approx(25.0)
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        (with_contact(mu=-0.5), r"contacts\[0\]\.mu: must be > 0"),
+        (with_contact(mu=float("nan")), r"contacts\[0\]\.mu: must be finite"),
+        (with_contact(normal=[0, 0, 0]), r"contacts\[0\]\.normal: must be non-zero"),
+        (with_contact(position=[0, 0]), r"contacts\[0\]\.position: expected 3 numbers"),
+        (with_contact(model="sticky"), r"contacts\[0\]\.model: unknown model 'sticky'"),
+        (with_contact(mu_=0.3), r"contacts\[0\]\.mu_: unknown field"),
+        (with_contact(edges=2), r"contacts\[0\]\.edges: must be >= 3"),
+        (with_contact(linearisation="cubic"), r"contacts\[0\]\.linearisation"),
+        ({"contacts": []}, r"contacts: expected a non-empty list"),
+        ({**GOOD, "com": [0, 0]}, r"com: expected 3 numbers"),
+        ({**GOOD, "torque_scale": -1}, r"torque_scale: must be > 0"),
+        ({**GOOD, "gravity": 1}, r"gravity: unknown top-level field"),
+    ],
+)
+def test_bad_input_names_the_field(data, message):
+    with pytest.raises(ws.InvalidInputError, match=message):
+        io.parse_contacts(data)
+
+
+def test_missing_required_field():
+    data = with_contact()
+    del data["contacts"][0]["gamma"]
+    with pytest.raises(ws.InvalidInputError, match=r"contacts\[0\]\.gamma: missing"):
+        io.parse_contacts(data)
+
+
+def test_file_errors(tmp_path):
+    with pytest.raises(ws.InvalidInputError, match="no such file"):
+        io.read_contacts(tmp_path / "nope.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"contacts": [', encoding="utf-8")
+    with pytest.raises(ws.InvalidInputError, match="invalid JSON at line 1"):
+        io.read_contacts(bad)
+
+
+def test_round_trip(tmp_path):
+    f = io.parse_contacts(GOOD)
+    path = tmp_path / "grasp.json"
+    io.write_contacts(f.grasp, path, mass=0.1)
+    back = io.read_contacts(path)
+    assert back.mass == 0.1
+    np.testing.assert_allclose(back.grasp.grasp_map, f.grasp.grasp_map, atol=1e-15)
+    for a, b in zip(back.grasp.contacts, f.grasp.contacts, strict=True):
+        assert a.model == b.model
+
+
+def test_bundled_examples_load():
+    names = io.example_names()
+    assert {"golf_ball_soft", "golf_ball_thimbles", "box_frictionless", "can_tripod"} <= set(names)
+    for name in names:
+        f = io.read_contacts(io.example_path(name))
+        assert f.mass is not None and f.description
+    with pytest.raises(ws.InvalidInputError, match="unknown example"):
+        io.example_path("nothing")

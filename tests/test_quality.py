@@ -1,0 +1,305 @@
+"""Quality metrics against closed forms, published examples and brute force."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import minimize
+from scipy.spatial import ConvexHull
+
+import wrenchspace as ws
+from conftest import antipodal
+from wrenchspace import quality
+
+MU, GAMMA, FMAX, R = 0.5, 0.004, 10.0, 0.02
+SIDES = (0.99, 1.01)  # each bound is tested 1 % inside and 1 % outside
+
+
+def tangential(F, angle=0.0):
+    """A force F in the plane z = 0 (tangential to both contacts of `antipodal`)."""
+    return np.array([F * np.cos(angle), F * np.sin(angle), 0, 0, 0, 0])
+
+
+# ----------------------------------------------------------------- wrench resistance
+
+
+@pytest.mark.parametrize("model", [ws.PointWithFriction(MU, FMAX, linearisation="exact"),
+                                   ws.SoftPoint(MU, GAMMA, FMAX, linearisation="exact")],
+                         ids=["hard", "soft"])
+@pytest.mark.parametrize("angle", [0.0, 0.7, 2.0])
+def test_exact_cones_resist_tangential_load_up_to_2_mu_fmax(model, angle):
+    # Two contacts squeezing with at most f_max each: |F| <= 2 mu f_max (closed form).
+    grasp = antipodal(model, R)
+    for side in SIDES:
+        r = ws.wrench_resistance(grasp, tangential(side * 2 * MU * FMAX, angle))
+        assert r.resists == (side < 1), (side, r.relative_residual)
+        assert r.exact and r.solver == "clarabel"
+
+
+@pytest.mark.parametrize("m", [4, 8, 16])
+def test_inner_pyramid_resists_2_mu_fmax_cos_pi_over_m_in_its_worst_direction(m):
+    grasp = antipodal(ws.PointWithFriction(MU, FMAX, edges=m), R)
+    bound = 2 * MU * FMAX * np.cos(np.pi / m)
+    for side in SIDES:
+        w = tangential(side * bound, np.pi / m)
+        assert ws.wrench_resistance(grasp, w).resists == (side < 1)
+    # Along an edge the full 2 mu f_max is available.
+    for side in SIDES:
+        assert ws.wrench_resistance(grasp, tangential(side * 2 * MU * FMAX)).resists == (side < 1)
+
+
+@pytest.mark.parametrize("linearisation", ["exact", "polytope"])
+def test_soft_contacts_resist_torsion_up_to_2_gamma_fmax(linearisation):
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX, linearisation=linearisation), R)
+    for side in SIDES:
+        w = np.array([0, 0, 0, 0, 0, side * 2 * GAMMA * FMAX])
+        assert ws.wrench_resistance(grasp, w).resists == (side < 1)
+    # Hard contacts cannot resist any torsion about the grasp axis.
+    hard = antipodal(ws.PointWithFriction(MU, FMAX), R)
+    assert not ws.wrench_resistance(hard, [0, 0, 0, 0, 0, 1e-3]).resists
+
+
+def test_box_linearisation_is_inscribed():
+    # Dex-Net 3.0 box: |fx| <= mu fz / sqrt(3) per contact, so 2 mu f_max / sqrt(3) in total.
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX, linearisation="box"), R)
+    bound = 2 * MU * FMAX / np.sqrt(3)
+    for side in SIDES:
+        assert ws.wrench_resistance(grasp, tangential(side * bound)).resists == (side < 1)
+
+
+def test_resistance_returns_the_contact_wrenches():
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
+    w = np.array([1.0, -2.0, 0.5, 0.01, -0.02, 0.005])
+    r = ws.wrench_resistance(grasp, w)
+    assert r.resists
+    np.testing.assert_allclose(r.object_wrenches.sum(axis=0), -w, atol=1e-9)
+    for c, wc in zip(grasp.contacts, r.contact_wrenches, strict=True):
+        assert c.wrench_set.violation(wc @ c.wrench_set.W) <= 1e-9
+
+
+def test_gravity_resistance_of_a_pinch():
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R, axis=0, tangent=(0, 0, 1))
+    heavy, light = 1.01 * 2 * MU * FMAX / 9.81, 0.99 * 2 * MU * FMAX / 9.81
+    assert ws.gravity_resistance(grasp, light).resists
+    assert not ws.gravity_resistance(grasp, heavy).resists
+    # An offset COM adds a torque about the grasp axis' normal: mass * g * offset.
+    off = ws.gravity_resistance(grasp, 0.1, com=[0.0, 0.5, 0.0])
+    np.testing.assert_allclose(off.wrench, [0, 0, -0.981, -0.4905, 0, 0])
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(-5, 5), min_size=6, max_size=6))
+def test_resisting_w_implies_resisting_half_w(w):
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
+    w = np.array(w) * np.array([1, 1, 1, 0.02, 0.02, 0.02])
+    if ws.wrench_resistance(grasp, w).resists:
+        assert ws.wrench_resistance(grasp, 0.5 * w).resists
+
+
+def test_solvers_agree_on_random_problems(rng):
+    # DAQP (polyhedral) and Clarabel / PIQP give the same minimum residual.
+    contacts = tuple(ws.Contact.at(ws.SoftPoint(0.4, 0.005, 5.0), rng.standard_normal(3) * 0.03,
+                                   rng.standard_normal(3)) for _ in range(3))
+    grasp = ws.ContactGrasp(contacts)
+    for w in rng.standard_normal((20, 6)) * [4, 4, 4, 0.05, 0.05, 0.05]:
+        ref = ws.wrench_resistance(grasp, w, solver="clarabel").residual
+        for name in ("daqp", "piqp"):
+            r = ws.wrench_resistance(grasp, w, solver=name)
+            assert r.residual == pytest.approx(ref, abs=1e-7 * (1 + w @ w))
+
+
+def test_solver_failure_is_an_error_not_false(monkeypatch):
+    from wrenchspace import solvers
+
+    def broken(problem, tolerances):
+        return None, "numerical trouble"
+
+    monkeypatch.setitem(solvers.QP_SOLVERS, "broken",
+                        solvers.QPBackend("broken", broken, conic=False))
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
+    with pytest.raises(ws.SolverError, match="numerical trouble"):
+        ws.wrench_resistance(grasp, np.ones(6), solver="broken")
+    with pytest.raises(ws.InvalidInputError, match="solver"):
+        ws.wrench_resistance(grasp.exact(), np.ones(6), solver="daqp")
+
+
+# ----------------------------------------------------------------------- task scale
+
+
+def test_task_scale_of_a_pinch_under_gravity():
+    # Contacts at full force: the vertical capacity is 2 mu f_max (edge along z), so
+    # q* = 2 mu f_max / (m g) (closed form; Krug et al. 2016 eq. 8).
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R, axis=0, tangent=(0, 0, 1))
+    m = 0.2
+    r = ws.task_scale(grasp, [0, 0, m * 9.81, 0, 0, 0])
+    assert r.feasible and r.q == pytest.approx(2 * MU * FMAX / (m * 9.81), rel=1e-9)
+    # Several tasks: the smallest of their own scales.
+    both = ws.task_scale(grasp, [[0, 0, m * 9.81, 0, 0, 0], [0, 0, 0, 0.05, 0, 0]])
+    alone = ws.task_scale(grasp, [0, 0, 0, 0.05, 0, 0])
+    assert both.q == pytest.approx(min(r.q, alone.q), rel=1e-9)
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.floats(0.1, 10.0))
+def test_task_scale_is_linear_in_max_force(k):
+    def grasp(fmax):
+        return antipodal(ws.SoftPoint(MU, GAMMA, fmax), R, axis=0, tangent=(0, 0, 1))
+
+    tasks = [[0, 0, 1.0, 0, 0, 0], [0.3, 0, 0, 0, 0.01, 0]]
+    assert ws.task_scale(grasp(k * FMAX), tasks).q == pytest.approx(
+        k * ws.task_scale(grasp(FMAX), tasks).q, rel=1e-7)
+
+
+def test_task_scale_infeasible_and_release():
+    # Six frictionless contacts at full force can only squeeze: no net wrench, q* = 0;
+    # letting them push less gives the box's real capacity along z (f_max).
+    box = ws.ContactGrasp(tuple(ws.Contact.at(ws.Frictionless(10.0), -0.05 * e, e)
+                                for e in np.vstack([np.eye(3), -np.eye(3)])))
+    assert ws.task_scale(box, [0, 0, 1.0, 0, 0, 0]).q == 0.0
+    assert ws.task_scale(box, [0, 0, 1.0, 0, 0, 0], release=True).q == pytest.approx(10.0)
+    one = ws.ContactGrasp((ws.Contact.at(ws.Frictionless(), [0, 0, 0], [0, 0, 1]),))
+    r = ws.task_scale(one, [1.0, 0, 0, 0, 0, 0])
+    assert not r.feasible and r.q == 0.0
+    with pytest.raises(ws.InvalidInputError, match="task_wrenches"):
+        ws.task_scale(one, np.zeros(6))
+
+
+# ------------------------------------------------------------------- hull metrics
+
+
+def facet_distance_brute_force(points: np.ndarray) -> float:
+    """Min over facets of the distance from the origin to the facet *simplex* (small QPs)."""
+    hull = ConvexHull(points)
+    best = np.inf
+    for simplex in hull.simplices:
+        V = points[simplex]
+        k = len(V)
+        res = minimize(lambda lam, V=V: np.sum((lam @ V) ** 2), np.full(k, 1 / k),
+                       jac=lambda lam, V=V: 2 * V @ (lam @ V), method="SLSQP",
+                       bounds=[(0, 1)] * k,
+                       constraints=[{"type": "eq", "fun": lambda lam: lam.sum() - 1}],
+                       options={"ftol": 1e-14, "maxiter": 200})
+        best = min(best, np.sqrt(res.fun))
+    return best
+
+
+def test_epsilon_of_hand_derivable_sets():
+    # Cross-polytope conv(+-e_i) in R^6: facet distance 1/sqrt(6); cube [-1, 1]^6: 1.
+    cross = np.vstack([np.eye(6), -np.eye(6)])
+    assert quality.epsilon_from_hull_equations(ConvexHull(cross).equations) == pytest.approx(
+        1 / np.sqrt(6))
+    cube = np.array(np.meshgrid(*[[-1.0, 1.0]] * 6)).reshape(6, -1).T
+    assert quality.epsilon_from_hull_equations(ConvexHull(cube).equations) == pytest.approx(1.0)
+    # Origin on a facet (x_6 = 0): not strictly inside, epsilon 0.
+    flat = np.vstack([np.eye(6)[:5], -np.eye(6)[:5], np.eye(6)[5]])
+    assert quality.epsilon_from_hull_equations(ConvexHull(flat).equations) == 0.0
+
+
+def test_ferrari_canny_matches_brute_force_on_soft_grasps(rng):
+    checked = 0
+    for _ in range(6):
+        u = rng.standard_normal((4, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)  # four contacts on a sphere
+        contacts = tuple(ws.Contact.at(ws.SoftPoint(0.6, 0.01, edges=4), 0.03 * ui,
+                                       -ui + 0.2 * rng.standard_normal(3)) for ui in u)
+        grasp = ws.ContactGrasp(contacts)
+        fc = ws.ferrari_canny(grasp)
+        if not fc.inside:
+            continue
+        from wrenchspace.wrench import gws_union
+
+        pts = gws_union(grasp.contacts, grasp.com, fc.torque_scale)
+        assert fc.epsilon == pytest.approx(facet_distance_brute_force(pts), rel=1e-6)
+        checked += 1
+    assert checked >= 2
+
+
+def test_ferrari_canny_linf_matches_the_support_function(rng):
+    # The joggled Minkowski hull's epsilon equals the exact support function of the sum,
+    # minimised over the hull's facet normals (support of a sum = sum of supports).
+    from wrenchspace.wrench import contact_generators, gws_hull, gws_minkowski
+
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
+    fc = ws.ferrari_canny(grasp, "Linf")
+    assert fc.inside
+    pts = gws_minkowski(grasp.contacts, grasp.com, fc.torque_scale)
+    normals = gws_hull(pts, joggle=True).equations[:, :-1]
+    sets = [np.vstack([np.zeros((1, 6)), g]) for g in
+            contact_generators(grasp.contacts, grasp.com, fc.torque_scale, at_max_force=True)]
+    support = sum((normals @ s.T).max(axis=1) for s in sets)
+    assert fc.epsilon == pytest.approx(support.min(), rel=1e-6)
+
+
+def test_ferrari_canny_scales_with_torque_scale_and_is_zero_without_closure():
+    hard = antipodal(ws.PointWithFriction(MU, FMAX), R)
+    assert ws.ferrari_canny(hard).epsilon == 0.0 and not ws.ferrari_canny(hard).inside
+    soft = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
+    fc = ws.ferrari_canny(soft)
+    assert fc.inside and fc.torque_scale == pytest.approx(1 / R)
+    assert ws.ferrari_canny(soft, torque_scale=10.0).torque_scale == 10.0
+    assert ws.gws_volume(soft).volume > 0 and ws.gws_volume(hard).volume == 0.0
+
+
+# -------------------------------------------------------------------- force closure
+
+
+@given(st.floats(0.01, 3.0))
+@settings(max_examples=15, deadline=None)
+def test_hard_pair_is_never_force_closure_soft_pair_always(mu):
+    # Singh & Ambike 2015 (golf ball): hard contacts rank 5, soft contacts rank 6.
+    hard = ws.force_closure(antipodal(ws.PointWithFriction(mu), R))
+    assert not hard.force_closure and hard.rank == 5
+    soft = ws.force_closure(antipodal(ws.SoftPoint(mu, GAMMA), R))
+    assert soft.force_closure and soft.rank == 6
+
+
+def test_frictionless_box_face_centres_are_not_force_closure():
+    box = ws.ContactGrasp(tuple(ws.Contact.at(ws.Frictionless(), -h * e, e) for h, e in zip(
+        [0.05, 0.03, 0.02] * 2, np.vstack([np.eye(3), -np.eye(3)]), strict=True)))
+    for method in ("lp", "hull"):
+        r = ws.force_closure(box, method=method)
+        assert not r.force_closure and r.rank == 3
+
+
+def test_force_closure_methods_agree(rng):
+    for _ in range(10):
+        contacts = tuple(ws.Contact.at(ws.PointWithFriction(0.5, edges=6),
+                                       rng.standard_normal(3) * 0.03, rng.standard_normal(3))
+                         for _ in range(3))
+        grasp = ws.ContactGrasp(contacts)
+        assert ws.force_closure(grasp, "lp").force_closure == ws.force_closure(
+            grasp, "hull").force_closure
+
+
+# ---------------------------------------------------------- caliber and intensity
+
+
+def test_caliber_of_the_soft_pinch_is_sqrt2_r():
+    # Hand-derived: G G^T has eigenvalues 2 (fx, fy, fz, tz) and 2 r^2 (the two tilts).
+    for r in (0.01, 0.02135, 0.05):
+        c = ws.grasp_caliber(antipodal(ws.SoftPoint(MU, GAMMA), r))
+        assert c.caliber == pytest.approx(np.sqrt(2) * r)
+        np.testing.assert_allclose(np.sort(c.singular_values)[2:], np.sqrt(2))
+    assert ws.grasp_caliber(antipodal(ws.PointWithFriction(MU), R)).caliber == pytest.approx(
+        0.0, abs=1e-12)
+
+
+def test_intensity_of_a_pure_squeeze_and_with_a_load():
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA), R)
+    squeeze = np.array([0, 0, 3.0, 0, 0, 0, 3.0, 0])  # both push 3 N: internal only
+    r = ws.grasp_intensity(grasp, squeeze)
+    assert r.intensity == pytest.approx(3.0 * np.sqrt(2))  # ||f_H|| = ||f_C||
+    np.testing.assert_allclose(r.f_particular, 0, atol=1e-12)
+    # Add tangential forces that carry a 2 N load: they are in the row space.
+    f = squeeze + np.array([0, 1.0, 0, 0, 0, -1.0, 0, 0])
+    r2 = ws.grasp_intensity(grasp, f)
+    w = -grasp.grasp_map @ f
+    assert r2.intensity == pytest.approx(3.0 * np.sqrt(2))
+    np.testing.assert_allclose(r2.f_particular + r2.f_internal, f, atol=1e-12)
+    assert abs(r2.f_particular @ r2.f_internal) < 1e-12
+    assert r2.equilibrium_residual == pytest.approx(0.0, abs=1e-12)
+    assert ws.grasp_intensity(grasp, f, w=w).intensity == pytest.approx(r2.intensity)
+    with pytest.raises(ws.InvalidInputError, match="contact_forces"):
+        ws.grasp_intensity(grasp, [1.0, 2.0])
