@@ -259,7 +259,7 @@ def task_scale(
     sol = solve_lp(c, bounds=(0, None), **kw)
     if sol.status == "unbounded":  # cannot happen with bounded lambda; report it if it does
         raise InvalidInputError("task_wrenches: the task scale is unbounded")
-    q = float(sol.x[-1]) if sol.status == "optimal" else 0.0
+    q = max(float(sol.x[-1]), 0.0) if sol.status == "optimal" else 0.0
     return TaskScaleResult(q=q, feasible=sol.status == "optimal", n_tasks=m, release=release,
                            solver=sol.solver, solve_time=sol.solve_time)
 
