@@ -1,4 +1,4 @@
-"""Speed of the core metrics (issue: wrench resistance well under 1 ms; Ferrari-Canny one hull pass).
+"""Speed of the core metrics: wrench resistance, Ferrari-Canny, task scale, force closure.
 
 Run:  python benchmarks/bench_quality.py  [--repeat N]
 
@@ -21,18 +21,28 @@ import wrenchspace as ws
 
 def soft_pinch(edges: int, linearisation: str = "polytope", r: float = 0.02):
     model = ws.SoftPoint(0.5, 0.004, 10.0, edges=edges, linearisation=linearisation)
-    return ws.ContactGrasp((ws.Contact.at(model, [0, 0, -r], [0, 0, 1], [1, 0, 0]),
-                            ws.Contact.at(model, [0, 0, r], [0, 0, -1], [1, 0, 0])))
+    return ws.ContactGrasp(
+        (
+            ws.Contact.at(model, [0, 0, -r], [0, 0, 1], [1, 0, 0]),
+            ws.Contact.at(model, [0, 0, r], [0, 0, -1], [1, 0, 0]),
+        )
+    )
 
 
 def ring(n: int, edges: int, r: float = 0.03):
     """n soft contacts evenly around a circle, normals inward, tilted slightly up."""
     t = 2 * np.pi * np.arange(n) / n
     model = ws.SoftPoint(0.5, 0.004, 10.0, edges=edges)
-    return ws.ContactGrasp(tuple(
-        ws.Contact.at(model, [r * np.cos(a), r * np.sin(a), 0.005 * (-1) ** k],
-                      [-np.cos(a), -np.sin(a), 0.2 * (-1) ** (k + 1)])
-        for k, a in enumerate(t)))
+    return ws.ContactGrasp(
+        tuple(
+            ws.Contact.at(
+                model,
+                [r * np.cos(a), r * np.sin(a), 0.005 * (-1) ** k],
+                [-np.cos(a), -np.sin(a), 0.2 * (-1) ** (k + 1)],
+            )
+            for k, a in enumerate(t)
+        )
+    )
 
 
 def timeit(fn, repeat: int) -> tuple[float, float]:
@@ -55,7 +65,7 @@ def main() -> None:
         grasp = soft_pinch(edges)
         W = rng.standard_normal((args.repeat + 1, 6)) * [5, 5, 5, 0.05, 0.05, 0.05]
         it = iter(W)
-        med, p90 = timeit(lambda g=grasp: ws.wrench_resistance(g, next(it)), args.repeat)
+        med, p90 = timeit(lambda g=grasp, it=it: ws.wrench_resistance(g, next(it)), args.repeat)
         rows.append((f"wrench_resistance, 2 soft contacts, {edges} edges", "daqp", med, p90))
     grasp = soft_pinch(8).exact()
     it = iter(rng.standard_normal((args.repeat + 1, 6)) * [5, 5, 5, 0.05, 0.05, 0.05])
@@ -66,8 +76,14 @@ def main() -> None:
             grasp = ring(n, edges) if n > 2 else soft_pinch(edges)
             med, p90 = timeit(lambda g=grasp: ws.ferrari_canny(g), max(20, args.repeat // 10))
             k = n * (edges + 2)
-            rows.append((f"ferrari_canny L1, {n} soft contacts x {edges} edges ({k} points)",
-                         "qhull", med, p90))
+            rows.append(
+                (
+                    f"ferrari_canny L1, {n} soft contacts x {edges} edges ({k} points)",
+                    "qhull",
+                    med,
+                    p90,
+                )
+            )
     grasp = soft_pinch(8)
     med, p90 = timeit(lambda: ws.ferrari_canny(grasp, "Linf"), 10)
     rows.append(("ferrari_canny Linf, 2 soft contacts x 8 edges", "qhull QJ", med, p90))
@@ -76,8 +92,10 @@ def main() -> None:
     med, p90 = timeit(lambda: ws.force_closure(grasp), 50)
     rows.append(("force_closure (LP), 2 soft contacts x 8 edges", "highs", med, p90))
 
-    print(f"Python {platform.python_version()}, numpy {np.__version__}, "
-          f"wrenchspace {ws.__version__}, {platform.machine()}\n")
+    print(
+        f"Python {platform.python_version()}, numpy {np.__version__}, "
+        f"wrenchspace {ws.__version__}, {platform.machine()}\n"
+    )
     print("| call | solver | median ms | p90 ms |")
     print("|---|---|---:|---:|")
     for name, solver, med, p90 in rows:

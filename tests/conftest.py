@@ -8,13 +8,13 @@ import pytest
 import wrenchspace as ws
 
 
-def antipodal(model, r: float = 0.02, axis: int = 2,
-              tangent=(1.0, 0.0, 0.0)) -> ws.ContactGrasp:
+def antipodal(model, r: float = 0.02, axis: int = 2, tangent=(1.0, 0.0, 0.0)) -> ws.ContactGrasp:
     """Two contacts at -r and +r along ``axis``, normals pointing at the centre (the COM)."""
     e = np.eye(3)[axis]
     t = np.asarray(tangent, dtype=float)
-    return ws.ContactGrasp((ws.Contact.at(model, -r * e, e, t),
-                            ws.Contact.at(model, r * e, -e, t)))
+    return ws.ContactGrasp(
+        (ws.Contact.at(model, -r * e, e, t), ws.Contact.at(model, r * e, -e, t))
+    )
 
 
 @pytest.fixture

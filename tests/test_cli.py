@@ -26,8 +26,17 @@ def test_version(capsys):
 
 @pytest.mark.parametrize("metric", list(cli.METRICS))
 def test_every_metric_prints_json(capsys, metric):
-    code, out, _ = run(capsys, "quality", "--example", "golf_ball_soft", "--metric", metric,
-                       "--gravity", "0.046", "--json")
+    code, out, _ = run(
+        capsys,
+        "quality",
+        "--example",
+        "golf_ball_soft",
+        "--metric",
+        metric,
+        "--gravity",
+        "0.046",
+        "--json",
+    )
     assert code == 0
     payload = json.loads(out)
     assert payload["metric"] == metric
@@ -37,24 +46,59 @@ def test_every_metric_prints_json(capsys, metric):
 
 def test_resistance_on_a_file(tmp_path, capsys):
     path = tmp_path / "pinch.json"
-    path.write_text(json.dumps({"contacts": [
-        {"position": [0, 0, -0.04], "normal": [0, 0, 1], "model": "soft_point", "mu": 0.5,
-         "gamma": 0.004, "max_force": 10.0},
-        {"position": [0, 0, 0.04], "normal": [0, 0, -1], "model": "soft_point", "mu": 0.5,
-         "gamma": 0.004, "max_force": 10.0}]}), encoding="utf-8")
+    path.write_text(
+        json.dumps(
+            {
+                "contacts": [
+                    {
+                        "position": [0, 0, -0.04],
+                        "normal": [0, 0, 1],
+                        "model": "soft_point",
+                        "mu": 0.5,
+                        "gamma": 0.004,
+                        "max_force": 10.0,
+                    },
+                    {
+                        "position": [0, 0, 0.04],
+                        "normal": [0, 0, -1],
+                        "model": "soft_point",
+                        "mu": 0.5,
+                        "gamma": 0.004,
+                        "max_force": 10.0,
+                    },
+                ]
+            }
+        ),
+        encoding="utf-8",
+    )
     # 2 mu f_max = 10 N of tangential capacity along an edge (the default +x tangent).
     for F, expected in ((9.9, True), (10.1, False)):
-        code, out, _ = run(capsys, "quality", str(path), "--metric", "resistance",
-                           "--wrench", str(F), "0", "0", "0", "0", "0", "--cone", "exact",
-                           "--json")
+        code, out, _ = run(
+            capsys,
+            "quality",
+            str(path),
+            "--metric",
+            "resistance",
+            "--wrench",
+            str(F),
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+            "--cone",
+            "exact",
+            "--json",
+        )
         assert code == 0 and json.loads(out)["resists"] is expected
     code, out, _ = run(capsys, "quality", str(path), "--metric", "force-closure")
     assert code == 0 and "force closure" in out and "NOT" not in out
 
 
 def test_golf_ball_thimbles_are_not_force_closure(capsys):
-    code, out, _ = run(capsys, "quality", "--example", "golf_ball_thimbles", "--metric",
-                       "force-closure", "--json")
+    code, out, _ = run(
+        capsys, "quality", "--example", "golf_ball_thimbles", "--metric", "force-closure", "--json"
+    )
     payload = json.loads(out)
     assert code == 0 and payload["value"] is False and payload["result"]["rank"] == 5
 
@@ -66,8 +110,23 @@ def test_golf_ball_thimbles_are_not_force_closure(capsys):
         (["quality", "--metric", "caliber"], "CONTACTS"),
         (["quality", "--example", "golf_ball_soft", "--metric", "resistance"], "--gravity"),
         (["quality", "--example", "golf_ball_soft", "--metric", "nope"], "invalid choice"),
-        (["quality", "--example", "golf_ball_soft", "--metric", "resistance", "--wrench",
-          "nan", "0", "0", "0", "0", "0"], "must be finite"),
+        (
+            [
+                "quality",
+                "--example",
+                "golf_ball_soft",
+                "--metric",
+                "resistance",
+                "--wrench",
+                "nan",
+                "0",
+                "0",
+                "0",
+                "0",
+                "0",
+            ],
+            "must be finite",
+        ),
     ],
 )
 def test_user_errors_are_one_line_with_status_2(capsys, argv, needle):
@@ -82,10 +141,21 @@ def test_user_errors_are_one_line_with_status_2(capsys, argv, needle):
 
 def test_bad_file_field_from_the_console_script(tmp_path):
     path = tmp_path / "bad.json"
-    path.write_text(json.dumps({"contacts": [{"position": [0, 0, 0], "normal": [0, 0, 1],
-                                              "model": "point", "mu": -1}]}), encoding="utf-8")
-    proc = subprocess.run([sys.executable, "-m", "wrenchspace.cli", "quality", str(path),
-                           "--metric", "caliber"], capture_output=True, text=True)
+    path.write_text(
+        json.dumps(
+            {
+                "contacts": [
+                    {"position": [0, 0, 0], "normal": [0, 0, 1], "model": "point", "mu": -1}
+                ]
+            }
+        ),
+        encoding="utf-8",
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "wrenchspace.cli", "quality", str(path), "--metric", "caliber"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert proc.stderr.strip() == "wrenchspace: error: contacts[0].mu: must be > 0, got -1"
 

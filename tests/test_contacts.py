@@ -34,8 +34,13 @@ def exact_value(model, x):
 def in_hull(points, x) -> bool:
     """Brute-force membership: x is a convex combination of points (an LP)."""
     k = len(points)
-    res = linprog(np.zeros(k), A_eq=np.vstack([points.T, np.ones(k)]), b_eq=np.append(x, 1.0),
-                  bounds=(0, None), method="highs")
+    res = linprog(
+        np.zeros(k),
+        A_eq=np.vstack([points.T, np.ones(k)]),
+        b_eq=np.append(x, 1.0),
+        bounds=(0, None),
+        method="highs",
+    )
     return res.status == 0
 
 
@@ -75,8 +80,9 @@ def test_outer_pyramid_circumscribes_the_cone():
     m = 6
     ws_ = ws.PointWithFriction(MU, 1.0, edges=m, linearisation="outer").wrench_set()
     assert ws_.error == pytest.approx(1 / np.cos(np.pi / m) - 1)
-    np.testing.assert_allclose(ws_.generators[0], [MU / np.cos(np.pi / m), 0, 1, 0, 0, 0],
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        ws_.generators[0], [MU / np.cos(np.pi / m), 0, 1, 0, 0, 0], atol=1e-15
+    )
     # Every point of the exact cone is inside.
     t = np.linspace(0, 2 * np.pi, 97)
     for a in t:
@@ -112,9 +118,11 @@ def test_fourteen_vertex_polytope_of_krug():
     assert ws_.error == pytest.approx(1 - c / np.sqrt(1 + c * c))
 
 
-@pytest.mark.parametrize("model", [ws.PointWithFriction(MU, FMAX, edges=8),
-                                   ws.SoftPoint(MU, GAMMA, FMAX, edges=8)],
-                         ids=["point", "soft"])
+@pytest.mark.parametrize(
+    "model",
+    [ws.PointWithFriction(MU, FMAX, edges=8), ws.SoftPoint(MU, GAMMA, FMAX, edges=8)],
+    ids=["point", "soft"],
+)
 def test_exact_cone_contains_its_inner_v_view_within_the_error(model, rng):
     exact = model.exact().wrench_set()
     assert exact.is_conic and exact.linearisation == "exact"

@@ -31,8 +31,9 @@ def test_poses_compose_and_invert(rv1, p1, rv2, p2):
     R1, R2 = g.so3_exp(rv1), g.so3_exp(rv2)
     R, p = g.compose_poses(R1, p1, R2, p2)
     # Same as multiplying homogeneous matrices (an independent computation).
-    np.testing.assert_allclose(g.pose_matrix(R, p), g.pose_matrix(R1, p1) @ g.pose_matrix(R2, p2),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        g.pose_matrix(R, p), g.pose_matrix(R1, p1) @ g.pose_matrix(R2, p2), atol=1e-12
+    )
     Ri, pi = g.invert_pose(R, p)
     R_id, z = g.compose_poses(R, p, Ri, pi)
     np.testing.assert_allclose(R_id, np.eye(3), atol=1e-12)
@@ -43,8 +44,9 @@ def test_poses_compose_and_invert(rv1, p1, rv2, p2):
 def test_wrench_transforms_compose_and_invert(rv1, p1, rv2, p2, w):
     R1, R2 = g.so3_exp(rv1), g.so3_exp(rv2)
     X12 = g.wrench_transform(R1, p1) @ g.wrench_transform(R2, p2)
-    np.testing.assert_allclose(X12, g.wrench_transform(*g.compose_poses(R1, p1, R2, p2)),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        X12, g.wrench_transform(*g.compose_poses(R1, p1, R2, p2)), atol=1e-12
+    )
     back = g.wrench_transform(*g.invert_pose(R1, p1)) @ g.wrench_transform(R1, p1) @ w
     np.testing.assert_allclose(back, w, atol=1e-11)
 
@@ -71,8 +73,9 @@ def test_contact_frame_axes(rng):
     n = rng.standard_normal((50, 3))
     R, _ = g.contact_frame(np.zeros((50, 3)), n)
     np.testing.assert_allclose(R[..., 2], n / np.linalg.norm(n, axis=1, keepdims=True))
-    np.testing.assert_allclose(np.swapaxes(R, 1, 2) @ R, np.broadcast_to(np.eye(3), R.shape),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        np.swapaxes(R, 1, 2) @ R, np.broadcast_to(np.eye(3), R.shape), atol=1e-12
+    )
     np.testing.assert_allclose(np.linalg.det(R), 1.0)
     # Deterministic: the same normal gives the same frame.
     R2, _ = g.contact_frame(np.zeros((50, 3)), n)

@@ -10,12 +10,23 @@ import pytest
 import wrenchspace as ws
 from wrenchspace import io
 
-GOOD = {"com": [0, 0, 0], "torque_scale": None,
-        "contacts": [{"position": [0, 0, -0.04], "normal": [0, 0, 2], "model": "soft_point",
-                      "mu": 0.5, "gamma": 0.004, "max_force": 10.0, "edges": 8,
-                      "tangent": [1, 0, 0]},
-                     {"position": [0, 0, 0.04], "normal": [0, 0, -1], "model": "point",
-                      "mu": 0.5}]}
+GOOD = {
+    "com": [0, 0, 0],
+    "torque_scale": None,
+    "contacts": [
+        {
+            "position": [0, 0, -0.04],
+            "normal": [0, 0, 2],
+            "model": "soft_point",
+            "mu": 0.5,
+            "gamma": 0.004,
+            "max_force": 10.0,
+            "edges": 8,
+            "tangent": [1, 0, 0],
+        },
+        {"position": [0, 0, 0.04], "normal": [0, 0, -1], "model": "point", "mu": 0.5},
+    ],
+}
 
 
 def with_contact(**changes):

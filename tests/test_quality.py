@@ -25,9 +25,14 @@ def tangential(F, angle=0.0):
 # ----------------------------------------------------------------- wrench resistance
 
 
-@pytest.mark.parametrize("model", [ws.PointWithFriction(MU, FMAX, linearisation="exact"),
-                                   ws.SoftPoint(MU, GAMMA, FMAX, linearisation="exact")],
-                         ids=["hard", "soft"])
+@pytest.mark.parametrize(
+    "model",
+    [
+        ws.PointWithFriction(MU, FMAX, linearisation="exact"),
+        ws.SoftPoint(MU, GAMMA, FMAX, linearisation="exact"),
+    ],
+    ids=["hard", "soft"],
+)
 @pytest.mark.parametrize("angle", [0.0, 0.7, 2.0])
 def test_exact_cones_resist_tangential_load_up_to_2_mu_fmax(model, angle):
     # Two contacts squeezing with at most f_max each: |F| <= 2 mu f_max (closed form).
@@ -100,8 +105,12 @@ def test_resisting_w_implies_resisting_half_w(w):
 
 def test_solvers_agree_on_random_problems(rng):
     # DAQP (polyhedral) and Clarabel / PIQP give the same minimum residual.
-    contacts = tuple(ws.Contact.at(ws.SoftPoint(0.4, 0.005, 5.0), rng.standard_normal(3) * 0.03,
-                                   rng.standard_normal(3)) for _ in range(3))
+    contacts = tuple(
+        ws.Contact.at(
+            ws.SoftPoint(0.4, 0.005, 5.0), rng.standard_normal(3) * 0.03, rng.standard_normal(3)
+        )
+        for _ in range(3)
+    )
     grasp = ws.ContactGrasp(contacts)
     for w in rng.standard_normal((20, 6)) * [4, 4, 4, 0.05, 0.05, 0.05]:
         ref = ws.wrench_resistance(grasp, w, solver="clarabel").residual
@@ -116,8 +125,9 @@ def test_solver_failure_is_an_error_not_false(monkeypatch):
     def broken(problem, tolerances):
         return None, "numerical trouble"
 
-    monkeypatch.setitem(solvers.QP_SOLVERS, "broken",
-                        solvers.QPBackend("broken", broken, conic=False))
+    monkeypatch.setitem(
+        solvers.QP_SOLVERS, "broken", solvers.QPBackend("broken", broken, conic=False)
+    )
     grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
     with pytest.raises(ws.SolverError, match="numerical trouble"):
         ws.wrench_resistance(grasp, np.ones(6), solver="broken")
@@ -149,14 +159,19 @@ def test_task_scale_is_linear_in_max_force(k):
 
     tasks = [[0, 0, 1.0, 0, 0, 0], [0.3, 0, 0, 0, 0.01, 0]]
     assert ws.task_scale(grasp(k * FMAX), tasks).q == pytest.approx(
-        k * ws.task_scale(grasp(FMAX), tasks).q, rel=1e-7)
+        k * ws.task_scale(grasp(FMAX), tasks).q, rel=1e-7
+    )
 
 
 def test_task_scale_infeasible_and_release():
     # Six frictionless contacts at full force can only squeeze: no net wrench, q* = 0;
     # letting them push less gives the box's real capacity along z (f_max).
-    box = ws.ContactGrasp(tuple(ws.Contact.at(ws.Frictionless(10.0), -0.05 * e, e)
-                                for e in np.vstack([np.eye(3), -np.eye(3)])))
+    box = ws.ContactGrasp(
+        tuple(
+            ws.Contact.at(ws.Frictionless(10.0), -0.05 * e, e)
+            for e in np.vstack([np.eye(3), -np.eye(3)])
+        )
+    )
     assert ws.task_scale(box, [0, 0, 1.0, 0, 0, 0]).q == 0.0
     assert ws.task_scale(box, [0, 0, 1.0, 0, 0, 0], release=True).q == pytest.approx(10.0)
     one = ws.ContactGrasp((ws.Contact.at(ws.Frictionless(), [0, 0, 0], [0, 0, 1]),))
@@ -176,11 +191,15 @@ def facet_distance_brute_force(points: np.ndarray) -> float:
     for simplex in hull.simplices:
         V = points[simplex]
         k = len(V)
-        res = minimize(lambda lam, V=V: np.sum((lam @ V) ** 2), np.full(k, 1 / k),
-                       jac=lambda lam, V=V: 2 * V @ (lam @ V), method="SLSQP",
-                       bounds=[(0, 1)] * k,
-                       constraints=[{"type": "eq", "fun": lambda lam: lam.sum() - 1}],
-                       options={"ftol": 1e-14, "maxiter": 200})
+        res = minimize(
+            lambda lam, V=V: np.sum((lam @ V) ** 2),
+            np.full(k, 1 / k),
+            jac=lambda lam, V=V: 2 * V @ (lam @ V),
+            method="SLSQP",
+            bounds=[(0, 1)] * k,
+            constraints=[{"type": "eq", "fun": lambda lam: lam.sum() - 1}],
+            options={"ftol": 1e-14, "maxiter": 200},
+        )
         best = min(best, np.sqrt(res.fun))
     return best
 
@@ -189,7 +208,8 @@ def test_epsilon_of_hand_derivable_sets():
     # Cross-polytope conv(+-e_i) in R^6: facet distance 1/sqrt(6); cube [-1, 1]^6: 1.
     cross = np.vstack([np.eye(6), -np.eye(6)])
     assert quality.epsilon_from_hull_equations(ConvexHull(cross).equations) == pytest.approx(
-        1 / np.sqrt(6))
+        1 / np.sqrt(6)
+    )
     cube = np.array(np.meshgrid(*[[-1.0, 1.0]] * 6)).reshape(6, -1).T
     assert quality.epsilon_from_hull_equations(ConvexHull(cube).equations) == pytest.approx(1.0)
     # Origin on a facet (x_6 = 0): not strictly inside, epsilon 0.
@@ -202,8 +222,12 @@ def test_ferrari_canny_matches_brute_force_on_soft_grasps(rng):
     for _ in range(6):
         u = rng.standard_normal((4, 3))
         u /= np.linalg.norm(u, axis=1, keepdims=True)  # four contacts on a sphere
-        contacts = tuple(ws.Contact.at(ws.SoftPoint(0.6, 0.01, edges=4), 0.03 * ui,
-                                       -ui + 0.2 * rng.standard_normal(3)) for ui in u)
+        contacts = tuple(
+            ws.Contact.at(
+                ws.SoftPoint(0.6, 0.01, edges=4), 0.03 * ui, -ui + 0.2 * rng.standard_normal(3)
+            )
+            for ui in u
+        )
         grasp = ws.ContactGrasp(contacts)
         fc = ws.ferrari_canny(grasp)
         if not fc.inside:
@@ -226,8 +250,10 @@ def test_ferrari_canny_linf_matches_the_support_function(rng):
     assert fc.inside
     pts = gws_minkowski(grasp.contacts, grasp.com, fc.torque_scale)
     normals = gws_hull(pts, joggle=True).equations[:, :-1]
-    sets = [np.vstack([np.zeros((1, 6)), g]) for g in
-            contact_generators(grasp.contacts, grasp.com, fc.torque_scale, at_max_force=True)]
+    sets = [
+        np.vstack([np.zeros((1, 6)), g])
+        for g in contact_generators(grasp.contacts, grasp.com, fc.torque_scale, at_max_force=True)
+    ]
     support = sum((normals @ s.T).max(axis=1) for s in sets)
     assert fc.epsilon == pytest.approx(support.min(), rel=1e-6)
 
@@ -256,8 +282,14 @@ def test_hard_pair_is_never_force_closure_soft_pair_always(mu):
 
 
 def test_frictionless_box_face_centres_are_not_force_closure():
-    box = ws.ContactGrasp(tuple(ws.Contact.at(ws.Frictionless(), -h * e, e) for h, e in zip(
-        [0.05, 0.03, 0.02] * 2, np.vstack([np.eye(3), -np.eye(3)]), strict=True)))
+    box = ws.ContactGrasp(
+        tuple(
+            ws.Contact.at(ws.Frictionless(), -h * e, e)
+            for h, e in zip(
+                [0.05, 0.03, 0.02] * 2, np.vstack([np.eye(3), -np.eye(3)]), strict=True
+            )
+        )
+    )
     for method in ("lp", "hull"):
         r = ws.force_closure(box, method=method)
         assert not r.force_closure and r.rank == 3
@@ -265,12 +297,19 @@ def test_frictionless_box_face_centres_are_not_force_closure():
 
 def test_force_closure_methods_agree(rng):
     for _ in range(10):
-        contacts = tuple(ws.Contact.at(ws.PointWithFriction(0.5, edges=6),
-                                       rng.standard_normal(3) * 0.03, rng.standard_normal(3))
-                         for _ in range(3))
+        contacts = tuple(
+            ws.Contact.at(
+                ws.PointWithFriction(0.5, edges=6),
+                rng.standard_normal(3) * 0.03,
+                rng.standard_normal(3),
+            )
+            for _ in range(3)
+        )
         grasp = ws.ContactGrasp(contacts)
-        assert ws.force_closure(grasp, "lp").force_closure == ws.force_closure(
-            grasp, "hull").force_closure
+        assert (
+            ws.force_closure(grasp, "lp").force_closure
+            == ws.force_closure(grasp, "hull").force_closure
+        )
 
 
 # ---------------------------------------------------------- caliber and intensity
@@ -283,7 +322,8 @@ def test_caliber_of_the_soft_pinch_is_sqrt2_r():
         assert c.caliber == pytest.approx(np.sqrt(2) * r)
         np.testing.assert_allclose(np.sort(c.singular_values)[2:], np.sqrt(2))
     assert ws.grasp_caliber(antipodal(ws.PointWithFriction(MU), R)).caliber == pytest.approx(
-        0.0, abs=1e-12)
+        0.0, abs=1e-12
+    )
 
 
 def test_intensity_of_a_pure_squeeze_and_with_a_load():

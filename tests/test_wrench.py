@@ -19,8 +19,12 @@ def test_grasp_map_columns_are_forces_and_moments(rng):
     # Brute force: column j of G is the contact's basis wrench, its force rotated to the
     # object frame and its torque the moment (p - com) x f plus the rotated couple.
     com = np.array([0.01, -0.02, 0.03])
-    contacts = [ws.Contact.at(ws.SoftPoint(0.5, 0.01), rng.standard_normal(3) * 0.05,
-                              rng.standard_normal(3)) for _ in range(3)]
+    contacts = [
+        ws.Contact.at(
+            ws.SoftPoint(0.5, 0.01), rng.standard_normal(3) * 0.05, rng.standard_normal(3)
+        )
+        for _ in range(3)
+    ]
     G = ws.ContactGrasp(tuple(contacts), com).grasp_map
     cols = []
     for c in contacts:
@@ -43,10 +47,12 @@ def test_two_soft_contacts_have_rank_six():
 
 
 def test_stacked_constraints_are_block_diagonal():
-    grasp = ws.ContactGrasp((ws.Contact.at(ws.SoftPoint(0.5, 0.01, linearisation="exact"),
-                                           [0, 0, 0], [0, 0, 1]),
-                             ws.Contact.at(ws.PointWithFriction(0.3, edges=5), [0, 0, 1],
-                                           [0, 0, -1])))
+    grasp = ws.ContactGrasp(
+        (
+            ws.Contact.at(ws.SoftPoint(0.5, 0.01, linearisation="exact"), [0, 0, 0], [0, 0, 1]),
+            ws.Contact.at(ws.PointWithFriction(0.3, edges=5), [0, 0, 1], [0, 0, -1]),
+        )
+    )
     cons = grasp.constraints
     assert cons.slices == (slice(0, 4), slice(4, 7))
     assert cons.F.shape == (2 + 7, 7)
@@ -61,13 +67,21 @@ def test_default_torque_scale_is_inverse_max_distance():
 
 def test_minkowski_sum_matches_all_combinations(rng):
     # Brute force: the hull of every sum of one point per contact set (0 included).
-    grasp = ws.ContactGrasp(tuple(
-        ws.Contact.at(ws.PointWithFriction(0.5, float(k + 1), edges=4),
-                      rng.standard_normal(3) * 0.03, rng.standard_normal(3))
-        for k in range(3)))
+    grasp = ws.ContactGrasp(
+        tuple(
+            ws.Contact.at(
+                ws.PointWithFriction(0.5, float(k + 1), edges=4),
+                rng.standard_normal(3) * 0.03,
+                rng.standard_normal(3),
+            )
+            for k in range(3)
+        )
+    )
     fast = wrench.gws_minkowski(grasp.contacts, grasp.com, 20.0)
-    sets = [np.vstack([np.zeros((1, 6)), g]) for g in
-            wrench.contact_generators(grasp.contacts, grasp.com, 20.0, at_max_force=True)]
+    sets = [
+        np.vstack([np.zeros((1, 6)), g])
+        for g in wrench.contact_generators(grasp.contacts, grasp.com, 20.0, at_max_force=True)
+    ]
     brute = np.array([sum(c) for c in itertools.product(*sets)])
     h_fast, h_brute = ConvexHull(fast), ConvexHull(brute)
     assert h_fast.volume == pytest.approx(h_brute.volume, rel=1e-9)

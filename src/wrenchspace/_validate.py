@@ -14,8 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 from .errors import InvalidInputError
 
 
-def real(name: str, value: object, *, minimum: float | None = None,
-         strict: bool = False) -> float:
+def real(name: str, value: object, *, minimum: float | None = None, strict: bool = False) -> float:
     """A finite real number, optionally ``>= minimum`` (``> minimum`` when ``strict``)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InvalidInputError(f"{name}: expected a number, got {value!r}")

@@ -70,10 +70,14 @@ def _external_wrenches(args: argparse.Namespace, data: GraspFile) -> tuple[np.nd
 
 def _need_wrenches(job: _Job, metric: str) -> tuple[np.ndarray, ...]:
     if not job.wrenches:
-        hint = f" (the file gives mass {job.data.mass} kg: add --gravity {job.data.mass})" \
-            if job.data.mass is not None else ""
-        raise InvalidInputError(f"--wrench/--gravity: metric {metric!r} needs an external "
-                                f"wrench{hint}")
+        hint = (
+            f" (the file gives mass {job.data.mass} kg: add --gravity {job.data.mass})"
+            if job.data.mass is not None
+            else ""
+        )
+        raise InvalidInputError(
+            f"--wrench/--gravity: metric {metric!r} needs an external wrench{hint}"
+        )
     return job.wrenches
 
 
@@ -126,11 +130,11 @@ def _load(args: argparse.Namespace) -> GraspFile:
         raise InvalidInputError("CONTACTS/--example: give one, not both")
     if not args.contacts and not args.example:
         raise InvalidInputError(
-            f"CONTACTS: give a contacts file or --example NAME ({', '.join(example_names())})")
+            f"CONTACTS: give a contacts file or --example NAME ({', '.join(example_names())})"
+        )
     data = read_contacts(args.contacts or example_path(args.example))
     if args.cone == "exact":
-        data = GraspFile(data.grasp.exact(), data.mass, data.name, data.description,
-                         data.source)
+        data = GraspFile(data.grasp.exact(), data.mass, data.name, data.description, data.source)
     return data
 
 
@@ -138,9 +142,11 @@ def _describe(metric: str, out: dict[str, Any]) -> str:
     d = out["detail"]
     if metric == "resistance":
         verdict = "resists" if out["resists"] else "does NOT resist"
-        return (f"resistance: the grasp {verdict} the wrench {np.round(d['wrench'], 6).tolist()}"
-                f"  (residual {d['residual']:.3g}, relative {d['relative_residual']:.3g}, "
-                f"tolerance {d['tolerance']:.0e}, solver {d['solver']})")
+        return (
+            f"resistance: the grasp {verdict} the wrench {np.round(d['wrench'], 6).tolist()}"
+            f"  (residual {d['residual']:.3g}, relative {d['relative_residual']:.3g}, "
+            f"tolerance {d['tolerance']:.0e}, solver {d['solver']})"
+        )
     if metric == "force-closure":
         verdict = "force closure" if out["value"] else "NOT force closure"
         return f"force-closure: {verdict}  (rank(G) = {d['rank']}, LP margin {d['margin']:.3g})"
@@ -148,26 +154,42 @@ def _describe(metric: str, out: dict[str, Any]) -> str:
         note = "" if d["feasible"] else "  (the contacts cannot even balance each other)"
         return f"task-scale: q* = {d['q']:.6g}  ({d['n_tasks']} task wrenches){note}"
     if metric == "caliber":
-        return (f"caliber: s_6 = {d['caliber']:.6g}  (singular values of G: "
-                f"{np.round(d['singular_values'], 6).tolist()})")
+        return (
+            f"caliber: s_6 = {d['caliber']:.6g}  (singular values of G: "
+            f"{np.round(d['singular_values'], 6).tolist()})"
+        )
     unit = "epsilon" if metric == "ferrari-canny" else "volume"
-    return (f"{metric} ({d['norm']}): {unit} = {out['value']:.6g}  "
-            f"(torques scaled by {d['torque_scale']:.6g} 1/m)")
+    return (
+        f"{metric} ({d['norm']}): {unit} = {out['value']:.6g}  "
+        f"(torques scaled by {d['torque_scale']:.6g} 1/m)"
+    )
 
 
 def _cmd_quality(args: argparse.Namespace) -> int:
     data = _load(args)
-    job = _Job(data, args.norm, args.torque_scale, _external_wrenches(args, data), args.solver,
-               args.release)
+    job = _Job(
+        data,
+        args.norm,
+        args.torque_scale,
+        _external_wrenches(args, data),
+        args.solver,
+        args.release,
+    )
     out = METRICS[args.metric][0](job)
     if args.json:
-        payload = {"metric": args.metric, **{k: v for k, v in out.items() if k != "detail"},
-                   "settings": {"contacts": data.source, "cone": args.cone, "norm": args.norm,
-                                "torque_scale": out["detail"].get("torque_scale",
-                                                                  args.torque_scale),
-                                "solver": out["detail"].get("solver", args.solver),
-                                "wrenches": [w.tolist() for w in job.wrenches]},
-                   "result": out["detail"]}
+        payload = {
+            "metric": args.metric,
+            **{k: v for k, v in out.items() if k != "detail"},
+            "settings": {
+                "contacts": data.source,
+                "cone": args.cone,
+                "norm": args.norm,
+                "torque_scale": out["detail"].get("torque_scale", args.torque_scale),
+                "solver": out["detail"].get("solver", args.solver),
+                "wrenches": [w.tolist() for w in job.wrenches],
+            },
+            "result": out["detail"],
+        }
         print(json.dumps(payload))
     else:
         print(_describe(args.metric, out))
@@ -210,18 +232,24 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     def yes(flag: bool) -> str:
         return "yes" if flag else "no"
 
-    table = Table(title="wrenchspace demo: the bundled example grasps",
-                  caption="closure: force closure (LP); eps: Ferrari-Canny L1; caliber: "
-                          "s_6 of G; holds: resists its weight, linear / exact cones; "
-                          "q*: task scale of the weight with every contact at its "
-                          "max_force (Krug 2016 eq. 8; > 1 holds)")
+    table = Table(
+        title="wrenchspace demo: the bundled example grasps",
+        caption="closure: force closure (LP); eps: Ferrari-Canny L1; caliber: "
+        "s_6 of G; holds: resists its weight, linear / exact cones; "
+        "q*: task scale of the weight with every contact at its "
+        "max_force (Krug 2016 eq. 8; > 1 holds)",
+    )
     for col in ("example", "contacts", "closure", "rank G", "eps", "caliber", "holds", "q*"):
         table.add_column(col, no_wrap=True)
     for r in rows:
         weighed = r["mass"] is not None
         table.add_row(
-            r["example"], str(r["contacts"]), yes(r["force_closure"]), str(r["rank"]),
-            f"{r['ferrari_canny_L1']:.4f}", f"{r['caliber']:.4g}",
+            r["example"],
+            str(r["contacts"]),
+            yes(r["force_closure"]),
+            str(r["rank"]),
+            f"{r['ferrari_canny_L1']:.4f}",
+            f"{r['caliber']:.4g}",
             f"{yes(r['holds_weight'])} / {yes(r['holds_weight_exact'])}" if weighed else "n/a",
             f"{r['task_scale_weight'] + 0.0:.3g}" if weighed else "n/a",
         )
@@ -234,7 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="wrenchspace",
         description="Analytic grasp analysis with soft and area contacts: contact wrench "
-                    "sets, grasp wrench spaces and quality metrics.",
+        "sets, grasp wrench spaces and quality metrics.",
     )
     parser.add_argument("--version", action="version", version=f"wrenchspace {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -244,44 +272,90 @@ def build_parser() -> argparse.ArgumentParser:
         "quality",
         help="compute one quality metric of a grasp given as contacts",
         description="Compute a quality metric of a grasp given as a contacts JSON file. "
-                    "Units are SI; wrenches are [fx fy fz tx ty tz] in the object frame "
-                    "about the centre of mass. Metrics: " + metrics_help + ".",
+        "Units are SI; wrenches are [fx fy fz tx ty tz] in the object frame "
+        "about the centre of mass. Metrics: " + metrics_help + ".",
     )
-    q.add_argument("contacts", nargs="?", metavar="CONTACTS.json",
-                   help="contacts file (see the README for its format)")
-    q.add_argument("--example", choices=example_names(), metavar="NAME",
-                   help=f"use a bundled contacts file instead: {', '.join(example_names())}")
-    q.add_argument("--metric", required=True, choices=list(METRICS), metavar="METRIC",
-                   help=f"one of: {', '.join(METRICS)}")
-    q.add_argument("--wrench", nargs=6, type=float, action="append", metavar="W",
-                   help="external wrench to resist, FX FY FZ TX TY TZ (N, N m); "
-                        "task-scale takes several")
-    q.add_argument("--gravity", type=float, metavar="MASS",
-                   help="add the weight of MASS kg at the COM to the wrenches to resist")
-    q.add_argument("--g", nargs=3, type=float, default=list(STANDARD_GRAVITY),
-                   metavar=("GX", "GY", "GZ"),
-                   help="gravity in the object frame, m/s^2 (default 0 0 -9.81)")
-    q.add_argument("--cone", choices=("linear", "exact"), default="linear",
-                   help="linear: each contact's linearisation from the file (default); "
-                        "exact: second-order cones (resistance only; hull metrics and "
-                        "task-scale use the V-view)")
-    q.add_argument("--norm", choices=("L1", "Linf"), default="L1",
-                   help="GWS for ferrari-canny and volume: L1 (sum of normal forces <= 1, "
-                        "default) or Linf (each normal force <= its max_force)")
-    q.add_argument("--torque-scale", type=float, metavar="S",
-                   help="factor (1/m) applied to torques by hull metrics (default: the "
-                        "file's, else 1 / largest COM-to-contact distance)")
-    q.add_argument("--solver", metavar="NAME",
-                   help="QP back end for resistance: daqp, piqp or clarabel")
-    q.add_argument("--release", action="store_true",
-                   help="task-scale: let contacts push with less than max_force "
-                        "(default: every contact at max_force, as in Krug 2016 eq. 8)")
+    q.add_argument(
+        "contacts",
+        nargs="?",
+        metavar="CONTACTS.json",
+        help="contacts file (see the README for its format)",
+    )
+    q.add_argument(
+        "--example",
+        choices=example_names(),
+        metavar="NAME",
+        help=f"use a bundled contacts file instead: {', '.join(example_names())}",
+    )
+    q.add_argument(
+        "--metric",
+        required=True,
+        choices=list(METRICS),
+        metavar="METRIC",
+        help=f"one of: {', '.join(METRICS)}",
+    )
+    q.add_argument(
+        "--wrench",
+        nargs=6,
+        type=float,
+        action="append",
+        metavar="W",
+        help="external wrench to resist, FX FY FZ TX TY TZ (N, N m); task-scale takes several",
+    )
+    q.add_argument(
+        "--gravity",
+        type=float,
+        metavar="MASS",
+        help="add the weight of MASS kg at the COM to the wrenches to resist",
+    )
+    q.add_argument(
+        "--g",
+        nargs=3,
+        type=float,
+        default=list(STANDARD_GRAVITY),
+        metavar=("GX", "GY", "GZ"),
+        help="gravity in the object frame, m/s^2 (default 0 0 -9.81)",
+    )
+    q.add_argument(
+        "--cone",
+        choices=("linear", "exact"),
+        default="linear",
+        help="linear: each contact's linearisation from the file (default); "
+        "exact: second-order cones (resistance only; hull metrics and "
+        "task-scale use the V-view)",
+    )
+    q.add_argument(
+        "--norm",
+        choices=("L1", "Linf"),
+        default="L1",
+        help="GWS for ferrari-canny and volume: L1 (sum of normal forces <= 1, "
+        "default) or Linf (each normal force <= its max_force)",
+    )
+    q.add_argument(
+        "--torque-scale",
+        type=float,
+        metavar="S",
+        help="factor (1/m) applied to torques by hull metrics (default: the "
+        "file's, else 1 / largest COM-to-contact distance)",
+    )
+    q.add_argument(
+        "--solver", metavar="NAME", help="QP back end for resistance: daqp, piqp or clarabel"
+    )
+    q.add_argument(
+        "--release",
+        action="store_true",
+        help="task-scale: let contacts push with less than max_force "
+        "(default: every contact at max_force, as in Krug 2016 eq. 8)",
+    )
     q.add_argument("--json", action="store_true", help="print one JSON object")
     q.set_defaults(func=_cmd_quality)
 
-    d = sub.add_parser("demo", help="every metric on the bundled example grasps",
-                       description="Evaluate force closure, Ferrari-Canny, caliber and "
-                                   "gravity resistance on each bundled example grasp.")
+    d = sub.add_parser(
+        "demo",
+        help="every metric on the bundled example grasps",
+        description="Evaluate force closure, Ferrari-Canny, caliber and "
+        "gravity resistance on each bundled example grasp.",
+    )
     d.add_argument("--json", action="store_true", help="print one JSON list")
     d.set_defaults(func=_cmd_demo)
     return parser

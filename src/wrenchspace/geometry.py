@@ -323,8 +323,10 @@ def perturb_pose(
     Returns:
         ``(n, 3, 3)`` rotations and ``(n, 3)`` positions.
     """
-    for name, value in (("sigma_translation", sigma_translation),
-                        ("sigma_rotation", sigma_rotation)):
+    for name, value in (
+        ("sigma_translation", sigma_translation),
+        ("sigma_rotation", sigma_rotation),
+    ):
         if not np.isfinite(value) or value < 0:
             raise InvalidInputError(f"{name}: must be finite and >= 0, got {value}")
     rng = np.random.default_rng(rng)

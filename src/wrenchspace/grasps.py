@@ -48,8 +48,11 @@ class ContactGrasp:
         object.__setattr__(self, "contacts", contacts)
         object.__setattr__(self, "com", _validate.vector("com", self.com, 3))
         if self.torque_scale is not None:
-            object.__setattr__(self, "torque_scale", _validate.real(
-                "torque_scale", self.torque_scale, minimum=0.0, strict=True))
+            object.__setattr__(
+                self,
+                "torque_scale",
+                _validate.real("torque_scale", self.torque_scale, minimum=0.0, strict=True),
+            )
 
     @cached_property
     def grasp_map(self) -> NDArray:
@@ -80,8 +83,11 @@ class ContactGrasp:
 
     def exact(self) -> ContactGrasp:
         """The same grasp with every contact model's exact cone."""
-        return ContactGrasp(tuple(c.with_model(c.model.exact()) for c in self.contacts),
-                            self.com, self.torque_scale)
+        return ContactGrasp(
+            tuple(c.with_model(c.model.exact()) for c in self.contacts),
+            self.com,
+            self.torque_scale,
+        )
 
 
 def as_grasp(grasp: ContactGrasp | Sequence[Contact]) -> ContactGrasp:
@@ -93,8 +99,9 @@ def as_grasp(grasp: ContactGrasp | Sequence[Contact]) -> ContactGrasp:
     return ContactGrasp(tuple(grasp))
 
 
-def weight_wrench(mass: float, com: ArrayLike, reference: ArrayLike,
-                  g: ArrayLike = (0.0, 0.0, -9.81)) -> NDArray:
+def weight_wrench(
+    mass: float, com: ArrayLike, reference: ArrayLike, g: ArrayLike = (0.0, 0.0, -9.81)
+) -> NDArray:
     """The weight ``[m g; (com - reference) x m g]`` of a body, about ``reference``."""
     f = _validate.real("mass", mass, minimum=0.0) * _validate.vector("g", g, 3)
     r = _validate.vector("com", com, 3) - np.asarray(reference, dtype=float)

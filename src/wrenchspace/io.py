@@ -75,7 +75,8 @@ def _parse_contact(i: int, item: Any) -> Contact:
         raise InvalidInputError(f"{where}.model: missing (one of {', '.join(CONTACT_MODELS)})")
     if model_name not in CONTACT_MODELS:
         raise InvalidInputError(
-            f"{where}.model: unknown model {model_name!r} (one of {', '.join(CONTACT_MODELS)})")
+            f"{where}.model: unknown model {model_name!r} (one of {', '.join(CONTACT_MODELS)})"
+        )
     cls = CONTACT_MODELS[model_name]
     params = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(item) - set(params) - set(_PLACEMENT))
@@ -125,8 +126,13 @@ def parse_contacts(data: Any, source: str = "<data>") -> GraspFile:
     for key in ("name", "description"):
         if data.get(key) is not None and not isinstance(data[key], str):
             raise InvalidInputError(f"{key}: expected text, got {data[key]!r}")
-    return GraspFile(ContactGrasp(contacts, com, torque_scale), mass, data.get("name"),
-                     data.get("description"), source)
+    return GraspFile(
+        ContactGrasp(contacts, com, torque_scale),
+        mass,
+        data.get("name"),
+        data.get("description"),
+        source,
+    )
 
 
 def read_contacts(path: str | Path) -> GraspFile:
@@ -142,7 +148,8 @@ def read_contacts(path: str | Path) -> GraspFile:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise InvalidInputError(
-            f"{path}: invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from None
+            f"{path}: invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}"
+        ) from None
     return parse_contacts(data, str(path))
 
 
@@ -150,13 +157,19 @@ def grasp_to_dict(grasp: ContactGrasp, mass: float | None = None) -> dict[str, A
     """The contacts-file form of a grasp (normals and tangents from the contact frames)."""
     contacts = []
     for c in grasp.contacts:
-        entry: dict[str, Any] = {"position": c.p_OC.tolist(), "normal": c.normal.tolist(),
-                                 "tangent": c.R_OC[:, 0].tolist(),
-                                 "model": _MODEL_NAMES[type(c.model)]}
+        entry: dict[str, Any] = {
+            "position": c.p_OC.tolist(),
+            "normal": c.normal.tolist(),
+            "tangent": c.R_OC[:, 0].tolist(),
+            "model": _MODEL_NAMES[type(c.model)],
+        }
         entry.update(dataclasses.asdict(c.model))
         contacts.append(entry)
-    out: dict[str, Any] = {"com": grasp.com.tolist(), "torque_scale": grasp.torque_scale,
-                           "contacts": contacts}
+    out: dict[str, Any] = {
+        "com": grasp.com.tolist(),
+        "torque_scale": grasp.torque_scale,
+        "contacts": contacts,
+    }
     if mass is not None:
         out["mass"] = float(mass)
     return out
@@ -164,8 +177,9 @@ def grasp_to_dict(grasp: ContactGrasp, mass: float | None = None) -> dict[str, A
 
 def write_contacts(grasp: ContactGrasp, path: str | Path, mass: float | None = None) -> None:
     """Write a grasp as a contacts JSON file that :func:`read_contacts` reads back."""
-    Path(path).write_text(json.dumps(grasp_to_dict(grasp, mass), indent=2) + "\n",
-                          encoding="utf-8")
+    Path(path).write_text(
+        json.dumps(grasp_to_dict(grasp, mass), indent=2) + "\n", encoding="utf-8"
+    )
 
 
 def example_names() -> list[str]:
@@ -180,4 +194,3 @@ def example_path(name: str) -> Path:
     if name not in names:
         raise InvalidInputError(f"example: unknown example {name!r} (one of {', '.join(names)})")
     return Path(str(resources.files("wrenchspace") / "data" / "examples" / f"{name}.json"))
-

@@ -140,16 +140,18 @@ def wrench_resistance(
     w = _validate.vector("w", w, 6)
     G = grasp.grasp_map
     cons = grasp.constraints
-    problem = QPProblem(P=2.0 * G.T @ G, q=2.0 * G.T @ w, F=cons.F, h=cons.h,
-                        E=cons.E, e=cons.e, cones=cons.cones)
+    problem = QPProblem(
+        P=2.0 * G.T @ G, q=2.0 * G.T @ w, F=cons.F, h=cons.h, E=cons.E, e=cons.e, cones=cons.cones
+    )
     sol = solve_qp(problem, solver=solver, tolerances=tolerances)
     x = sol.x
     r = G @ x + w
     residual = float(r @ r)
     w2 = float(w @ w)
     resists = residual <= tolerances.resistance * w2 + tolerances.resistance_abs
-    per_contact = np.stack([c.wrench_set.W @ x[s]
-                            for c, s in zip(grasp.contacts, cons.slices, strict=True)])
+    per_contact = np.stack(
+        [c.wrench_set.W @ x[s] for c, s in zip(grasp.contacts, cons.slices, strict=True)]
+    )
     X = contact_transforms(grasp.contacts, grasp.com)
     return ResistanceResult(
         resists=bool(resists),
@@ -254,14 +256,22 @@ def task_scale(
     if release:
         kw.update(A_ub=sum_rows, b_ub=np.ones(sum_rows.shape[0]))
     else:
-        kw.update(A_eq=sp.vstack([wrench_rows, sum_rows]),
-                  b_eq=np.concatenate([np.zeros(6 * m), np.ones(sum_rows.shape[0])]))
+        kw.update(
+            A_eq=sp.vstack([wrench_rows, sum_rows]),
+            b_eq=np.concatenate([np.zeros(6 * m), np.ones(sum_rows.shape[0])]),
+        )
     sol = solve_lp(c, bounds=(0, None), **kw)
     if sol.status == "unbounded":  # cannot happen with bounded lambda; report it if it does
         raise InvalidInputError("task_wrenches: the task scale is unbounded")
     q = max(float(sol.x[-1]), 0.0) if sol.status == "optimal" else 0.0
-    return TaskScaleResult(q=q, feasible=sol.status == "optimal", n_tasks=m, release=release,
-                           solver=sol.solver, solve_time=sol.solve_time)
+    return TaskScaleResult(
+        q=q,
+        feasible=sol.status == "optimal",
+        n_tasks=m,
+        release=release,
+        solver=sol.solver,
+        solve_time=sol.solve_time,
+    )
 
 
 # ------------------------------------------------------------------ hull metrics
@@ -269,8 +279,11 @@ def task_scale(
 
 def _gws_points(grasp: ContactGrasp, norm: str, torque_scale: float | None) -> tuple:
     _validate.choice("norm", norm, ("L1", "Linf"))
-    scale = grasp.resolved_torque_scale if torque_scale is None else _validate.real(
-        "torque_scale", torque_scale, minimum=0.0, strict=True)
+    scale = (
+        grasp.resolved_torque_scale
+        if torque_scale is None
+        else _validate.real("torque_scale", torque_scale, minimum=0.0, strict=True)
+    )
     build = gws_union if norm == "L1" else gws_minkowski
     return build(grasp.contacts, grasp.com, scale), scale
 
@@ -326,7 +339,11 @@ def ferrari_canny(
     hull = gws_hull(points, joggle=norm == "Linf")
     eps = 0.0 if hull is None else epsilon_from_hull_equations(hull.equations)
     return FerrariCannyResult(
-        epsilon=eps, inside=eps > 0.0, norm=norm, torque_scale=scale, n_points=len(points),
+        epsilon=eps,
+        inside=eps > 0.0,
+        norm=norm,
+        torque_scale=scale,
+        n_points=len(points),
         n_facets=0 if hull is None else len(hull.equations),
         time=time.perf_counter() - start,
     )
@@ -348,8 +365,9 @@ def gws_volume(
     grasp = as_grasp(grasp)
     points, scale = _gws_points(grasp, norm, torque_scale)
     hull = gws_hull(points, joggle=norm == "Linf")
-    return VolumeResult(volume=0.0 if hull is None else float(hull.volume), norm=norm,
-                        torque_scale=scale)
+    return VolumeResult(
+        volume=0.0 if hull is None else float(hull.volume), norm=norm, torque_scale=scale
+    )
 
 
 # ----------------------------------------------------------------- force closure
@@ -486,14 +504,18 @@ def grasp_intensity(
     """
     grasp = as_grasp(grasp)
     G = _wrench_basis_map(grasp, "grasp_intensity")
-    if isinstance(contact_forces, (list, tuple)) and len(contact_forces) == len(grasp.contacts) \
-            and all(np.ndim(f) == 1 for f in contact_forces):
+    if (
+        isinstance(contact_forces, (list, tuple))
+        and len(contact_forces) == len(grasp.contacts)
+        and all(np.ndim(f) == 1 for f in contact_forces)
+    ):
         f = np.concatenate([np.asarray(v, dtype=float) for v in contact_forces])
     else:
         f = np.asarray(contact_forces, dtype=float).ravel()
     if f.shape != (G.shape[1],) or not np.all(np.isfinite(f)):
         raise InvalidInputError(
-            f"contact_forces: expected {G.shape[1]} finite numbers, got shape {f.shape}")
+            f"contact_forces: expected {G.shape[1]} finite numbers, got shape {f.shape}"
+        )
     w = -G @ f if w is None else _validate.vector("w", w, 6)
     N = null_space(G)
     lam = N.T @ f
@@ -505,4 +527,3 @@ def grasp_intensity(
         f_internal=N @ lam,
         equilibrium_residual=float(np.linalg.norm(G @ f + w)),
     )
-

@@ -172,8 +172,9 @@ def _daqp_settings(problem: QPProblem) -> dict:
     return {"eps_prox": 1e-6 * max(scale, 1e-12), "eta_prox": 1e-12}
 
 
-register_qp_solver(QPBackend("daqp", _qpsolvers_backend("daqp", _daqp_settings), conic=False,
-                             fallback="piqp"))
+register_qp_solver(
+    QPBackend("daqp", _qpsolvers_backend("daqp", _daqp_settings), conic=False, fallback="piqp")
+)
 register_qp_solver(QPBackend("piqp", _qpsolvers_backend("piqp"), conic=False))
 register_qp_solver(QPBackend("clarabel", _clarabel_solve, conic=True))
 
@@ -245,8 +246,16 @@ def solve_lp(
     limit, or numerical trouble, raises :class:`~wrenchspace.errors.SolverError`.
     """
     start = time.perf_counter()
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds,
-                  method="highs", options={"time_limit": time_limit})
+    res = linprog(
+        c,
+        A_ub=A_ub,
+        b_ub=b_ub,
+        A_eq=A_eq,
+        b_eq=b_eq,
+        bounds=bounds,
+        method="highs",
+        options={"time_limit": time_limit},
+    )
     elapsed = time.perf_counter() - start
     status = _LP_STATUS.get(res.status)
     if status is None:

@@ -85,7 +85,7 @@ def stack_constraints(sets: Sequence[WrenchSet]) -> StackedConstraints:
     for s, start in zip(sets, offsets[:-1], strict=True):
         for cone in s.cones:
             C = np.zeros((cone.C.shape[0], n))
-            C[:, start:start + s.n_vars] = cone.C
+            C[:, start : start + s.n_vars] = cone.C
             cones.append((C, cone.d))
     return StackedConstraints(
         F=block_diag(*[s.F for s in sets]),
@@ -135,8 +135,9 @@ def contact_generators(
     return out
 
 
-def gws_union(contacts: Sequence[Contact], reference: ArrayLike,
-              torque_scale: float = 1.0) -> NDArray:
+def gws_union(
+    contacts: Sequence[Contact], reference: ArrayLike, torque_scale: float = 1.0
+) -> NDArray:
     """Points whose hull is the L1 GWS: the union of unit-normal-force generators."""
     return np.vstack(contact_generators(contacts, reference, torque_scale))
 
@@ -165,8 +166,9 @@ def hull_vertices(points: ArrayLike) -> NDArray:
         return P
 
 
-def gws_minkowski(contacts: Sequence[Contact], reference: ArrayLike,
-                  torque_scale: float = 1.0) -> NDArray:
+def gws_minkowski(
+    contacts: Sequence[Contact], reference: ArrayLike, torque_scale: float = 1.0
+) -> NDArray:
     """Vertices of the L-infinity GWS ``sum_i conv({0} U max_force_i V_i)``.
 
     Summed one contact at a time, keeping only the hull vertices of each partial sum; the
@@ -199,7 +201,7 @@ def gws_hull(points: ArrayLike, joggle: bool = False) -> ConvexHull | None:
     P = np.asarray(points, dtype=float)
     if len(P) < 7 or np.linalg.matrix_rank(P - P.mean(axis=0), tol=None) < 6:
         return None
-    for options in (("QJ",) if joggle else (None, "QJ")):
+    for options in ("QJ",) if joggle else (None, "QJ"):
         try:
             return ConvexHull(P, qhull_options=options)
         except QhullError:

@@ -37,8 +37,11 @@ class Frictionless:
     max_force: float = 1.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "max_force",
-                           _validate.real("max_force", self.max_force, minimum=0.0, strict=True))
+        object.__setattr__(
+            self,
+            "max_force",
+            _validate.real("max_force", self.max_force, minimum=0.0, strict=True),
+        )
 
     def wrench_set(self) -> WrenchSet:
         """``x = (f_z)``, ``W = e_z``, ``0 <= f_z <= max_force``; one generator ``e_z``."""
@@ -94,16 +97,20 @@ class PointWithFriction:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "mu", _validate.real("mu", self.mu, minimum=0.0, strict=True))
-        set_(self, "max_force",
-             _validate.real("max_force", self.max_force, minimum=0.0, strict=True))
+        set_(
+            self,
+            "max_force",
+            _validate.real("max_force", self.max_force, minimum=0.0, strict=True),
+        )
         set_(self, "edges", _validate.integer("edges", self.edges, minimum=3))
         _validate.choice("linearisation", self.linearisation, _POINT_LINEARISATIONS)
 
     def _section(self, kind: str) -> Section:
         if kind == "outer":
             face = edge_angles(self.edges) + np.pi / self.edges
-            return Section.from_halfspaces(np.column_stack([np.cos(face), np.sin(face)]),
-                                           np.ones(self.edges))
+            return Section.from_halfspaces(
+                np.column_stack([np.cos(face), np.sin(face)]), np.ones(self.edges)
+            )
         return Section.from_vertices(circle_points(self.edges))
 
     def wrench_set(self) -> WrenchSet:
@@ -122,8 +129,9 @@ class PointWithFriction:
         if self.linearisation != "exact":
             return ws
         # ||(f_x, f_y)|| <= mu f_z  as  (mu f_z, f_x, f_y) in Q^3.
-        cone = SecondOrderCone(C=np.array([[0.0, 0.0, self.mu], [1.0, 0, 0], [0, 1.0, 0]]),
-                               d=np.zeros(3))
+        cone = SecondOrderCone(
+            C=np.array([[0.0, 0.0, self.mu], [1.0, 0, 0], [0, 1.0, 0]]), d=np.zeros(3)
+        )
         return replace(ws, F=ws.F[-2:], h=ws.h[-2:], cones=(cone,), linearisation="exact")
 
     def exact(self) -> PointWithFriction:
