@@ -4,19 +4,17 @@ The metrics never ask which contact model made a wrench set: the QP and LP metri
 the H-view (or, for :func:`task_scale`, the V-view as in Krug et al. 2016), the hull
 metrics the V-view.
 
-=====================  ==============================================================
-:func:`wrench_resistance`  ``min ||G x + w||^2`` over the H-views (Dex-Net 3.0 supplement,
-                       Proposition 1): the grasp resists ``w`` iff the minimum is 0.
-:func:`gravity_resistance` the same for the weight of the object at its COM.
-:func:`task_scale`     largest ``q`` with every ``q t_j`` producible (Krug et al. 2016, eq. 8).
-:func:`ferrari_canny`  radius of the largest origin-centred ball in the GWS (Ferrari &
-                       Canny 1992), read off the hull's facet equations in one pass.
-:func:`gws_volume`     volume of the GWS hull.
-:func:`force_closure`  origin strictly inside the GWS (LP or hull), with ``rank(G)``.
-:func:`grasp_caliber`  smallest singular value of ``G`` (Singh & Ambike 2015).
-:func:`grasp_intensity` ``||lambda||`` of the internal wrench ``f_H = null(G) lambda``
-                       (Singh & Ambike 2015, eqs. 11-12).
-=====================  ==============================================================
+- :func:`wrench_resistance`: ``min ||G x + w||^2`` over the H-views (Dex-Net 3.0
+  supplement, Proposition 1); the grasp resists ``w`` iff the minimum is 0.
+- :func:`gravity_resistance`: the same for the weight of the object at its COM.
+- :func:`task_scale`: largest ``q`` with every ``q t_j`` producible (Krug et al. 2016, eq. 8).
+- :func:`ferrari_canny`: radius of the largest origin-centred ball in the GWS (Ferrari &
+  Canny 1992), read off the hull's facet equations in one pass.
+- :func:`gws_volume`: volume of the GWS hull.
+- :func:`force_closure`: origin strictly inside the GWS (LP or hull), with ``rank(G)``.
+- :func:`grasp_caliber`: smallest singular value of ``G`` (Singh & Ambike 2015).
+- :func:`grasp_intensity`: ``||lambda||`` of the internal wrench ``f_H = null(G) lambda``
+  (Singh & Ambike 2015, eqs. 11-12).
 """
 
 from __future__ import annotations
