@@ -261,7 +261,8 @@ def task_scale(
     sol = solve_lp(c, bounds=(0, None), **kw)
     if sol.status == "unbounded":  # cannot happen with bounded lambda; report it if it does
         raise InvalidInputError("task_wrenches: the task scale is unbounded")
-    q = max(float(sol.x[-1]), 0.0) if sol.status == "optimal" else 0.0
+    # Clamp solver round-off below 0 (and -0.0) to 0.
+    q = max(float(sol.x[-1]), 0.0) + 0.0 if sol.status == "optimal" else 0.0
     return TaskScaleResult(
         q=q,
         feasible=sol.status == "optimal",
