@@ -44,6 +44,14 @@ def test_every_metric_prints_json(capsys, metric):
     assert payload["settings"]["cone"] == "linear"
 
 
+@pytest.mark.parametrize("metric", list(cli.METRICS))
+def test_every_metric_prints_one_line_of_text(capsys, metric):
+    code, out, _ = run(
+        capsys, "quality", "--example", "can_tripod", "--metric", metric, "--gravity", "0.35"
+    )
+    assert code == 0 and out.startswith(f"{metric}") and len(out.strip().splitlines()) == 1
+
+
 def test_resistance_on_a_file(tmp_path, capsys):
     path = tmp_path / "pinch.json"
     path.write_text(

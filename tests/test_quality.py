@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 from scipy.spatial import ConvexHull
@@ -96,6 +96,9 @@ def test_gravity_resistance_of_a_pinch():
 
 @settings(max_examples=25, deadline=None)
 @given(st.lists(st.floats(-5, 5), min_size=6, max_size=6))
+# Scaled, this is the wrench that test_resistance_returns_the_contact_wrenches asserts is
+# resisted, so the implication is exercised at least once.
+@example([1.0, -2.0, 0.5, 0.5, -1.0, 0.25])
 def test_resisting_w_implies_resisting_half_w(w):
     grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
     w = np.array(w) * np.array([1, 1, 1, 0.02, 0.02, 0.02])

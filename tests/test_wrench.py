@@ -56,7 +56,7 @@ def test_stacked_constraints_are_block_diagonal():
     cons = grasp.constraints
     assert cons.slices == (slice(0, 4), slice(4, 7))
     assert cons.F.shape == (2 + 7, 7)
-    assert len(cons.cones) == 1 and cons.cones[0][0][:, 4:].sum() == 0
+    assert len(cons.cones) == 1 and cons.cones[0].C[:, 4:].sum() == 0
 
 
 def test_default_torque_scale_is_inverse_max_distance():

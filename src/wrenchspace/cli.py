@@ -61,10 +61,9 @@ def _external_wrenches(args: argparse.Namespace, data: GraspFile) -> tuple[np.nd
     for w in wrenches:
         if not np.all(np.isfinite(w)):
             raise InvalidInputError(f"--wrench: must be finite, got {w.tolist()}")
-    mass = args.gravity if args.gravity is not None else None
-    if mass is not None:
+    if args.gravity is not None:
         grasp = data.grasp
-        wrenches.append(weight_wrench(mass, grasp.com, grasp.com, args.g))
+        wrenches.append(weight_wrench(args.gravity, grasp.com, grasp.com, args.g))
     return tuple(wrenches)
 
 
@@ -81,37 +80,63 @@ def _need_wrenches(job: _Job, metric: str) -> tuple[np.ndarray, ...]:
     return job.wrenches
 
 
+def _hull_text(metric: str, unit: str, value: float, d: dict[str, Any]) -> str:
+    return (
+        f"{metric} ({d['norm']}): {unit} = {value:.6g}  "
+        f"(torques scaled by {d['torque_scale']:.6g} 1/m)"
+    )
+
+
 def _resistance(job: _Job) -> dict[str, Any]:
     wrenches = _need_wrenches(job, "resistance")
-    w = np.sum(wrenches, axis=0)
-    r = wrench_resistance(job.data.grasp, w, solver=job.solver)
-    return {"resists": r.resists, "residual": r.residual, "detail": r.to_dict()}
+    r = wrench_resistance(job.data.grasp, np.sum(wrenches, axis=0), solver=job.solver)
+    verdict = "resists" if r.resists else "does NOT resist"
+    text = (
+        f"resistance: the grasp {verdict} the wrench {np.round(r.wrench, 6).tolist()}"
+        f"  (residual {r.residual:.3g}, relative {r.relative_residual:.3g}, "
+        f"tolerance {r.tolerance:.0e}, solver {r.solver})"
+    )
+    return {"resists": r.resists, "residual": r.residual, "detail": r.to_dict(), "text": text}
 
 
 def _task_scale(job: _Job) -> dict[str, Any]:
     tasks = -np.stack(_need_wrenches(job, "task-scale"))
     r = task_scale(job.data.grasp, tasks, release=job.release)
-    return {"value": r.q, "detail": r.to_dict()}
+    note = "" if r.feasible else "  (the contacts cannot even balance each other)"
+    text = f"task-scale: q* = {r.q:.6g}  ({r.n_tasks} task wrenches){note}"
+    return {"value": r.q, "detail": r.to_dict(), "text": text}
 
 
 def _ferrari_canny(job: _Job) -> dict[str, Any]:
     r = ferrari_canny(job.data.grasp, job.norm, job.torque_scale)
-    return {"value": r.epsilon, "detail": r.to_dict()}
+    d = r.to_dict()
+    return {
+        "value": r.epsilon,
+        "detail": d,
+        "text": _hull_text("ferrari-canny", "epsilon", r.epsilon, d),
+    }
 
 
 def _volume(job: _Job) -> dict[str, Any]:
     r = gws_volume(job.data.grasp, job.norm, job.torque_scale)
-    return {"value": r.volume, "detail": r.to_dict()}
+    d = r.to_dict()
+    return {"value": r.volume, "detail": d, "text": _hull_text("volume", "volume", r.volume, d)}
 
 
 def _force_closure(job: _Job) -> dict[str, Any]:
     r = force_closure(job.data.grasp)
-    return {"value": r.force_closure, "detail": r.to_dict()}
+    verdict = "force closure" if r.force_closure else "NOT force closure"
+    text = f"force-closure: {verdict}  (rank(G) = {r.rank}, LP margin {r.margin:.3g})"
+    return {"value": r.force_closure, "detail": r.to_dict(), "text": text}
 
 
 def _caliber(job: _Job) -> dict[str, Any]:
     r = grasp_caliber(job.data.grasp)
-    return {"value": r.caliber, "detail": r.to_dict()}
+    text = (
+        f"caliber: s_6 = {r.caliber:.6g}  (singular values of G: "
+        f"{np.round(r.singular_values, 6).tolist()})"
+    )
+    return {"value": r.caliber, "detail": r.to_dict(), "text": text}
 
 
 #: Metric name -> (runner, one-line description).
@@ -138,33 +163,6 @@ def _load(args: argparse.Namespace) -> GraspFile:
     return data
 
 
-def _describe(metric: str, out: dict[str, Any]) -> str:
-    d = out["detail"]
-    if metric == "resistance":
-        verdict = "resists" if out["resists"] else "does NOT resist"
-        return (
-            f"resistance: the grasp {verdict} the wrench {np.round(d['wrench'], 6).tolist()}"
-            f"  (residual {d['residual']:.3g}, relative {d['relative_residual']:.3g}, "
-            f"tolerance {d['tolerance']:.0e}, solver {d['solver']})"
-        )
-    if metric == "force-closure":
-        verdict = "force closure" if out["value"] else "NOT force closure"
-        return f"force-closure: {verdict}  (rank(G) = {d['rank']}, LP margin {d['margin']:.3g})"
-    if metric == "task-scale":
-        note = "" if d["feasible"] else "  (the contacts cannot even balance each other)"
-        return f"task-scale: q* = {d['q']:.6g}  ({d['n_tasks']} task wrenches){note}"
-    if metric == "caliber":
-        return (
-            f"caliber: s_6 = {d['caliber']:.6g}  (singular values of G: "
-            f"{np.round(d['singular_values'], 6).tolist()})"
-        )
-    unit = "epsilon" if metric == "ferrari-canny" else "volume"
-    return (
-        f"{metric} ({d['norm']}): {unit} = {out['value']:.6g}  "
-        f"(torques scaled by {d['torque_scale']:.6g} 1/m)"
-    )
-
-
 def _cmd_quality(args: argparse.Namespace) -> int:
     data = _load(args)
     job = _Job(
@@ -179,7 +177,7 @@ def _cmd_quality(args: argparse.Namespace) -> int:
     if args.json:
         payload = {
             "metric": args.metric,
-            **{k: v for k, v in out.items() if k != "detail"},
+            **{k: v for k, v in out.items() if k not in ("detail", "text")},
             "settings": {
                 "contacts": data.source,
                 "cone": args.cone,
@@ -192,7 +190,7 @@ def _cmd_quality(args: argparse.Namespace) -> int:
         }
         print(json.dumps(payload))
     else:
-        print(_describe(args.metric, out))
+        print(out["text"])
     return 0
 
 

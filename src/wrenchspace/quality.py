@@ -414,10 +414,10 @@ def force_closure(
     if method == "hull":
         eps = ferrari_canny(grasp, "L1").epsilon
         return ForceClosureResult(rank == 6 and eps > 0.0, rank, eps, method)
-    P = gws_union(grasp.contacts, grasp.com, grasp.resolved_torque_scale)  # (N, 6)
-    N = len(P)
     if rank < 6:
         return ForceClosureResult(False, rank, 0.0, method)
+    P = gws_union(grasp.contacts, grasp.com, grasp.resolved_torque_scale)  # (N, 6)
+    N = len(P)
     c = np.zeros(N + 1)
     c[-1] = -1.0
     A_eq = np.vstack([np.hstack([P.T, np.zeros((6, 1))]), np.append(np.ones(N), 0.0)])

@@ -50,13 +50,46 @@ __all__ = [
 
 
 @dataclass(frozen=True, eq=False)
+class SecondOrderCone:
+    """The constraint ``C x + d in Q^k``, ``Q^k = {s in R^k | ||s[1:]||_2 <= s[0]}``.
+
+    Attributes:
+        C: ``(k, n)`` matrix.
+        d: ``(k,)`` offset.
+    """
+
+    C: NDArray
+    d: NDArray
+
+
+def constraint_violation(
+    x: NDArray,
+    F: NDArray,
+    h: NDArray,
+    E: NDArray,
+    e: NDArray,
+    cones: Sequence[SecondOrderCone] = (),
+) -> float:
+    """Largest violation of ``F x <= h``, ``E x = e`` and the cones by ``x`` (0 if feasible)."""
+    v = 0.0
+    if F.size:
+        v = max(v, float(np.max(F @ x - h)))
+    if E.size:
+        v = max(v, float(np.max(np.abs(E @ x - e))))
+    for cone in cones:
+        s = cone.C @ x + cone.d
+        v = max(v, float(np.linalg.norm(s[1:]) - s[0]))
+    return v
+
+
+@dataclass(frozen=True, eq=False)
 class QPProblem:
     """A convex QP with optional second-order cones (see the module docstring).
 
     Attributes:
         P: ``(n, n)`` symmetric PSD matrix; q: ``(n,)``.
         F, h: inequalities ``F x <= h``; E, e: equalities ``E x = e``.
-        cones: ``(C_j, d_j)`` pairs, ``C_j x + d_j in Q``.
+        cones: second-order cones on ``x``.
     """
 
     P: NDArray
@@ -65,19 +98,11 @@ class QPProblem:
     h: NDArray
     E: NDArray
     e: NDArray
-    cones: tuple[tuple[NDArray, NDArray], ...] = ()
+    cones: tuple[SecondOrderCone, ...] = ()
 
     def violation(self, x: NDArray) -> float:
         """Largest constraint violation of ``x``."""
-        v = 0.0
-        if self.F.size:
-            v = max(v, float(np.max(self.F @ x - self.h)))
-        if self.E.size:
-            v = max(v, float(np.max(np.abs(self.E @ x - self.e))))
-        for C, d in self.cones:
-            s = C @ x + d
-            v = max(v, float(np.linalg.norm(s[1:]) - s[0]))
-        return max(v, 0.0)
+        return constraint_violation(x, self.F, self.h, self.E, self.e, self.cones)
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,11 +167,11 @@ def _clarabel_solve(problem: QPProblem, tolerances: Tolerances) -> tuple[NDArray
         blocks.append(problem.F)
         rhs.append(problem.h)
         cones.append(clarabel.NonnegativeConeT(problem.F.shape[0]))
-    for C, d in problem.cones:
+    for cone in problem.cones:
         # Clarabel: A x + s = b, s in K.  With s = C x + d: A = -C, b = d.
-        blocks.append(-C)
-        rhs.append(d)
-        cones.append(clarabel.SecondOrderConeT(C.shape[0]))
+        blocks.append(-cone.C)
+        rhs.append(cone.d)
+        cones.append(clarabel.SecondOrderConeT(cone.C.shape[0]))
     A = sp.csc_matrix(np.vstack(blocks))
     b = np.concatenate(rhs)
     P = sp.triu(sp.csc_matrix(problem.P), format="csc")

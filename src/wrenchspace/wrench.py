@@ -28,6 +28,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from .contacts.base import Contact, WrenchSet
 from .geometry import wrench_transform
+from .solvers import SecondOrderCone
 from .tolerances import tol
 
 __all__ = [
@@ -64,7 +65,7 @@ class StackedConstraints:
 
     Attributes:
         F, h, E, e: block-diagonal ``F x <= h`` and ``E x = e``.
-        cones: ``(C, d)`` pairs over the stacked variables.
+        cones: second-order cones over the stacked variables.
         slices: the variables of each contact.
     """
 
@@ -72,7 +73,7 @@ class StackedConstraints:
     h: NDArray
     E: NDArray
     e: NDArray
-    cones: tuple[tuple[NDArray, NDArray], ...]
+    cones: tuple[SecondOrderCone, ...]
     slices: tuple[slice, ...]
 
 
@@ -86,7 +87,7 @@ def stack_constraints(sets: Sequence[WrenchSet]) -> StackedConstraints:
         for cone in s.cones:
             C = np.zeros((cone.C.shape[0], n))
             C[:, start : start + s.n_vars] = cone.C
-            cones.append((C, cone.d))
+            cones.append(SecondOrderCone(C, cone.d))
     return StackedConstraints(
         F=block_diag(*[s.F for s in sets]),
         h=np.concatenate([s.h for s in sets]),

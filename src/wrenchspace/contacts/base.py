@@ -31,6 +31,7 @@ from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ..errors import InvalidInputError
 from ..geometry import contact_frame
+from ..solvers import SecondOrderCone, constraint_violation
 from ..tolerances import tol
 
 __all__ = [
@@ -47,24 +48,6 @@ __all__ = [
 
 #: How a wrench set's H-view relates to the model's exact set.
 Linearisation = str  # "inner" | "outer" | "exact"
-
-
-@dataclass(frozen=True, eq=False)
-class SecondOrderCone:
-    """The constraint ``C x + d in Q^k``, ``Q^k = {s in R^k | ||s[1:]||_2 <= s[0]}``.
-
-    Attributes:
-        C: ``(k, n)`` matrix.
-        d: ``(k,)`` offset.
-    """
-
-    C: NDArray
-    d: NDArray
-
-    def violation(self, x: NDArray) -> float:
-        """How far ``x`` is outside the cone (0 inside)."""
-        s = self.C @ x + self.d
-        return float(max(np.linalg.norm(s[1:]) - s[0], 0.0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,15 +94,9 @@ class WrenchSet:
 
     def violation(self, x: ArrayLike) -> float:
         """Largest violation of the H-view constraints by the variables ``x`` (0 if feasible)."""
-        x = np.asarray(x, dtype=float)
-        v = 0.0
-        if self.F.size:
-            v = max(v, float(np.max(self.F @ x - self.h)))
-        if self.E.size:
-            v = max(v, float(np.max(np.abs(self.E @ x - self.e))))
-        for cone in self.cones:
-            v = max(v, cone.violation(x))
-        return max(v, 0.0)
+        return constraint_violation(
+            np.asarray(x, dtype=float), self.F, self.h, self.E, self.e, self.cones
+        )
 
 
 @runtime_checkable
