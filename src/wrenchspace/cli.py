@@ -4,6 +4,9 @@ Commands:
 
 - ``wrenchspace quality CONTACTS.json --metric M``: one metric of a grasp given as
   contacts (format: :mod:`wrenchspace.io`); ``--example NAME`` uses a bundled file.
+- ``wrenchspace grasp MESH --center X Y Z --axis AX AY AZ --model M``: whether a
+  parallel-jaw grasp on a mesh holds the object's weight, with area contact models
+  (point, REACH, MFE, 6DFC), the patches and a timing breakdown.
 - ``wrenchspace demo``: every metric on every bundled example, as a table (or ``--json``).
 
 User errors print one line and exit with status 2; a solver failure prints one line and
@@ -194,6 +197,82 @@ def _cmd_quality(args: argparse.Namespace) -> int:
     return 0
 
 
+def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
+    verdict = "resists" if out["resists"] else "does NOT resist"
+    lines = [
+        f"{model}: the grasp {verdict} the weight of {obj.mass:.4g} kg "
+        f"(residual {out['residual']:.3g}, relative {out['relative_residual']:.3g}, "
+        f"solver {out['solver']}; closing force up to {out['force']:.4g} N per jaw)"
+    ]
+    for j in out["jaws"]:
+        sat = ", pad fully pressed" if j["saturated"] else ""
+        lines.append(
+            f"  jaw {j['jaw']}: {j['triangles']} triangles, area {1e6 * j['area']:.4g} mm^2, "
+            f"normal force {j['normal_force']:.4g} N, depth {1e3 * j['depth']:.3g} mm{sat}"
+        )
+    t = out["timings_ms"]
+    lines.append(
+        f"  time: patch {t['patch']:.2f} ms, model {t['model']:.2f} ms, "
+        f"solve {t['solve']:.2f} ms, total {t['total']:.2f} ms"
+    )
+    return "\n".join(lines)
+
+
+def _cmd_grasp(args: argparse.Namespace) -> int:
+    from .contacts.area import area_model
+    from .grasps import ParallelJawGrasp
+    from .grippers import YUMI, read_gripper
+    from .jaws import resists_gravity
+    from .objects import DEFAULT_MU, load_object
+
+    gripper = read_gripper(args.gripper) if args.gripper else YUMI
+    obj = load_object(
+        args.mesh,
+        scale=args.scale,
+        mass=args.mass,
+        com=args.com,
+        mu=DEFAULT_MU if args.mu is None else args.mu,
+        density=args.density,
+    )
+    grasp = ParallelJawGrasp(np.asarray(args.center) * args.scale, args.axis, args.approach)
+    options = {"k": args.reach_k} if args.model == "reach" else {}
+    g = np.asarray(args.gravity_dir, dtype=float)
+    if not np.all(np.isfinite(g)) or not np.linalg.norm(g) > 0:
+        raise InvalidInputError(f"--gravity-dir: must be a non-zero direction, got {g.tolist()}")
+    result = resists_gravity(
+        obj,
+        grasp,
+        gripper,
+        area_model(args.model, **options),
+        gravity=args.g * g / np.linalg.norm(g),
+        force=args.force,
+        exact=args.exact,
+        solver=args.solver,
+        rng=args.seed,
+    )
+    out = result.to_dict()
+    if args.plot:
+        from .plotting import grasp_figure
+
+        out["plot"] = str(grasp_figure(result, obj.mesh, args.plot))
+    if args.json:
+        payload = {
+            "mesh": str(args.mesh),
+            "grasp": grasp.to_dict(),
+            "gripper": gripper.to_dict(),
+            "object": {"mass": obj.mass, "com": obj.com.tolist(), "mu": obj.mu},
+            "exact": args.exact,
+            "seed": args.seed,
+            **out,
+        }
+        print(json.dumps(payload))
+    else:
+        print(_grasp_text(out, obj, args.model))
+        if args.plot:
+            print(f"  figure: {out['plot']}")
+    return 0
+
+
 def demo_rows() -> list[dict[str, Any]]:
     """Every metric on every bundled example (the ``demo`` command's data)."""
     rows = []
@@ -347,6 +426,104 @@ def build_parser() -> argparse.ArgumentParser:
     )
     q.add_argument("--json", action="store_true", help="print one JSON object")
     q.set_defaults(func=_cmd_quality)
+
+    gp = sub.add_parser(
+        "grasp",
+        help="does a parallel-jaw grasp on a mesh hold the object? (area contacts)",
+        description="Compute the contact patches of a compliant parallel-jaw gripper "
+        "closing on a mesh along --axis through --center, model them with an area contact "
+        "model and solve the QP of the 6DFC paper (eq. IV.3): can the jaws hold the "
+        "object's weight? Models: point (soft point at the patch centre), reach (every "
+        "patch triangle a soft contact), mfe (6D friction ellipsoid at the largest "
+        "closing force), 6dfc (6D friction cone). Units: metres after --scale, newtons, "
+        "kilograms.",
+    )
+    gp.add_argument("mesh", metavar="MESH", help="object mesh (STL, OBJ, PLY, OFF, GLB ...)")
+    gp.add_argument(
+        "--center",
+        nargs=3,
+        type=float,
+        required=True,
+        metavar=("X", "Y", "Z"),
+        help="grasp centre in mesh units (scaled by --scale)",
+    )
+    gp.add_argument(
+        "--axis",
+        nargs=3,
+        type=float,
+        required=True,
+        metavar=("AX", "AY", "AZ"),
+        help="closing axis (jaw 0 moves along +axis, jaw 1 along -axis)",
+    )
+    gp.add_argument(
+        "--approach",
+        nargs=3,
+        type=float,
+        metavar=("PX", "PY", "PZ"),
+        help="approach direction (the pads' height runs along it; default: the mesh axis "
+        "least aligned with --axis)",
+    )
+    gp.add_argument(
+        "--model",
+        choices=("point", "reach", "mfe", "6dfc"),
+        default="6dfc",
+        help="contact model (default 6dfc)",
+    )
+    gp.add_argument("--gripper", metavar="FILE", help="gripper JSON (default: YuMi-like)")
+    gp.add_argument(
+        "--force",
+        type=float,
+        metavar="F",
+        help="largest closing force per jaw, N (default: the gripper's max_force)",
+    )
+    gp.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (default 0.5)")
+    gp.add_argument(
+        "--mass",
+        type=float,
+        metavar="M",
+        help="object mass, kg (default: --density times the mesh volume)",
+    )
+    gp.add_argument(
+        "--density",
+        type=float,
+        default=1240.0,
+        metavar="RHO",
+        help="density for the default mass, kg/m^3 (default 1240, PLA)",
+    )
+    gp.add_argument(
+        "--com",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        help="centre of mass in metres, mesh frame (default: the solid's centroid)",
+    )
+    gp.add_argument(
+        "--gravity-dir",
+        nargs=3,
+        type=float,
+        default=[0.0, 0.0, -1.0],
+        metavar=("GX", "GY", "GZ"),
+        help="direction of gravity in the mesh frame (default -z)",
+    )
+    gp.add_argument("--g", type=float, default=9.81, help="gravity, m/s^2 (default 9.81)")
+    gp.add_argument(
+        "--scale",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="mesh units to metres (0.001 for millimetres); applies to --center too",
+    )
+    gp.add_argument(
+        "--exact",
+        action="store_true",
+        help="exact conic constraints (Clarabel) instead of the linearisations",
+    )
+    gp.add_argument("--reach-k", type=int, metavar="K", help="reach: keep the K largest triangles")
+    gp.add_argument("--seed", type=int, default=0, help="seed of the limit-surface sampler")
+    gp.add_argument("--solver", metavar="NAME", help="QP back end: daqp, piqp or clarabel")
+    gp.add_argument("--plot", metavar="FILE", help="save the pressure map and cone projection")
+    gp.add_argument("--json", action="store_true", help="print one JSON object")
+    gp.set_defaults(func=_cmd_grasp)
 
     d = sub.add_parser(
         "demo",

@@ -1,8 +1,9 @@
 """Grasp types. A grasp is a set of placed contacts on an object.
 
 :class:`ContactGrasp` is the general one: contacts given directly (from a file, a
-planner, measured sensors). Later grasp types (parallel jaws, suction) produce contacts and
-hand them to the same metrics.
+planner, measured sensors). :class:`ParallelJawGrasp` is the pose of a parallel-jaw
+gripper; the contact models of :mod:`wrenchspace.contacts.area` turn it, with an object and
+a gripper, into a :class:`ContactGrasp` for the same metrics.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from .contacts.base import Contact
 from .errors import InvalidInputError
 from .wrench import StackedConstraints, default_torque_scale, grasp_map, stack_constraints
 
-__all__ = ["ContactGrasp", "as_grasp", "weight_wrench"]
+__all__ = ["ContactGrasp", "ParallelJawGrasp", "as_grasp", "weight_wrench"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,3 +107,69 @@ def weight_wrench(
     f = _validate.real("mass", mass, minimum=0.0) * _validate.vector("g", g, 3)
     r = _validate.vector("com", com, 3) - np.asarray(reference, dtype=float)
     return np.concatenate([f, np.cross(r, f)])
+
+
+@dataclass(frozen=True, eq=False)
+class ParallelJawGrasp:
+    """A parallel-jaw grasp: the jaws close along ``axis`` through ``center``.
+
+    Jaw 0 sits on the ``-axis`` side and closes along ``+axis``; jaw 1 sits on the ``+axis``
+    side and closes along ``-axis``. Both touch the object at the same time (6DFC paper,
+    sec. III-A, assumption 4). The pads are centred on the closing line; their height runs
+    along ``approach`` (the direction in which the gripper moves towards the object).
+
+    Attributes:
+        center: ``(3,)`` grasp centre, object frame, metres.
+        axis: ``(3,)`` unit closing axis (normalised here).
+        approach: ``(3,)`` unit approach direction, made orthogonal to ``axis`` here; by
+            default the world axis least aligned with ``axis``, made orthogonal.
+    """
+
+    center: NDArray
+    axis: NDArray
+    approach: NDArray | None = None
+
+    def __post_init__(self) -> None:
+        c = _validate.vector("center", self.center, 3)
+        a = _validate.vector("axis", self.axis, 3, nonzero=True)
+        a = a / np.linalg.norm(a)
+        if self.approach is None:
+            hint = np.eye(3)[int(np.argmin(np.abs(a)))]
+        else:
+            hint = _validate.vector("approach", self.approach, 3, nonzero=True)
+        z = hint - (hint @ a) * a
+        if np.linalg.norm(z) <= 1e-9 * np.linalg.norm(hint):
+            raise InvalidInputError(
+                f"approach: must not be parallel to the axis, got {hint.tolist()} "
+                f"for axis {a.tolist()}"
+            )
+        object.__setattr__(self, "center", c)
+        object.__setattr__(self, "axis", a)
+        object.__setattr__(self, "approach", z / np.linalg.norm(z))
+
+    @property
+    def rotation(self) -> NDArray:
+        """``(3, 3)`` grasp frame: columns axis (x), approach x axis (y), approach (z)."""
+        x, z = self.axis, self.approach
+        return np.column_stack([x, np.cross(z, x), z])
+
+    def closing_direction(self, jaw: int) -> NDArray:
+        """Unit direction in which jaw ``jaw`` (0 or 1) moves, object frame."""
+        if jaw not in (0, 1):
+            raise InvalidInputError(f"jaw: must be 0 or 1, got {jaw!r}")
+        return self.axis if jaw == 0 else -self.axis
+
+    def transformed(self, R: ArrayLike, p: ArrayLike) -> ParallelJawGrasp:
+        """The grasp moved rigidly by ``x -> R x + p`` (with its object)."""
+        R = np.asarray(R, dtype=float)
+        return ParallelJawGrasp(
+            R @ self.center + np.asarray(p, float), R @ self.axis, R @ self.approach
+        )
+
+    def to_dict(self) -> dict[str, list[float]]:
+        """Centre, axis and approach as lists."""
+        return {
+            "center": self.center.tolist(),
+            "axis": self.axis.tolist(),
+            "approach": self.approach.tolist(),
+        }

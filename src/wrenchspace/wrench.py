@@ -170,7 +170,8 @@ def hull_vertices(points: ArrayLike) -> NDArray:
 def gws_minkowski(
     contacts: Sequence[Contact], reference: ArrayLike, torque_scale: float = 1.0
 ) -> NDArray:
-    """Vertices of the L-infinity GWS ``sum_i conv({0} U max_force_i V_i)``.
+    """Vertices of the L-infinity GWS ``sum_i conv({0} U max_force_i V_i)``
+    (without the ``{0}`` for contacts of fixed load).
 
     Summed one contact at a time, keeping only the hull vertices of each partial sum; the
     last sum is returned whole (its hull is the caller's). The size grows with the
@@ -179,8 +180,8 @@ def gws_minkowski(
     """
     total = np.zeros((1, 6))
     gens = contact_generators(contacts, reference, torque_scale, at_max_force=True)
-    for i, g in enumerate(gens):
-        pts = np.vstack([np.zeros((1, 6)), g])
+    for i, (c, g) in enumerate(zip(contacts, gens, strict=True)):
+        pts = g if c.wrench_set.fixed_load else np.vstack([np.zeros((1, 6)), g])
         total = (total[:, None, :] + pts[None, :, :]).reshape(-1, 6)
         if i < len(gens) - 1:
             total = hull_vertices(total)

@@ -9,7 +9,9 @@ views, and each metric takes the one it needs (DESIGN.md, "The one idea"):
   ``W`` (``6 x n``) with ``w = W x``. QPs and LPs use this view.
 - **V-view** (generators): ``generators`` (``k x 6``), wrenches at *unit load* (unit normal
   force for point contacts: their normal component is 1). With ``0 <= load <= max_force``
-  the set is ``conv({0} U max_force * generators)``. Hull metrics use this view.
+  the set is ``conv({0} U max_force * generators)``; a contact whose load is fixed at
+  ``max_force`` (``fixed_load``, e.g. the maximum-force ellipsoid of an area contact) is
+  ``conv(max_force * generators)``. Hull metrics use this view.
 
 For polyhedral models the two views describe the same polytope. For exact (conic)
 models the H-view is exact and the V-view is the model's inner linearisation, whose
@@ -64,6 +66,8 @@ class WrenchSet:
         linearisation: ``"inner"``, ``"outer"`` or ``"exact"`` (see the module docstring).
         error: relative linearisation error of the V-view (0 when exact).
         variables: names of the components of ``x``.
+        fixed_load: the load is ``max_force`` itself rather than anything up to it, so the
+            V-view set does not contain 0.
     """
 
     W: NDArray
@@ -77,6 +81,7 @@ class WrenchSet:
     linearisation: Linearisation
     error: float
     variables: tuple[str, ...] = field(default=())
+    fixed_load: bool = False
 
     @property
     def n_vars(self) -> int:
@@ -89,7 +94,10 @@ class WrenchSet:
         return bool(self.cones)
 
     def vertices(self) -> NDArray:
-        """``(k + 1, 6)`` points whose hull is the V-view set: 0 and ``max_force * generators``."""
+        """Points whose hull is the V-view set: ``max_force * generators``, and 0 unless the
+        load is fixed."""
+        if self.fixed_load:
+            return self.max_force * self.generators
         return np.vstack([np.zeros((1, 6)), self.max_force * self.generators])
 
     def violation(self, x: ArrayLike) -> float:

@@ -27,6 +27,7 @@ Singh & Ambike 2015 and of the Dex-Net 3.0 supplement.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cache
 
 import numpy as np
 
@@ -48,6 +49,21 @@ def fibonacci_sphere(k: int) -> np.ndarray:
     r = np.sqrt(np.maximum(0.0, 1.0 - z * z))
     phi = np.pi * (3.0 - np.sqrt(5.0)) * i
     return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+
+
+@cache
+def _soft_section(name: str, edges: int, planes: int) -> Section:
+    """The unit section of a linearisation (built once per shape: area models place
+    hundreds of soft contacts with the same one)."""
+    if name == "box":
+        corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
+        return Section.from_vertices(corners / np.sqrt(3.0))
+    if name == "tangent-planes":
+        normals = fibonacci_sphere(planes)
+        check_bounded(normals, "planes")
+        return Section.from_halfspaces(normals, np.ones(planes))
+    rim = np.column_stack([circle_points(edges), np.zeros(edges)])
+    return Section.from_vertices(np.vstack([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], rim]))
 
 
 @dataclass(frozen=True)
@@ -87,15 +103,7 @@ class SoftPoint:
         set_(self, "linearisation", _validate.choice("linearisation", lin, _SOFT_LINEARISATIONS))
 
     def _section(self, name: str) -> Section:
-        if name == "box":
-            corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
-            return Section.from_vertices(corners / np.sqrt(3.0))
-        if name == "tangent-planes":
-            normals = fibonacci_sphere(self.planes)
-            check_bounded(normals, "planes")
-            return Section.from_halfspaces(normals, np.ones(self.planes))
-        rim = np.column_stack([circle_points(self.edges), np.zeros(self.edges)])
-        return Section.from_vertices(np.vstack([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], rim]))
+        return _soft_section(name, self.edges if name == "polytope" else 0, self.planes)
 
     def wrench_set(self) -> WrenchSet:
         """The (linearised or exact) ellipsoid cone; variables ``(f_x, f_y, f_z, tau_z)``."""

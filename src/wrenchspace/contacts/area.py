@@ -1,0 +1,333 @@
+"""Area contact models of a compliant pad's contact patch (6DFC paper, sec. IV and V-A).
+
+Each model turns a :class:`~wrenchspace.patch.ContactPatch` (with the friction
+coefficient and the jaw's largest closing force ``f_C,max``) into placed
+:class:`~wrenchspace.contacts.base.Contact` s whose wrench sets every metric consumes:
+
+- :class:`SoftPointFromPatch` ("Point", sec. V-A.1): one soft point contact at the
+  pressure centre along the patch's mean normal, normal force up to ``f_C,max``; its
+  torsional coefficient ``gamma`` is, by default, the patch's exact pure-spin torque per
+  newton of normal force.
+- :class:`Reach` (sec. V-A.2, Danielczuk et al.): every patch triangle (or the ``k``
+  largest) its own soft point contact with normal force up to its share of ``f_C,max``
+  and the torsion of a uniform disc of the triangle's area.
+- :class:`MaxForceEllipsoid` (MFE, sec. V-A.3): the 6D friction ellipsoid of the patch at
+  the fixed closing force ``f_C,max``, centred at ``f_C,max f_N``.
+- :class:`FrictionCone6D` (6DFC, sec. IV-B, eq. IV.2): the cone of ellipsoids
+  ``(w - f_C f_N)^T A (w - f_C f_N) <= f_C^2``, ``0 <= f_C <= f_C,max``, linearised by
+  tangent planes (sec. IV-C.4) as ``z^T A x_i - f_C (1 + f_N^T A x_i) <= 0``, so that
+  the grasp's QP runs over ``[z_1, f_C,1, z_2, f_C,2]`` (eq. IV.3); or exact, as the
+  second-order cone ``||A^{1/2} (z - f_C f_N)|| <= f_C``.
+
+The ellipsoid models share :class:`EllipsoidCone`, the placed contact model built from a
+fitted :class:`~wrenchspace.limit_surface.LimitSurface`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import ClassVar, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import _validate
+from ..geometry import contact_frame
+from ..limit_surface import (
+    LimitSurface,
+    PatchFriction,
+    fit_ellipsoid,
+    sample_6dfc,
+    sample_dense,
+    tangent_planes,
+    tangent_polytope_vertices,
+    unit_directions,
+)
+from ..patch import ContactPatch
+from .base import Contact, SecondOrderCone, WrenchSet
+from .soft_point import SoftPoint
+
+__all__ = [
+    "AREA_MODELS",
+    "AreaModel",
+    "EllipsoidCone",
+    "FrictionCone6D",
+    "MaxForceEllipsoid",
+    "Reach",
+    "SoftPointFromPatch",
+    "area_model",
+]
+
+_VARIABLES = ("fx", "fy", "fz", "tx", "ty", "tz")
+
+
+class AreaModel(Protocol):
+    """What every area contact model offers: contacts for a patch."""
+
+    name: ClassVar[str]
+
+    def contacts(
+        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+    ) -> tuple[Contact, ...]:
+        """The placed contacts that model ``patch`` (object frame)."""
+        ...
+
+
+# ------------------------------------------------------------------ ellipsoid cones
+
+
+@dataclass(frozen=True, eq=False)
+class EllipsoidCone:
+    """The 6D friction cone (or, with ``fixed_load``, the ellipsoid at ``max_force``) of a
+    patch, in the patch frame.
+
+    Attributes:
+        surface: the friction ellipsoid ``{w : w^T A w <= 1}`` at unit closing force.
+        normal_wrench: ``f_N`` (``(6,)``), the normal pressure's wrench at unit force.
+        max_force: ``f_C,max``, newtons.
+        fixed_load: MFE (the closing force is ``max_force``) instead of 6DFC.
+        planes: number of tangent planes (:func:`~wrenchspace.limit_surface.unit_directions`).
+        linearisation: ``"tangent-planes"`` (outer, the paper's) or ``"exact"``.
+    """
+
+    surface: LimitSurface
+    normal_wrench: NDArray
+    max_force: float
+    fixed_load: bool = False
+    planes: int = 136
+    linearisation: str = "tangent-planes"
+
+    def __post_init__(self) -> None:
+        _validate.choice("linearisation", self.linearisation, ("tangent-planes", "exact"))
+        object.__setattr__(
+            self, "max_force", _validate.real("max_force", self.max_force, minimum=0, strict=True)
+        )
+
+    def wrench_set(self) -> WrenchSet:
+        """Variables ``(fx, fy, fz, tx, ty, tz[, fC])``; ``fC`` unless the load is fixed."""
+        fN, F = self.normal_wrench, self.max_force
+        half, inv_half = self.surface.sqrt
+        U, inradius = unit_directions(self.planes)
+        exact = self.linearisation == "exact"
+        if exact:  # V-view: the points on the ellipsoid (inner)
+            gens = fN + U @ inv_half
+            error, kind = 1.0 - inradius, "exact"
+        else:  # V-view = H-view: the tangent-plane polytope's vertices (outer)
+            gens = fN + tangent_polytope_vertices(self.surface, self.planes)
+            error, kind = 1.0 / inradius - 1.0, "outer"
+        _, normals = tangent_planes(self.surface, self.planes)
+        if self.fixed_load:
+            n = 6
+            W = np.eye(6)
+            if exact:
+                C = np.vstack([np.zeros((1, 6)), half])
+                d = np.concatenate([[F], -F * (half @ fN)])
+                F_, h, cones = np.zeros((0, 6)), np.zeros(0), (SecondOrderCone(C, d),)
+            else:
+                F_, h, cones = normals, F * (1.0 + normals @ fN), ()
+            variables = _VARIABLES
+        else:
+            n = 7
+            W = np.hstack([np.eye(6), np.zeros((6, 1))])
+            bounds = np.zeros((2, 7))
+            bounds[0, 6], bounds[1, 6] = -1.0, 1.0
+            if exact:
+                C = np.zeros((7, 7))
+                C[0, 6] = 1.0
+                C[1:, :6] = half
+                C[1:, 6] = -half @ fN
+                F_, h = bounds, np.array([0.0, F])
+                cones = (SecondOrderCone(C, np.zeros(7)),)
+            else:
+                rows = np.hstack([normals, -(1.0 + normals @ fN)[:, None]])
+                F_ = np.vstack([rows, bounds])
+                h = np.concatenate([np.zeros(len(rows)), [0.0, F]])
+                cones = ()
+            variables = (*_VARIABLES, "fC")
+        return WrenchSet(
+            W=W,
+            F=F_,
+            h=h,
+            E=np.zeros((0, n)),
+            e=np.zeros(0),
+            cones=cones,
+            generators=gens,
+            max_force=F,
+            linearisation=kind,
+            error=float(error),
+            variables=variables,
+            fixed_load=self.fixed_load,
+        )
+
+    def exact(self) -> EllipsoidCone:
+        """The same cone with its exact (second-order cone) constraint."""
+        return replace(self, linearisation="exact")
+
+
+@dataclass(frozen=True)
+class _EllipsoidRecipe:
+    """How the ellipsoid models sample and fit a patch's limit surface.
+
+    Attributes:
+        k1, k2: rotations and translations of the 6DFC sampler (sec. IV-C.1).
+        r: radius about the pressure centre for the rotation axes, metres (default the
+            patch radius).
+        sampler: ``"6dfc"`` or ``"dense"`` (the Xu et al. baseline, ``~k1 + k2`` wrenches).
+        calibrate: scale the fitted principal axes to the exact support function
+            (:func:`~wrenchspace.limit_surface.fit_ellipsoid`); ``False`` is the paper's
+            plain least-squares fit.
+        planes: tangent planes of the linearisation.
+        linearisation: ``"tangent-planes"`` or ``"exact"``.
+    """
+
+    k1: int = 150
+    k2: int = 50
+    r: float | None = None
+    sampler: str = "6dfc"
+    calibrate: bool = True
+    planes: int = 136
+    linearisation: str = "tangent-planes"
+
+    fixed_load: ClassVar[bool] = False
+
+    def __post_init__(self) -> None:
+        _validate.choice("sampler", self.sampler, ("6dfc", "dense"))
+        _validate.choice("linearisation", self.linearisation, ("tangent-planes", "exact"))
+        _validate.integer("planes", self.planes, minimum=12)
+
+    def surface(self, patch: ContactPatch, mu: float, rng=None) -> LimitSurface:
+        """The patch's fitted friction ellipsoid at unit closing force."""
+        friction = PatchFriction.from_patch(patch, mu)
+        if self.sampler == "6dfc":
+            W = sample_6dfc(friction, self.k1, self.k2, self.r, rng)
+        else:
+            side = max(int(np.ceil(np.sqrt(self.k1 + self.k2))), 1)
+            W = sample_dense(friction, side, side, self.r)
+        return fit_ellipsoid(W, friction.length, friction=friction if self.calibrate else None)
+
+    def contacts(
+        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+    ) -> tuple[Contact, ...]:
+        """One :class:`EllipsoidCone` at the patch frame."""
+        model = EllipsoidCone(
+            self.surface(patch, mu, rng),
+            patch.normal_wrench,
+            max_force,
+            fixed_load=self.fixed_load,
+            planes=self.planes,
+            linearisation=self.linearisation,
+        )
+        return (Contact(model, patch.R, patch.p),)
+
+
+@dataclass(frozen=True)
+class FrictionCone6D(_EllipsoidRecipe):
+    """6DFC: the 6D friction cone of the patch (sec. IV-B, IV-C). Parameters: see
+    :class:`_EllipsoidRecipe`."""
+
+    name: ClassVar[str] = "6dfc"
+
+
+@dataclass(frozen=True)
+class MaxForceEllipsoid(_EllipsoidRecipe):
+    """MFE: the patch's 6D friction ellipsoid at the fixed closing force ``f_C,max``
+    (sec. V-A.3, after Xu et al.)."""
+
+    name: ClassVar[str] = "mfe"
+    fixed_load: ClassVar[bool] = True
+
+
+# ------------------------------------------------------------- soft point baselines
+
+
+@dataclass(frozen=True)
+class SoftPointFromPatch:
+    """The "Point" baseline: a soft point contact at the patch's pressure centre.
+
+    Attributes:
+        gamma: torsional friction coefficient, metres (``|tau_z| <= gamma f_z``); ``None``
+            takes the patch's exact pure-spin torque per newton of closing force.
+        linearisation, edges, planes: passed to :class:`~wrenchspace.contacts.SoftPoint`.
+    """
+
+    gamma: float | None = None
+    linearisation: str = "tangent-planes"
+    edges: int = 8
+    planes: int = 32
+
+    name: ClassVar[str] = "point"
+
+    def contacts(
+        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+    ) -> tuple[Contact, ...]:
+        """One soft point contact in the patch frame."""
+        gamma = self.gamma
+        if gamma is None:
+            gamma = PatchFriction.from_patch(patch, mu).spin_torque
+        model = SoftPoint(
+            mu, max(gamma, 1e-12), max_force, self.edges, self.linearisation, self.planes
+        )
+        return (Contact(model, patch.R, patch.p),)
+
+
+@dataclass(frozen=True)
+class Reach:
+    """REACH: each patch triangle as its own planar soft point contact.
+
+    Attributes:
+        k: keep only the ``k`` largest triangles (their force shares renormalised so the jaw
+            still carries ``f_C,max``); ``None`` keeps all.
+        linearisation, edges, planes: passed to each :class:`~wrenchspace.contacts.SoftPoint`.
+
+    Triangle ``t`` pushes with a normal force up to ``f_C,max`` times its share of the
+    patch's normal force, at its pressure centroid along its normal, with the torsion of a
+    uniform disc of its area: ``gamma_t = (2/3) mu sqrt(A_t / pi)``.
+    """
+
+    k: int | None = None
+    linearisation: str = "tangent-planes"
+    edges: int = 8
+    planes: int = 32
+
+    name: ClassVar[str] = "reach"
+
+    def __post_init__(self) -> None:
+        if self.k is not None:
+            _validate.integer("k", self.k, minimum=1)
+
+    def contacts(
+        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+    ) -> tuple[Contact, ...]:
+        """One soft point contact per kept triangle."""
+        idx = np.arange(patch.n_triangles)
+        if self.k is not None and self.k < len(idx):
+            idx = np.sort(np.argsort(patch.areas)[::-1][: self.k])
+        share = patch.weights[idx] / patch.weights[idx].sum()
+        gamma = (2.0 / 3.0) * mu * np.sqrt(patch.areas[idx] / np.pi)
+        n = patch.normals[idx]
+        x_axis, y_axis = patch.R[:, 0], patch.R[:, 1]
+        hint = np.where((np.abs(n @ x_axis) < 0.9)[:, None], x_axis, y_axis)
+        R, p = contact_frame(patch.points[idx], n, hint)
+        return tuple(
+            Contact(
+                SoftPoint(mu, g, max_force * s, self.edges, self.linearisation, self.planes),
+                Ri,
+                pi,
+            )
+            for g, s, Ri, pi in zip(gamma, share, R, p, strict=True)
+        )
+
+
+#: The area models by name (the CLI's ``--model``).
+AREA_MODELS: dict[str, type] = {
+    "point": SoftPointFromPatch,
+    "reach": Reach,
+    "mfe": MaxForceEllipsoid,
+    "6dfc": FrictionCone6D,
+}
+
+
+def area_model(name: str, **options) -> AreaModel:
+    """An area model by name (``point``, ``reach``, ``mfe`` or ``6dfc``) with options."""
+    cls = AREA_MODELS[_validate.choice("model", name, tuple(AREA_MODELS))]
+    return cls(**options)

@@ -1,0 +1,140 @@
+"""Grippers. :class:`ParallelJawGripper`: two jaws with rectangular compliant pads.
+
+Each jaw carries a pad of ``pad_width x pad_height`` whose compliant layer of thickness
+``pad_thickness`` is a Winkler (mattress) foundation: a point of the pad pressed in by
+``delta`` pushes back with the pressure ``p = E delta / t`` (``E`` the layer's elastic
+modulus, ``t`` its thickness; ``k = E / t`` is the stiffness per area). The pads can be
+pressed in by at most ``max_depth``; the jaws open to ``max_opening`` and close with at most
+``max_force`` (6DFC paper, sec. IV-A: ``0 <= f_C <= f_C,max``).
+
+The default, :data:`YUMI`, is modelled on the ABB YuMi (IRB 14000) smart gripper used for
+the 6DFC and REACH datasets. Its force and stroke are ABB's published figures (product
+specification "IRB 14000 gripper": gripping force up to 20 N, stroke 0-50 mm, i.e. 25 mm per
+finger); the pad numbers are this project's assumptions for a typical silicone fingertip
+(about 30 Shore A, Young's modulus about 1 MPa, a 3 mm layer on a 20 mm x 20 mm finger face),
+not ABB figures. Give your own with a gripper JSON file (:func:`read_gripper`)::
+
+    {"name": "my-gripper", "pad_width": 0.02, "pad_height": 0.02,
+     "pad_thickness": 0.003, "modulus": 1.0e6, "max_depth": 0.0015,
+     "max_opening": 0.05, "max_force": 20.0}
+
+``"stiffness"`` (Pa/m) may replace ``"modulus"``; lengths are metres, forces newtons.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from . import _validate
+from .errors import InvalidInputError
+
+__all__ = ["YUMI", "ParallelJawGripper", "parse_gripper", "read_gripper"]
+
+
+@dataclass(frozen=True)
+class ParallelJawGripper:
+    """A parallel-jaw gripper with compliant pads (units SI).
+
+    Attributes:
+        pad_width: pad size across the jaw (perpendicular to the closing axis and the
+            approach), metres.
+        pad_height: pad size along the approach direction, metres.
+        pad_thickness: thickness ``t`` of the compliant layer, metres.
+        modulus: elastic modulus ``E`` of the layer, pascals.
+        max_depth: largest pad deformation depth, metres (``<= pad_thickness``).
+        max_opening: largest distance between the pads, metres.
+        max_force: largest closing force ``f_C,max``, newtons.
+        name: a label.
+    """
+
+    pad_width: float = 0.02
+    pad_height: float = 0.02
+    pad_thickness: float = 0.003
+    modulus: float = 1.0e6
+    max_depth: float = 0.0015
+    max_opening: float = 0.05
+    max_force: float = 20.0
+    name: str = "yumi"
+
+    def __post_init__(self) -> None:
+        for f in (
+            "pad_width",
+            "pad_height",
+            "pad_thickness",
+            "modulus",
+            "max_depth",
+            "max_opening",
+            "max_force",
+        ):
+            object.__setattr__(
+                self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
+            )
+        if self.max_depth > self.pad_thickness:
+            raise InvalidInputError(
+                f"max_depth: must be <= pad_thickness ({self.pad_thickness:g} m), "
+                f"got {self.max_depth!r}"
+            )
+
+    @property
+    def stiffness(self) -> float:
+        """Stiffness per pad area ``k = E / t``, Pa/m."""
+        return self.modulus / self.pad_thickness
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as a JSON-ready dict (the gripper file format)."""
+        return asdict(self)
+
+
+#: The default gripper (see the module docstring for the numbers' sources).
+YUMI = ParallelJawGripper()
+
+_FIELDS = {
+    "name",
+    "pad_width",
+    "pad_height",
+    "pad_thickness",
+    "modulus",
+    "stiffness",
+    "max_depth",
+    "max_opening",
+    "max_force",
+}
+
+
+def parse_gripper(data: Any, source: str = "<data>") -> ParallelJawGripper:
+    """A gripper from the JSON object of a gripper file; missing fields take YuMi's."""
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"{source}: expected a JSON object, got {type(data).__name__}")
+    unknown = sorted(set(data) - _FIELDS)
+    if unknown:
+        raise InvalidInputError(
+            f"{source}: unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(_FIELDS))}"
+        )
+    kwargs = {k: v for k, v in data.items() if k != "stiffness"}
+    if "stiffness" in data:
+        if "modulus" in data:
+            raise InvalidInputError(f"{source}: give modulus or stiffness, not both")
+        t = data.get("pad_thickness", YUMI.pad_thickness)
+        k = _validate.real("stiffness", data["stiffness"], minimum=0, strict=True)
+        kwargs["modulus"] = k * _validate.real("pad_thickness", t, minimum=0, strict=True)
+    if "name" in kwargs and not isinstance(kwargs["name"], str):
+        raise InvalidInputError(f"name: expected a string, got {kwargs['name']!r}")
+    try:
+        return ParallelJawGripper(**{**asdict(YUMI), "name": source, **kwargs})
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{source}: {exc}") from None
+
+
+def read_gripper(path: str | Path) -> ParallelJawGripper:
+    """Read a gripper JSON file (format in the module docstring)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InvalidInputError(f"gripper: no such file: {str(path)!r}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidInputError(f"gripper: {str(path)!r} is not valid JSON ({exc})") from None
+    return parse_gripper(data, path.name)

@@ -1,0 +1,405 @@
+"""The 6D friction limit surface of an area contact (6DFC paper, sec. IV-C).
+
+A patch is a set of triangles ``t`` with (patch frame) force points ``p_t``, inward unit
+normals ``n_t`` and normal forces ``f_N,t`` (at unit closing force). Under Coulomb friction
+with coefficient ``mu`` a sliding twist ``(v, omega)`` moves the point ``p_t`` with velocity
+``v + omega x p_t``, whose projection ``v_t`` on the triangle's plane the friction force
+``-mu f_N,t v_t / ||v_t||`` opposes. Summed, this gives a wrench on the friction limit
+surface (sec. IV-C.1)::
+
+    w = - sum_t mu f_N,t Ad_t v_hat_t.
+
+- :func:`sample_6dfc`: the paper's sampler, ``k1`` rotations about unit axes ``omega_i``
+  through centres ``c_i`` within a radius ``r`` of the pressure centre (large torques) and
+  ``k2`` pure translations (large forces);
+- :func:`sample_dense`: the baseline in the manner of Xu et al. (6DLS): evenly spread
+  rotation axes at many distances, the product of axis directions and axis positions;
+- :func:`fit_ellipsoid`: ``A* = argmin sum_i (w_i^T A w_i - 1)^2`` by linear least squares
+  (sec. IV-C.2) in the principal subspace of the samples (PCA), the missing axes filled with
+  a small ``eps``; a fit that is not positive definite (a hyperboloid) is detected and
+  replaced by the moment ellipsoid, and the result says so;
+- :func:`tangent_planes`: even resampling on the ellipsoid and the tangent-plane
+  linearisation ``{z : z^T A* x_i <= 1}`` (sec. IV-C.3);
+- :class:`PatchFriction`: the **exact** frictional wrench set of the patch, the Minkowski
+  sum of the triangles' friction discs, with support function
+  ``h(d) = sum_t mu f_N,t ||P_t (d_f + d_tau x p_t)||`` (``P_t = I - n_t n_t^T``). The
+  sampled wrench of the twist ``(v, omega)`` is ``-`` the support point in direction
+  ``d = (v, omega)``; :func:`ellipsoid_error` compares a fit with ``h``.
+
+Forces and torques are compared after dividing torques by a length (the patch radius), so
+the fit and the PCA do not depend on the unit of length.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from functools import cache, cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import ConvexHull
+
+from . import _validate
+from .errors import InvalidInputError
+from .geometry import sample_unit_vectors
+from .patch import ContactPatch
+
+__all__ = [
+    "LimitSurface",
+    "PatchFriction",
+    "ellipsoid_error",
+    "fit_ellipsoid",
+    "limit_surface",
+    "sample_6dfc",
+    "sample_dense",
+    "tangent_planes",
+    "unit_directions",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class PatchFriction:
+    """The frictional data of a patch in its own frame, at unit closing force.
+
+    Attributes:
+        points: ``(m, 3)`` force points ``p_t``, patch frame.
+        normals: ``(m, 3)`` inward unit normals ``n_t``, patch frame.
+        weights: ``(m,)`` ``mu f_N,t`` per unit closing force (newtons per newton).
+        length: the torque length (patch radius), metres.
+    """
+
+    points: NDArray
+    normals: NDArray
+    weights: NDArray
+    length: float
+
+    @classmethod
+    def from_patch(cls, patch: ContactPatch, mu: float) -> PatchFriction:
+        """The friction of ``patch`` with coefficient ``mu``."""
+        mu = _validate.real("mu", mu, minimum=0.0, strict=True)
+        return cls(
+            patch.local_points,
+            patch.local_normals,
+            mu * patch.weights,
+            max(patch.radius, 1e-9),
+        )
+
+    @cached_property
+    def _maps(self) -> tuple[NDArray, NDArray]:
+        """``M`` (``(3m, 6)``), the stacked ``M_t = P_t [I, -[p_t]x]`` with
+        ``M_t d = P_t (d_f + d_tau x p_t)``, and ``M`` with rows weighted by ``mu f_N,t``.
+        The wrench of unit tangential directions ``u_t`` is ``sum_t w_t M_t^T u_t`` (as
+        ``P_t u_t = u_t``), so samplers are two matrix products."""
+        from .geometry import skew
+
+        n, p = self.normals, self.points
+        P = np.eye(3) - n[:, :, None] * n[:, None, :]
+        # Component-major rows (all x, then all y, then all z): contiguous (k, m) slices.
+        M = np.concatenate([P, -P @ skew(p)], axis=2).transpose(1, 0, 2).reshape(-1, 6)
+        return M, M * np.tile(self.weights, 3)[:, None]
+
+    def _tangential(self, d: NDArray) -> tuple[NDArray, NDArray]:
+        """``(k, 3, m)`` tangential directions ``P_t (d_f + d_tau x p_t)`` and their norms."""
+        u = (d @ self._maps[0].T).reshape(len(d), 3, -1)
+        return u, np.sqrt(np.einsum("kcm,kcm->km", u, u))
+
+    def support(self, d: ArrayLike) -> NDArray:
+        """Exact support function ``h(d)`` for directions ``d`` (``(k, 6)``)."""
+        d = np.atleast_2d(np.asarray(d, dtype=float))
+        return self._tangential(d)[1] @ self.weights
+
+    def support_points(self, d: ArrayLike) -> NDArray:
+        """``(k, 6)`` the wrenches of the exact set that maximise ``d . w``:
+        ``sum_t mu f_N,t [u_t; p_t x u_t]`` with ``u_t`` the unit tangential direction."""
+        d = np.atleast_2d(np.asarray(d, dtype=float))
+        u, norm = self._tangential(d)
+        norm[norm == 0.0] = np.inf  # no sliding at that triangle: no friction force
+        u /= norm[:, None, :]
+        return u.reshape(len(d), -1) @ self._maps[1]
+
+    def twist_wrenches(self, v: ArrayLike, omega: ArrayLike) -> NDArray:
+        """The friction wrenches ``-sum_t mu f_N,t Ad_t v_hat_t`` of twists ``(v, omega)``
+        (``(k, 3)`` each): point ``p`` slides with ``v + omega x p``."""
+        return -self.support_points(np.hstack([np.atleast_2d(v), np.atleast_2d(omega)]))
+
+    @property
+    def spin_torque(self) -> float:
+        """Largest torque about the patch normal (pure spin), N m per N of closing force."""
+        return float(self.support(np.array([[0, 0, 0, 0, 0, 1.0]]))[0])
+
+
+def sample_6dfc(
+    friction: PatchFriction,
+    k1: int = 150,
+    k2: int = 50,
+    r: float | None = None,
+    rng=None,
+) -> NDArray:
+    """The 6DFC sampler (sec. IV-C.1): ``(k1 + k2, 6)`` wrenches on the limit surface.
+
+    Args:
+        friction: the patch's friction.
+        k1: rotations: axis ``omega_i`` uniform on the sphere, through ``c_i`` uniform in the
+            ball of radius ``r`` about the pressure centre.
+        k2: translations: unit velocities uniform on the sphere.
+        r: the ball's radius, metres; default the patch radius.
+        rng: generator, seed or ``None``.
+    """
+    rng = np.random.default_rng(rng)
+    k1 = _validate.integer("k1", k1, minimum=0)
+    k2 = _validate.integer("k2", k2, minimum=0)
+    r = friction.length if r is None else _validate.real("r", r, minimum=0.0)
+    omega = sample_unit_vectors(k1, rng)
+    c = sample_unit_vectors(k1, rng) * (r * rng.random(k1) ** (1.0 / 3.0))[:, None]
+    v = sample_unit_vectors(k2, rng)
+    # Rotation about the axis (c, omega): velocity omega x (p - c) = (c x omega) + omega x p.
+    lin = np.vstack([np.cross(c, omega), v])
+    ang = np.vstack([omega, np.zeros((k2, 3))])
+    return friction.twist_wrenches(lin, ang)
+
+
+def sample_dense(
+    friction: PatchFriction,
+    n_axes: int = 14,
+    n_positions: int = 14,
+    r: float | None = None,
+    decades: float = 3.0,
+) -> NDArray:
+    """The dense baseline (after Xu et al.'s 6DLS): every pair of an evenly spread axis
+    direction (``n_axes``, a Fibonacci lattice) and an axis position (``n_positions``
+    points: evenly spread directions at distances log-spaced from ``r 10^-decades/2`` to
+    ``r 10^decades/2``, the far ones approaching translations). ``(n_axes n_positions, 6)``.
+    """
+    from .contacts.soft_point import fibonacci_sphere
+
+    r = friction.length if r is None else _validate.real("r", r, minimum=0.0, strict=True)
+    omega = fibonacci_sphere(_validate.integer("n_axes", n_axes, minimum=1))
+    n_positions = _validate.integer("n_positions", n_positions, minimum=1)
+    dist = r * np.logspace(-decades / 2, decades / 2, n_positions)
+    c = fibonacci_sphere(n_positions) * dist[:, None]
+    W, C = np.repeat(omega, n_positions, axis=0), np.tile(c, (len(omega), 1))
+    return friction.twist_wrenches(np.cross(C, W), W)
+
+
+@dataclass(frozen=True, eq=False)
+class LimitSurface:
+    """A fitted friction ellipsoid ``{w : w^T A w <= 1}`` at unit closing force.
+
+    Attributes:
+        A: ``(6, 6)`` symmetric positive definite matrix (patch frame, SI units).
+        dim: dimension of the samples' principal subspace that was fitted.
+        eps: the axis length given to the missing dimensions, in scaled units (torques
+            divided by ``length``).
+        length: the torque length used for scaling, metres.
+        method: ``"least-squares"`` (the paper's fit) or ``"moment"`` (the fallback when the
+            least-squares quadric was not an ellipsoid), with ``"+calibrated"`` when the
+            principal axes were scaled to the exact support function.
+        residual: RMS of ``w_i^T A w_i - 1`` over the samples.
+    """
+
+    A: NDArray
+    dim: int
+    eps: float
+    length: float
+    method: str
+    residual: float
+
+    @cached_property
+    def sqrt(self) -> tuple[NDArray, NDArray]:
+        """``(A^{1/2}, A^{-1/2})``."""
+        lam, Q = np.linalg.eigh(self.A)
+        return (Q * np.sqrt(lam)) @ Q.T, (Q / np.sqrt(lam)) @ Q.T
+
+    def support(self, d: ArrayLike) -> NDArray:
+        """Support function ``sqrt(d^T A^-1 d)`` for directions ``(k, 6)``."""
+        d = np.atleast_2d(np.asarray(d, dtype=float))
+        y = d @ self.sqrt[1]
+        return np.linalg.norm(y, axis=1)
+
+    def value(self, w: ArrayLike) -> NDArray:
+        """``w^T A w`` for wrenches ``(k, 6)`` (<= 1 inside)."""
+        w = np.atleast_2d(np.asarray(w, dtype=float))
+        return np.einsum("ki,ij,kj->k", w, self.A, w)
+
+    def semi_axes(self) -> NDArray:
+        """The ellipsoid's semi-axis lengths (ascending), SI units mixed."""
+        return 1.0 / np.sqrt(np.linalg.eigvalsh(self.A))[::-1]
+
+
+def _scaling(length: float) -> NDArray:
+    return np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
+
+
+def fit_ellipsoid(
+    samples: ArrayLike,
+    length: float = 1.0,
+    *,
+    friction: PatchFriction | None = None,
+    eps: float = 1e-3,
+    dim_tol: float = 1e-8,
+) -> LimitSurface:
+    """Fit ``w^T A w = 1`` to wrench samples (sec. IV-C.2).
+
+    The samples (torques divided by ``length``) are rotated to their principal axes (PCA of
+    the second moment, since the ellipsoid is centred at the origin); directions whose
+    variance is below ``dim_tol`` times the largest are dropped, the quadric is fitted in
+    the rest by linear least squares, and the dropped axes get the length ``eps`` times the
+    longest fitted axis. A fitted quadric that is not positive definite (a hyperboloid,
+    from too few or badly spread samples) is replaced by the moment ellipsoid, the inverse
+    second moment scaled so the samples average ``w^T A w = 1``, and ``method`` says so.
+
+    With ``friction``, each principal semi-axis of the fit is then scaled to the exact
+    support ``h`` in its direction. This calibration is this library's addition to the
+    paper's fit: a least-squares ellipsoid through samples of a surface that is not an
+    ellipsoid falls 3-6 % short of its extreme points, while calibrated, a flat disc's
+    ellipsoid has exactly ``|f_t| = mu N`` and ``tau_max = 2/3 mu N a``.
+
+    Raises:
+        InvalidInputError: fewer samples than unknowns of the fit, or all samples zero.
+    """
+    W = np.asarray(samples, dtype=float)
+    if W.ndim != 2 or W.shape[1] != 6:
+        raise InvalidInputError(f"samples: expected (k, 6) wrenches, got shape {W.shape}")
+    S = _scaling(length)
+    Ws = W * S
+    lam, V = np.linalg.eigh(Ws.T @ Ws / len(Ws))
+    lam, V = lam[::-1], V[:, ::-1]
+    if not lam[0] > 0:
+        raise InvalidInputError("samples: all wrenches are zero (no friction)")
+    dim = int(np.sum(lam > dim_tol * lam[0]))
+    n_unknown = dim * (dim + 1) // 2
+    if len(W) < n_unknown:
+        raise InvalidInputError(
+            f"samples: {len(W)} wrenches cannot fit a {dim}D ellipsoid ({n_unknown} unknowns)"
+        )
+    Y = Ws @ V[:, :dim]
+    iu, ju = np.triu_indices(dim)
+    design = Y[:, iu] * Y[:, ju] * np.where(iu == ju, 1.0, 2.0)
+    coef, *_ = np.linalg.lstsq(design, np.ones(len(Y)), rcond=None)
+    B = np.zeros((dim, dim))
+    B[iu, ju] = coef
+    B[ju, iu] = coef
+    method = "least-squares"
+    if np.linalg.eigvalsh(B)[0] <= 0.0:
+        B = np.linalg.inv(Y.T @ Y / len(Y))
+        B /= np.mean(np.einsum("ki,ij,kj->k", Y, B, Y))
+        method = "moment"
+    if friction is not None:
+        # Calibrate: keep the fitted orientation and shape, and scale each principal axis
+        # to the exact support in its direction, so that the ellipsoid touches the exact
+        # set's extreme points there (Howe & Cutkosky's construction, generalised).
+        _, Qb = np.linalg.eigh(B)
+        h = friction.support((V[:, :dim] @ Qb).T * S)
+        if np.all(h > 0):
+            B = (Qb / h**2) @ Qb.T
+            method += "+calibrated"
+    longest = float(1.0 / np.sqrt(np.linalg.eigvalsh(B)[0]))
+    e = eps * longest
+    As = V[:, :dim] @ B @ V[:, :dim].T + V[:, dim:] @ V[:, dim:].T / (e * e)
+    A = S[:, None] * As * S[None, :]
+    A = 0.5 * (A + A.T)
+    r = np.einsum("ki,ij,kj->k", W, A, W) - 1.0
+    return LimitSurface(A, dim, e, float(length), method, float(np.sqrt(np.mean(r * r))))
+
+
+@cache
+def unit_directions(n: int = 136) -> tuple[NDArray, float]:
+    """Evenly spread unit vectors of R^6 and the inradius of their hull.
+
+    ``n = 136`` (the default) is the structured set of the 12 axes, the 60 normalised
+    ``+-e_i +- e_j`` and the 64 normalised ``(+-1, ..., +-1)``, whose hull has inradius
+    0.789 (tangent planes at these points over-reach the sphere by at most 27 %). Other
+    ``n`` take the 12 axes and ``n - 12`` seeded uniform directions. The inradius is
+    computed from the hull's facets (Qhull) and cached.
+    """
+    n = _validate.integer("planes", n, minimum=12)
+    eye = np.eye(6)
+    axes = np.vstack([eye, -eye])
+    if n == 136:
+        pairs = [
+            (a * eye[i] + b * eye[j]) / np.sqrt(2)
+            for i, j in itertools.combinations(range(6), 2)
+            for a, b in itertools.product((1, -1), repeat=2)
+        ]
+        corners = np.array(list(itertools.product((1, -1), repeat=6))) / np.sqrt(6)
+        U = np.vstack([axes, pairs, corners])
+    else:
+        U = np.vstack([axes, sample_unit_vectors(n - 12, np.random.default_rng(6), dim=6)])
+    hull = ConvexHull(U)
+    return U, float(-np.max(hull.equations[:, -1]))
+
+
+@cache
+def _tangent_polytope_vertices(n: int) -> NDArray:
+    """Vertices of ``{u : u . u_i <= 1}`` (the polar of the hull of the unit set)."""
+    U, _ = unit_directions(n)
+    eq = ConvexHull(U).equations
+    return eq[:, :-1] / (-eq[:, -1:])
+
+
+def tangent_planes(surface: LimitSurface, planes: int = 136) -> tuple[NDArray, NDArray]:
+    """Even resampling and tangent planes (sec. IV-C.3).
+
+    Points ``x_i = A^{-1/2} u_i`` for evenly spread unit ``u_i`` (:func:`unit_directions`:
+    even in the ellipsoid's own metric, so the result does not depend on its shape or units)
+    and their outward normals ``A x_i``; ``{z : z^T A x_i <= 1}`` contains the ellipsoid.
+
+    Returns:
+        ``(points, normals)``, each ``(planes, 6)``.
+    """
+    U, _ = unit_directions(planes)
+    half, inv_half = surface.sqrt
+    return U @ inv_half, U @ half
+
+
+def tangent_polytope_vertices(surface: LimitSurface, planes: int = 136) -> NDArray:
+    """Vertices of the tangent-plane polytope of :func:`tangent_planes` (patch frame)."""
+    return _tangent_polytope_vertices(planes) @ surface.sqrt[1]
+
+
+def limit_surface(
+    patch: ContactPatch,
+    mu: float,
+    *,
+    k1: int = 150,
+    k2: int = 50,
+    r: float | None = None,
+    rng=None,
+    sampler: str = "6dfc",
+    calibrate: bool = True,
+) -> tuple[LimitSurface, PatchFriction]:
+    """Sample and fit the friction ellipsoid of ``patch`` (unit closing force).
+
+    ``calibrate=False`` gives the paper's plain least-squares fit (sec. IV-C.2)."""
+    friction = PatchFriction.from_patch(patch, mu)
+    if _validate.choice("sampler", sampler, ("6dfc", "dense")) == "6dfc":
+        W = sample_6dfc(friction, k1, k2, r, rng)
+    else:
+        side = max(int(np.ceil(np.sqrt(k1 + k2))), 1)
+        W = sample_dense(friction, side, side, r)
+    return fit_ellipsoid(W, friction.length, friction=friction if calibrate else None), friction
+
+
+def ellipsoid_error(
+    surface: LimitSurface, friction: PatchFriction, n: int = 2000, rng=0
+) -> dict[str, float]:
+    """How far the fitted ellipsoid is from the exact set, in support-function terms.
+
+    Over ``n`` directions uniform in the (torque-scaled) principal subspace of the exact
+    set, the ratio ``sqrt(d^T A^-1 d) / h(d)``: 1 where they agree, above 1 where the
+    ellipsoid over-reaches. Returns its min, max and RMS deviation from 1.
+    """
+    rng = np.random.default_rng(rng)
+    S = _scaling(friction.length)
+    probe = sample_unit_vectors(4 * n, rng, dim=6) * S
+    ref = friction.support_points(probe) * S  # spans the exact set's subspace
+    _, s, Vt = np.linalg.svd(ref, full_matrices=False)
+    basis = Vt[s > 1e-6 * s[0]]
+    d = sample_unit_vectors(n, rng, dim=len(basis)) @ basis * S
+    ratio = surface.support(d) / friction.support(d)
+    return {
+        "min_ratio": float(ratio.min()),
+        "max_ratio": float(ratio.max()),
+        "rms": float(np.sqrt(np.mean((ratio - 1.0) ** 2))),
+    }

@@ -1,0 +1,189 @@
+"""Graspable objects: a rigid mesh with mass, centre of mass and friction.
+
+A :class:`GraspableObject` wraps a ``trimesh.Trimesh`` in SI units (metres). Loading
+cleans the mesh so that the contact-patch CSG (:mod:`wrenchspace.patch`) can trust it:
+duplicate vertices are merged, degenerate faces dropped, holes filled where trimesh can,
+and the faces wound consistently with outward normals (an inverted mesh is flipped). A mesh
+that is still not watertight after repair is refused with a clear error.
+
+The manifold3d solid of the mesh (20-40 ms to build for a 20k-face mesh) is built once per
+object and cached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate
+from .errors import InvalidInputError
+
+__all__ = ["DEFAULT_DENSITY", "DEFAULT_MU", "GraspableObject", "clean_mesh", "load_object"]
+
+#: Density used for the mass when none is given: PLA, the usual 3D-printing plastic, kg/m^3.
+DEFAULT_DENSITY = 1240.0
+#: Friction coefficient used when none is given (rubber-like pad on plastic).
+DEFAULT_MU = 0.5
+
+
+def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
+    """A watertight copy of ``mesh`` with outward normals, or an :class:`InvalidInputError`.
+
+    Merges duplicate vertices, removes degenerate and duplicate faces, fills holes that
+    trimesh can fill and fixes the winding; a mesh of negative volume (inward normals) is
+    inverted.
+    """
+    import trimesh
+
+    if not isinstance(mesh, trimesh.Trimesh):
+        raise InvalidInputError(f"{name}: expected a triangle mesh, got {type(mesh).__name__}")
+    if len(mesh.faces) == 0:
+        raise InvalidInputError(f"{name}: the mesh has no faces")
+    m = mesh.copy()
+    m.merge_vertices()
+    m.update_faces(m.nondegenerate_faces())
+    m.update_faces(m.unique_faces())
+    m.remove_unreferenced_vertices()
+    if not m.is_watertight:
+        trimesh.repair.fill_holes(m)
+    if not m.is_watertight:
+        raise InvalidInputError(
+            f"{name}: the mesh is not watertight ({len(m.faces)} faces) and trimesh could "
+            "not repair it; close its holes first"
+        )
+    trimesh.repair.fix_normals(m)
+    if m.volume < 0:
+        m.invert()
+    if not m.volume > 0:
+        raise InvalidInputError(f"{name}: the mesh encloses no volume")
+    return m
+
+
+@dataclass(frozen=True, eq=False)
+class GraspableObject:
+    """A rigid object to grasp.
+
+    Attributes:
+        mesh: a watertight ``trimesh.Trimesh`` with outward normals, metres (see
+            :func:`clean_mesh`; :func:`load_object` applies it).
+        mass: kg.
+        com: ``(3,)`` centre of mass, metres, mesh frame.
+        mu: Coulomb friction coefficient between the object and the pads.
+        name: a label for reports.
+    """
+
+    mesh: Any
+    mass: float
+    com: NDArray = field(default_factory=lambda: np.zeros(3))
+    mu: float = DEFAULT_MU
+    name: str = "object"
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "mass", _validate.real("mass", self.mass, minimum=0.0, strict=True))
+        set_(self, "com", _validate.vector("com", self.com, 3))
+        set_(self, "mu", _validate.real("mu", self.mu, minimum=0.0, strict=True))
+
+    @classmethod
+    def from_mesh(
+        cls,
+        mesh: Any,
+        *,
+        mass: float | None = None,
+        com: ArrayLike | None = None,
+        mu: float = DEFAULT_MU,
+        density: float = DEFAULT_DENSITY,
+        name: str = "object",
+    ) -> GraspableObject:
+        """An object from a mesh, cleaned; mass from ``density`` and COM from the solid
+        (uniform density) unless given."""
+        m = clean_mesh(mesh, name)
+        if mass is None:
+            mass = _validate.real("density", density, minimum=0.0, strict=True) * m.volume
+        return cls(m, mass, m.center_mass if com is None else com, mu, name)
+
+    @cached_property
+    def manifold(self) -> Any:
+        """The mesh as a ``manifold3d.Manifold`` (built once), for CSG."""
+        import manifold3d
+
+        solid = manifold3d.Manifold(
+            manifold3d.Mesh64(
+                vert_properties=np.asarray(self.mesh.vertices, dtype=np.float64),
+                tri_verts=np.asarray(self.mesh.faces, dtype=np.uint64),
+                # Source face ids survive Booleans: patch triangles keep their face's normal.
+                face_id=np.arange(len(self.mesh.faces), dtype=np.uint64),
+            )
+        )  # not as_original(): that would renumber the face ids
+        if solid.status() != manifold3d.Error.NoError:
+            raise InvalidInputError(
+                f"{self.name}: manifold3d rejects the mesh as a solid ({solid.status().name})"
+            )
+        return solid
+
+    @cached_property
+    def face_normals(self) -> NDArray:
+        """``(F, 3)`` outward unit face normals (double precision)."""
+        return np.asarray(self.mesh.face_normals, dtype=float)
+
+    @cached_property
+    def max_edge(self) -> float:
+        """Longest mesh edge, metres (bounds how far a face reaches from its corners)."""
+        return float(self.mesh.edges_unique_length.max())
+
+    @cached_property
+    def extent(self) -> float:
+        """Largest distance from the COM to a vertex, metres (the default torque length)."""
+        return float(np.max(np.linalg.norm(self.mesh.vertices - self.com, axis=1)))
+
+    def transformed(self, R: ArrayLike, p: ArrayLike) -> GraspableObject:
+        """The same object moved rigidly by ``x -> R x + p``."""
+        R = np.asarray(R, dtype=float)
+        p = np.asarray(p, dtype=float)
+        m = self.mesh.copy()
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R, p
+        m.apply_transform(T)
+        return GraspableObject(m, self.mass, R @ self.com + p, self.mu, self.name)
+
+
+def load_object(
+    path: str | Path,
+    *,
+    scale: float = 1.0,
+    mass: float | None = None,
+    com: ArrayLike | None = None,
+    mu: float = DEFAULT_MU,
+    density: float = DEFAULT_DENSITY,
+) -> GraspableObject:
+    """Read a mesh file (STL, OBJ, PLY, OFF, GLB ... anything trimesh reads).
+
+    Args:
+        path: the mesh file.
+        scale: factor to metres applied at load time (0.001 for a mesh in millimetres).
+        mass: kg; default ``density * volume``.
+        com: centre of mass in the scaled mesh frame; default the solid's centroid.
+        mu: friction coefficient.
+        density: kg/m^3, used only when ``mass`` is not given.
+    """
+    import trimesh
+
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidInputError(f"MESH: no such file: {str(path)!r}")
+    scale = _validate.real("scale", scale, minimum=0.0, strict=True)
+    try:
+        mesh = trimesh.load(path, force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise InvalidInputError(f"MESH: cannot read {str(path)!r} as a mesh ({exc})") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise InvalidInputError(f"MESH: {str(path)!r} holds no triangles")
+    mesh.apply_scale(scale)
+    return GraspableObject.from_mesh(
+        mesh, mass=mass, com=com, mu=mu, density=density, name=path.stem
+    )
