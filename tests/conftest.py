@@ -20,3 +20,17 @@ def antipodal(model, r: float = 0.02, axis: int = 2, tangent=(1.0, 0.0, 0.0)) ->
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
+
+
+#: Rows ``(case, min ratio, max ratio, rms)`` of fitted-ellipsoid support functions against
+#: the exact ``h(d)``, appended by the limit-surface tests and printed after the run.
+ELLIPSOID_ERRORS: list[tuple[str, float, float, float]] = []
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    if not ELLIPSOID_ERRORS:
+        return
+    terminalreporter.section("fitted friction ellipsoids vs the exact support function h(d)")
+    terminalreporter.write_line(f"{'case':<44} {'min':>7} {'max':>7} {'rms':>7}")
+    for case, lo, hi, rms in ELLIPSOID_ERRORS:
+        terminalreporter.write_line(f"{case:<44} {lo:7.3f} {hi:7.3f} {rms:7.3f}")

@@ -177,3 +177,69 @@ def test_demo(capsys):
     assert not rows["box_frictionless"]["force_closure"] and rows["can_tripod"]["holds_weight"]
     code, out, _ = run(capsys, "demo")
     assert code == 0 and "golf_ball_soft" in out
+
+
+# ------------------------------------------------------------------------ grasp
+
+
+@pytest.fixture
+def ball_mm(tmp_path):
+    """A 20 mm radius ball saved in millimetres, as CAD exports often are."""
+    import trimesh
+
+    path = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(3, radius=20.0).export(path)
+    return path
+
+
+@pytest.mark.parametrize("model", ["point", "reach", "mfe", "6dfc"])
+def test_grasp_json_every_model(capsys, ball_mm, model):
+    argv = ["grasp", str(ball_mm), "--center", "0", "0", "0", "--axis", "1", "0", "0"]
+    argv += ["--scale", "0.001", "--mass", "0.2", "--model", model, "--json"]
+    code, out, _ = run(capsys, *argv)
+    assert code == 0
+    d = json.loads(out)
+    assert d["resists"] is True and d["model"] == model
+    assert d["object"]["mass"] == 0.2
+    assert [j["jaw"] for j in d["jaws"]] == [0, 1]
+    assert all(j["triangles"] > 0 and j["area"] > 0 for j in d["jaws"])
+    assert set(d["timings_ms"]) == {"patch", "model", "solve", "total"}
+
+
+def test_grasp_text_gripper_file_and_plot(capsys, ball_mm, tmp_path):
+    gripper = tmp_path / "gripper.json"
+    gripper.write_text(json.dumps({"max_force": 2.0, "pad_width": 0.015}))
+    figure = tmp_path / "patch.png"
+    code, out, _ = run(
+        capsys, "grasp", str(ball_mm), "--center", "0", "0", "0", "--axis", "1", "0", "0",
+        "--scale", "0.001", "--mass", "0.5", "--gripper", str(gripper), "--plot", str(figure),
+    )  # fmt: skip
+    assert code == 0
+    assert "does NOT resist" in out  # 2 N of closing force cannot hold 0.5 kg
+    assert "jaw 0:" in out and "time: patch" in out
+    assert figure.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--center", "0", "0", "90"], "miss the object"),
+        (["--center", "0", "0", "0", "--gripper", "nope.json"], "gripper: no such file"),
+        (["--center", "0", "0", "0", "--mu", "-1"], "mu: must be > 0"),
+        (["--center", "0", "0", "0", "--gravity-dir", "0", "0", "0"], "--gravity-dir"),
+        (["--center", "0", "0", "0", "--scale", "0"], "scale"),
+    ],
+)
+def test_grasp_errors_are_one_line(capsys, ball_mm, extra, message):
+    # The last --scale wins, so the case "--scale 0" overrides the millimetres.
+    code, _, err = run(
+        capsys, "grasp", str(ball_mm), "--axis", "1", "0", "0", "--scale", "0.001", *extra
+    )
+    assert code == 2
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_grasp_missing_mesh_file(capsys, tmp_path):
+    argv = ["grasp", str(tmp_path / "x.stl"), "--center", "0", "0", "0", "--axis", "1", "0", "0"]
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and "no such file" in err

@@ -204,6 +204,13 @@ register_qp_solver(QPBackend("piqp", _qpsolvers_backend("piqp"), conic=False))
 register_qp_solver(QPBackend("clarabel", _clarabel_solve, conic=True))
 
 
+#: Above this many variables the default QP back end is Clarabel, not DAQP. DAQP, a dense
+#: active-set method, is the fastest for the small QPs of most grasps but slows sharply
+#: past a few hundred variables and thousands of rows (a REACH grasp of 2 x 154 triangles,
+#: 1,232 variables and 10,472 rows: DAQP 46 s, PIQP 5.3 s, Clarabel 1.8 s, measured).
+DENSE_QP_LIMIT = 200
+
+
 def solve_qp(
     problem: QPProblem, solver: str | None = None, tolerances: Tolerances = tol
 ) -> QPSolution:
@@ -212,14 +219,16 @@ def solve_qp(
     Args:
         problem: the QP.
         solver: a name in :data:`QP_SOLVERS`; default ``"clarabel"`` when the problem
-            has cones, else ``"daqp"`` (falling back to ``"piqp"`` if DAQP fails).
+            has cones or more than :data:`DENSE_QP_LIMIT` variables, else ``"daqp"``
+            (falling back to ``"piqp"`` if DAQP fails).
         tolerances: the feasibility check applied to the answer.
 
     Raises:
         InvalidInputError: unknown solver, or a polyhedral-only solver given cones.
         SolverError: the solver (and its fallback) failed, or returned an infeasible x.
     """
-    name = solver or ("clarabel" if problem.cones else "daqp")
+    large = problem.P.shape[0] > DENSE_QP_LIMIT
+    name = solver or ("clarabel" if problem.cones or large else "daqp")
     if name not in QP_SOLVERS:
         raise InvalidInputError(f"solver: must be one of {', '.join(QP_SOLVERS)}; got {name!r}")
     backend = QP_SOLVERS[name]

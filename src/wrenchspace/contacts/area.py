@@ -275,12 +275,12 @@ class Reach:
     """REACH: each patch triangle as its own planar soft point contact.
 
     Attributes:
-        k: keep only the ``k`` largest triangles (their force shares renormalised so the jaw
-            still carries ``f_C,max``); ``None`` keeps all.
+        k: keep only the ``k`` largest triangles (their normal forces scaled up so that
+            the jaw still carries ``f_C,max`` along its closing direction); ``None`` keeps all.
         linearisation, edges, planes: passed to each :class:`~wrenchspace.contacts.SoftPoint`.
 
-    Triangle ``t`` pushes with a normal force up to ``f_C,max`` times its share of the
-    patch's normal force, at its pressure centroid along its normal, with the torsion of a
+    Triangle ``t`` pushes with a normal force up to its normal force in the patch at
+    ``f_C,max``, at its pressure centroid along its normal, with the torsion of a
     uniform disc of its area: ``gamma_t = (2/3) mu sqrt(A_t / pi)``.
     """
 
@@ -302,7 +302,8 @@ class Reach:
         idx = np.arange(patch.n_triangles)
         if self.k is not None and self.k < len(idx):
             idx = np.sort(np.argsort(patch.areas)[::-1][: self.k])
-        share = patch.weights[idx] / patch.weights[idx].sum()
+        w = patch.weights[idx]
+        share = w / (w @ (patch.normals[idx] @ patch.closing))  # kept ones carry f_C,max
         gamma = (2.0 / 3.0) * mu * np.sqrt(patch.areas[idx] / np.pi)
         n = patch.normals[idx]
         x_axis, y_axis = patch.R[:, 0], patch.R[:, 1]

@@ -1,0 +1,178 @@
+"""Friction limit surfaces: closed forms of flat patches (REFERENCES.md), the exact support
+function, the ellipsoid fit, its fallback, and the tangent-plane linearisation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from conftest import ELLIPSOID_ERRORS
+from wrenchspace.errors import InvalidInputError
+from wrenchspace.grasps import ParallelJawGrasp
+from wrenchspace.grippers import YUMI
+from wrenchspace.limit_surface import (
+    PatchFriction,
+    ellipsoid_error,
+    fit_ellipsoid,
+    limit_surface,
+    sample_6dfc,
+    sample_dense,
+    tangent_planes,
+    unit_directions,
+)
+from wrenchspace.objects import GraspableObject
+from wrenchspace.patch import contact_patches
+
+MU, A_DISC = 0.5, 0.01
+
+
+def disc(pressure: str, n: int = 2000) -> PatchFriction:
+    """A flat disc of radius A_DISC at unit normal force: n equal-area cells (a sunflower
+    lattice), weighted by the pressure profile."""
+    r = np.sqrt((np.arange(n) + 0.5) / n) * A_DISC
+    th = np.arange(n) * np.pi * (3 - np.sqrt(5))
+    p = {"uniform": np.ones(n), "paraboloid": 1 - (r / A_DISC) ** 2}[pressure]
+    pts = np.column_stack([r * np.cos(th), r * np.sin(th), np.zeros(n)])
+    return PatchFriction(pts, np.tile([0, 0, 1.0], (n, 1)), MU * p / p.sum(), A_DISC)
+
+
+def square(side: float = 0.02, n: int = 60) -> PatchFriction:
+    c = (np.arange(n) + 0.5) / n * side - side / 2
+    X, Y = np.meshgrid(c, c)
+    pts = np.column_stack([X.ravel(), Y.ravel(), np.zeros(n * n)])
+    return PatchFriction(pts, np.tile([0, 0, 1.0], (n * n, 1)), np.full(n * n, MU / n**2), side)
+
+
+E_TZ = np.array([[0, 0, 0, 0, 0, 1.0]])
+E_FX = np.array([[1.0, 0, 0, 0, 0, 0]])
+
+
+@pytest.mark.parametrize(("pressure", "c"), [("uniform", 2 / 3), ("paraboloid", 8 / 15)])
+def test_flat_disc_extreme_points(pressure, c):
+    # REFERENCES.md: tau_max = c mu N a (uniform 2/3, paraboloid 8/15); |f_t| = mu N.
+    fr = disc(pressure)
+    assert fr.spin_torque == pytest.approx(c * MU * A_DISC, rel=2e-3)
+    W = sample_6dfc(fr, rng=1)
+    # Pure translations of a flat patch give exactly mu N.
+    np.testing.assert_allclose(np.linalg.norm(W[150:, :3], axis=1), MU, rtol=1e-12)
+    ls = fit_ellipsoid(W, fr.length, friction=fr)
+    assert ls.dim == 3  # a planar patch: f_x, f_y, tau_z
+    assert ls.method == "least-squares+calibrated"
+    assert ls.support(E_TZ)[0] == pytest.approx(c * MU * A_DISC, rel=0.02)
+    assert ls.support(E_FX)[0] == pytest.approx(MU, rel=0.02)
+    plain = fit_ellipsoid(W, fr.length)  # the paper's fit, without calibration
+    assert plain.support(E_TZ)[0] == pytest.approx(c * MU * A_DISC, rel=0.08)
+    err = ellipsoid_error(ls, fr)
+    ELLIPSOID_ERRORS.append((f"flat disc, {pressure} (calibrated)", *err.values()))
+    ELLIPSOID_ERRORS.append(
+        (f"flat disc, {pressure} (paper's LS fit)", *ellipsoid_error(plain, fr).values())
+    )
+    assert err["min_ratio"] > 0.9 and err["max_ratio"] < 1.1
+
+
+def test_flat_square_spin_closed_form():
+    # REFERENCES.md: uniform square of side s, tau_max = mu N s (sqrt 2 + ln(1 + sqrt 2)) / 6.
+    fr = square()
+    expected = MU * 0.02 * (np.sqrt(2) + np.log(1 + np.sqrt(2))) / 6
+    assert fr.spin_torque == pytest.approx(expected, rel=1e-3)
+    ls = fit_ellipsoid(sample_6dfc(fr, rng=2), fr.length, friction=fr)
+    assert ls.support(E_TZ)[0] == pytest.approx(expected, rel=0.02)
+    ELLIPSOID_ERRORS.append(("flat square, uniform", *ellipsoid_error(ls, fr).values()))
+
+
+def test_sampled_wrenches_are_support_points(rng):
+    # A wrench of the 6DFC sampler for the twist (v, omega) is minus the support point of
+    # the exact set in the direction d = (v, omega): -w . d = h(d). Brute force: h(d) is at
+    # least d . w for any wrench of the set, here random friction directions per triangle.
+    fr = disc("paraboloid", 300)
+    v, om = rng.normal(size=(40, 3)), rng.normal(size=(40, 3))
+    w = fr.twist_wrenches(v, om)
+    d = np.hstack([v, om])
+    np.testing.assert_allclose(-np.sum(w * d, axis=1), fr.support(d), rtol=1e-12)
+    u = rng.normal(size=(500, 300, 3))
+    u[..., 2] = 0.0
+    u /= np.linalg.norm(u, axis=2, keepdims=True)
+    f = np.einsum("t,kti->ki", fr.weights, u)
+    tau = np.einsum("t,kti->ki", fr.weights, np.cross(fr.points, u))
+    inside = np.hstack([f, tau])
+    assert np.all(inside @ d.T <= fr.support(d)[None, :] + 1e-15)
+
+
+def _patch(mesh, grasp=None):
+    o = GraspableObject.from_mesh(mesh, mass=0.1)
+    return contact_patches(o, grasp or ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1]), YUMI)[0]
+
+
+def test_curved_patch_gives_rotated_6d_ellipsoid_that_resists_tangent_torque():
+    # A pad across a cylinder whose axis is tilted in the pad plane: the patch is curved
+    # (6D samples) and its ellipsoid is not axis-aligned in the patch frame.
+    cyl = trimesh.creation.cylinder(radius=0.008, height=0.06, sections=96)
+    cyl.apply_transform(trimesh.transformations.rotation_matrix(0.5, [1, 0, 0]))
+    p = _patch(cyl)
+    ls, fr = limit_surface(p, MU, rng=3)
+    assert ls.dim == 6
+    Ad = np.abs(ls.A) / np.sqrt(np.outer(np.diag(ls.A), np.diag(ls.A)))
+    assert np.max(Ad - np.eye(6)) > 0.05  # correlation between components
+    flat_ls, flat_fr = limit_surface(_patch(trimesh.creation.box([0.03] * 3)), MU, rng=3)
+    assert flat_ls.dim == 3
+    e_tx = np.array([[0, 0, 0, 1.0, 0, 0]])
+    e_ty = np.array([[0, 0, 0, 0, 1.0, 0]])
+    # Exact and fitted: the curved patch resists torque about a tangent axis ...
+    assert max(fr.support(e_tx)[0], fr.support(e_ty)[0]) > 1e-4
+    assert max(ls.support(e_tx)[0], ls.support(e_ty)[0]) > 1e-4
+    # ... the flat one only up to its eps (the exact set has none).
+    assert flat_fr.support(e_tx)[0] < 1e-12
+    assert flat_ls.support(e_tx)[0] <= 1.01 * flat_ls.eps * flat_ls.length
+    ELLIPSOID_ERRORS.append(("tilted cylinder patch, 6D", *ellipsoid_error(ls, fr).values()))
+
+
+def test_sphere_patch_error_report_and_dense_sampler():
+    p = _patch(trimesh.creation.icosphere(4, radius=0.01))
+    fr = PatchFriction.from_patch(p, MU)
+    for name, W in (
+        ("6dfc sampler", sample_6dfc(fr, rng=4)),
+        ("dense sampler", sample_dense(fr, 14, 14)),
+    ):
+        ls = fit_ellipsoid(W, fr.length, friction=fr)
+        err = ellipsoid_error(ls, fr)
+        ELLIPSOID_ERRORS.append((f"sphere patch, {name}", *err.values()))
+        # Curved patches are further from an ellipsoid than flat ones (the table printed
+        # after the run has the numbers); bound the error loosely here.
+        assert 0.8 < err["min_ratio"] <= err["max_ratio"] < 1.5
+        assert np.all(np.linalg.eigvalsh(ls.A) > 0)
+
+
+def test_hyperboloid_is_detected_and_replaced():
+    # Samples on a hyperbola-like saddle: the least-squares quadric is indefinite.
+    rng = np.random.default_rng(5)
+    t = rng.uniform(-1.5, 1.5, 200)
+    W = np.zeros((200, 6))
+    W[:, 0], W[:, 1] = np.cosh(t), np.sinh(t)
+    W[:, 0] *= rng.choice([-1, 1], 200)
+    W[:, 2] = 0.05 * rng.normal(size=200)
+    ls = fit_ellipsoid(W, 1.0)
+    assert ls.method == "moment"
+    assert np.all(np.linalg.eigvalsh(ls.A) > 0)
+
+
+def test_fit_input_errors():
+    with pytest.raises(InvalidInputError, match="samples"):
+        fit_ellipsoid(np.zeros((10, 5)))
+    with pytest.raises(InvalidInputError, match="zero"):
+        fit_ellipsoid(np.zeros((50, 6)))
+    with pytest.raises(InvalidInputError, match="cannot fit"):
+        fit_ellipsoid(np.random.default_rng(0).normal(size=(10, 6)))
+
+
+def test_tangent_planes_contain_the_ellipsoid(rng):
+    fr = disc("uniform", 500)
+    ls = fit_ellipsoid(sample_6dfc(fr, rng=6), fr.length, friction=fr)
+    x, normals = tangent_planes(ls)
+    np.testing.assert_allclose(ls.value(x), 1.0, rtol=1e-9)  # points on the ellipsoid
+    np.testing.assert_allclose(np.sum(x * normals, axis=1), 1.0, rtol=1e-9)
+    inside = rng.normal(size=(2000, 6))
+    inside /= np.sqrt(ls.value(inside))[:, None]  # on the surface
+    assert np.all(inside @ normals.T <= 1 + 1e-9)
+    U, inradius = unit_directions()
+    assert len(U) == 136 and inradius == pytest.approx(0.7887, abs=1e-4)
