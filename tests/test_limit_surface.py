@@ -55,7 +55,7 @@ def test_flat_disc_extreme_points(pressure, c):
     assert fr.spin_torque == pytest.approx(c * MU * A_DISC, rel=2e-3)
     W = sample_6dfc(fr, rng=1)
     # Pure translations of a flat patch give exactly mu N.
-    np.testing.assert_allclose(np.linalg.norm(W[150:, :3], axis=1), MU, rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(W[100:, :3], axis=1), MU, rtol=1e-12)
     ls = fit_ellipsoid(W, fr.length, friction=fr)
     assert ls.dim == 3  # a planar patch: f_x, f_y, tau_z
     assert ls.method == "least-squares+calibrated"

@@ -170,14 +170,38 @@ def test_clip_and_pressed_integral_agree_with_brute_force(rng):
     # Brute force: Monte Carlo over each triangle of max(a, 0) and of the clipped area.
     tris = rng.normal(size=(20, 3, 3))
     a = rng.normal(size=(20, 3))
-    closed = pressed_area_integral(a)
+    closed, frac = pressed_area_integral(a)
     u = rng.random((200000, 2))
     u = np.where(u.sum(1, keepdims=True) > 1, 1 - u, u)
     bary = np.column_stack([1 - u.sum(1), u])
     mc = np.maximum(bary @ a.T, 0).mean(axis=0)
     np.testing.assert_allclose(closed, mc, atol=5e-3)
+    np.testing.assert_allclose(frac, ((bary @ a.T) > 0).mean(axis=0), atol=5e-3)
     clipped, vals, src = clip_below(tris, a)
     area = lambda t: 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)  # noqa: E731
     integral = np.bincount(src, area(clipped) * vals.sum(1) / 3, minlength=20)
     np.testing.assert_allclose(integral, area(tris) * closed, rtol=1e-9, atol=1e-12)
     assert np.all(vals >= -1e-12)
+
+
+@pytest.mark.parametrize("shape", ["sphere", "edge", "corner", "cylinder"])
+def test_csg_and_clipping_give_the_same_patches(shape, rng):
+    # Two independent routes to the patch: manifold3d's Boolean and numpy clipping.
+    meshes = {
+        "sphere": trimesh.creation.icosphere(3, radius=0.015),
+        "edge": trimesh.creation.box([0.03] * 3),
+        "corner": trimesh.creation.box([0.02, 0.025, 0.03]),
+        "cylinder": trimesh.creation.cylinder(radius=0.01, height=0.04, sections=48),
+    }
+    o = obj(meshes[shape])
+    for _ in range(8):
+        axis, approach = rng.normal(size=(2, 3))
+        g = ParallelJawGrasp(rng.normal(scale=0.002, size=3), axis, approach)
+        try:
+            a = contact_patches(o, g, YUMI, method="csg")
+        except NoContactError:
+            with pytest.raises(NoContactError):
+                contact_patches(o, g, YUMI, method="clip")
+            continue
+        b = contact_patches(o, g, YUMI, method="clip")
+        np.testing.assert_allclose(_summary(b), _summary(a), rtol=1e-7, atol=1e-10)

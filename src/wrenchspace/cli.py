@@ -249,6 +249,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         exact=args.exact,
         solver=args.solver,
         rng=args.seed,
+        patch_method=args.patch,
     )
     out = result.to_dict()
     if args.plot:
@@ -519,6 +520,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="exact conic constraints (Clarabel) instead of the linearisations",
     )
     gp.add_argument("--reach-k", type=int, metavar="K", help="reach: keep the K largest triangles")
+    gp.add_argument(
+        "--patch",
+        choices=("csg", "clip"),
+        default="csg",
+        help="how patches are cut from the mesh: csg (manifold3d Boolean, default) or clip "
+        "(numpy clipping of the faces under the pads; same patches, faster on big meshes)",
+    )
     gp.add_argument("--seed", type=int, default=0, help="seed of the limit-surface sampler")
     gp.add_argument("--solver", metavar="NAME", help="QP back end: daqp, piqp or clarabel")
     gp.add_argument("--plot", metavar="FILE", help="save the pressure map and cone projection")

@@ -59,6 +59,7 @@ def jaw_contacts(
     force: float | None = None,
     mu: float | None = None,
     rng=None,
+    patch_method: str = "csg",
 ) -> JawContacts:
     """Patches and contacts of a parallel-jaw grasp.
 
@@ -71,6 +72,8 @@ def jaw_contacts(
             are computed at this force.
         mu: friction coefficient (default the object's).
         rng: generator or seed for the limit-surface sampler.
+        patch_method: ``"csg"`` (manifold3d) or ``"clip"`` (numpy), see
+            :func:`~wrenchspace.patch.contact_patches`.
 
     Raises:
         NoContactError: a pad misses the object (see :func:`~wrenchspace.patch.contact_patches`).
@@ -84,7 +87,7 @@ def jaw_contacts(
         else _validate.real("force", force, minimum=0, strict=True)
     )
     t0 = time.perf_counter()
-    patches = contact_patches(obj, grasp, gripper, F)
+    patches = contact_patches(obj, grasp, gripper, F, method=patch_method)
     t1 = time.perf_counter()
     contacts = tuple(c for p in patches for c in model.contacts(p, mu, F, rng))
     cgrasp = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
@@ -150,11 +153,13 @@ def resists_gravity(
     exact: bool = False,
     solver: str | None = None,
     rng=None,
+    patch_method: str = "csg",
 ) -> JawResult:
     """Whether a parallel-jaw grasp holds the object's weight (6DFC paper, eq. IV.3).
 
     Args:
-        obj, grasp, gripper, model, force, mu, rng: as for :func:`jaw_contacts`.
+        obj, grasp, gripper, model, force, mu, rng, patch_method: as for
+            :func:`jaw_contacts`.
         gravity: gravity in the mesh frame, m/s^2.
         exact: use each contact model's exact cone (Clarabel) instead of its linearisation.
         solver: the QP back end (default DAQP, or Clarabel for exact cones).
@@ -164,7 +169,9 @@ def resists_gravity(
         SolverError: the QP failed (never reported as not resisting).
     """
     t0 = time.perf_counter()
-    jc = jaw_contacts(obj, grasp, gripper, model, force=force, mu=mu, rng=rng)
+    jc = jaw_contacts(
+        obj, grasp, gripper, model, force=force, mu=mu, rng=rng, patch_method=patch_method
+    )
     g = _validate.vector("gravity", gravity, 3)
     cgrasp = jc.grasp.exact() if exact else jc.grasp
     t1 = time.perf_counter()

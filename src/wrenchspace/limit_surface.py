@@ -131,8 +131,8 @@ class PatchFriction:
 
 def sample_6dfc(
     friction: PatchFriction,
-    k1: int = 150,
-    k2: int = 50,
+    k1: int = 100,
+    k2: int = 40,
     r: float | None = None,
     rng=None,
 ) -> NDArray:
@@ -362,8 +362,8 @@ def limit_surface(
     patch: ContactPatch,
     mu: float,
     *,
-    k1: int = 150,
-    k2: int = 50,
+    k1: int = 100,
+    k2: int = 40,
     r: float | None = None,
     rng=None,
     sampler: str = "6dfc",

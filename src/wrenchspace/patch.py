@@ -36,7 +36,6 @@ from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from . import _validate
 from .errors import NoContactError
@@ -136,20 +135,51 @@ class ContactPatch:
         return float(np.max(np.linalg.norm(self.triangles - self.p, axis=-1)))
 
 
-def pressed_area_integral(a: NDArray) -> NDArray:
-    """``(1/A) * integral of max(a, 0)`` over triangles, for linear ``a`` with corner values
-    ``a`` (``(m, 3)``): exact, closed form (the clipped corner is a similar triangle)."""
-    s = np.sort(a, axis=1)
+def pressed_area_integral(a: NDArray, presorted: bool = False) -> tuple[NDArray, NDArray]:
+    """Per triangle with linear ``a`` of corner values ``a`` (``(m, 3)``): the exact
+    ``(1/A) * integral of max(a, 0)`` and the area fraction where ``a > 0`` (the first
+    one's derivative with respect to a constant added to ``a``). Closed form: the clipped
+    corner is a triangle similar to the whole.
+
+    ``presorted``: the rows of ``a`` are already in ascending order (adding a constant to
+    every corner, as the depth search does, keeps that order)."""
+    s = a if presorted else np.sort(a, axis=1)
     a1, a2, a3 = s[:, 0], s[:, 1], s[:, 2]
-    out = np.where(a1 >= 0.0, s.mean(axis=1), 0.0)
+    mean = (a1 + a2 + a3) / 3.0
+    value = np.where(a1 >= 0.0, mean, 0.0)
+    frac = np.where(a1 >= 0.0, 1.0, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         one_out = (a1 < 0.0) & (a2 >= 0.0)
-        frac1 = a1 * a1 / ((a1 - a2) * (a1 - a3))
-        out = np.where(one_out, s.mean(axis=1) - frac1 * a1 / 3.0, out)
+        cut = a1 * a1 / ((a1 - a2) * (a1 - a3))  # area fraction of the cut-off corner
+        value = np.where(one_out, mean - cut * a1 / 3.0, value)
+        frac = np.where(one_out, 1.0 - cut, frac)
         two_out = (a2 < 0.0) & (a3 > 0.0)
-        frac3 = a3 * a3 / ((a3 - a1) * (a3 - a2))
-        out = np.where(two_out, frac3 * a3 / 3.0, out)
-    return out
+        kept = a3 * a3 / ((a3 - a1) * (a3 - a2))  # area fraction of the pressed corner
+        value = np.where(two_out, kept * a3 / 3.0, value)
+        frac = np.where(two_out, kept, frac)
+    return value, frac
+
+
+def _depth_for_force(pad_area: NDArray, base: NDArray, force: float, max_depth: float) -> float:
+    """The depth ``d`` at which ``sum pad_area * pressed_area_integral(base + d) = force``.
+
+    The pad force is convex and increasing in ``d`` (an integral of positive parts of
+    functions linear in ``d``), so Newton's method started at ``max_depth``, where the force
+    exceeds ``force``, descends monotonically onto the root; bisection guards the steps
+    where the derivative vanishes."""
+    s = np.sort(base, axis=1)
+    lo, d = 0.0, max_depth
+    for _ in range(60):
+        value, frac = pressed_area_integral(s + d, presorted=True)
+        excess = float(pad_area @ value) - force
+        if abs(excess) <= 1e-12 * force:
+            break
+        slope = float(pad_area @ frac)
+        if excess < 0.0:
+            lo = d
+        step = d - excess / slope if slope > 0.0 else 0.5 * (lo + d)
+        d = step if lo < step <= max_depth else 0.5 * (lo + d)
+    return d
 
 
 def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -196,7 +226,10 @@ def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
 
 
 def _slabs(
-    obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGripper
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    local: NDArray | None = None,
 ) -> list[tuple[float, float]]:
     """Ranges of ``s`` (along the axis) that hold each jaw's first touch plus ``max_depth``.
 
@@ -207,7 +240,8 @@ def _slabs(
     the other side. Overlapping slabs (thin parts) are merged.
     """
     o, w, h = gripper.max_opening, gripper.pad_width, gripper.pad_height
-    local = (obj.mesh.vertices - grasp.center) @ grasp.rotation
+    if local is None:  # mesh vertices in the grasp frame
+        local = (obj.mesh.vertices - grasp.center) @ grasp.rotation
     s, y, z = local[:, 0], np.abs(local[:, 1]), np.abs(local[:, 2])
     L = obj.max_edge
     near = (y <= 0.5 * w + L) & (z <= 0.5 * h + L)
@@ -227,18 +261,24 @@ def _slabs(
     return [(a0, b1)] if b0 >= a1 else out
 
 
-def _sweep(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGripper):
-    """The object inside the slabs of the box swept by the pads: vertices, object
-    triangles and their source face ids (manifold3d, one Boolean for both jaws)."""
+def _miss(grasp: ParallelJawGrasp, gripper: ParallelJawGripper) -> NoContactError:
+    return NoContactError(
+        f"grasp: the pads ({gripper.pad_width:g} m x {gripper.pad_height:g} m) miss the "
+        f"object along the closing line through {grasp.center.tolist()} "
+        f"(axis {grasp.axis.tolist()})"
+    )
+
+
+def _sweep_csg(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGripper):
+    """The object's surface inside the slabs of the box swept by the pads, by manifold3d
+    (one Boolean for both jaws): object triangles' corners, their source face ids, and
+    the extent along the axis of the whole intersection."""
     import manifold3d
 
     w, h = gripper.pad_width, gripper.pad_height
     slabs = _slabs(obj, grasp, gripper)
     if not slabs:
-        raise NoContactError(
-            f"grasp: the pads ({w:g} m x {h:g} m) miss the object along the closing line "
-            f"through {grasp.center.tolist()} (axis {grasp.axis.tolist()})"
-        )
+        raise _miss(grasp, gripper)
     boxes = [
         manifold3d.Manifold.cube([b - a, w, h], True).translate([0.5 * (a + b), 0.0, 0.0])
         for a, b in slabs
@@ -249,10 +289,7 @@ def _sweep(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGr
     mesh = solid.to_mesh64()
     tri = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
     if not len(tri):
-        raise NoContactError(
-            f"grasp: the pads ({w:g} m x {h:g} m) miss the object along the closing line "
-            f"through {grasp.center.tolist()} (axis {grasp.axis.tolist()})"
-        )
+        raise _miss(grasp, gripper)
     V = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
     run_start = np.asarray(mesh.run_index) // 3
     mine = np.zeros(len(tri), dtype=bool)
@@ -260,7 +297,42 @@ def _sweep(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGr
         if rid != box.original_id():
             mine[a:b] = True
     face_id = np.asarray(mesh.face_id, dtype=np.int64)
-    return V, tri[mine], face_id[mine]
+    s = (V - grasp.center) @ grasp.axis
+    return V[tri[mine]], face_id[mine], float(s.min()), float(s.max())
+
+
+def _sweep_clip(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGripper):
+    """The same as :func:`_sweep_csg` by clipping the mesh triangles near the pads'
+    footprint against its four side planes in numpy (no Boolean): an independent route
+    to the same surface, and faster on large meshes."""
+    w, h = gripper.pad_width, gripper.pad_height
+    local = (obj.mesh.vertices - grasp.center) @ grasp.rotation
+    slabs = _slabs(obj, grasp, gripper, local)
+    # A face that meets the footprint has every corner within one edge length of it; keep
+    # those, and of them the ones that reach into a slab.
+    L = obj.max_edge
+    near = (np.abs(local[:, 1]) <= 0.5 * w + L) & (np.abs(local[:, 2]) <= 0.5 * h + L)
+    faces = obj.mesh.faces
+    idx = np.flatnonzero(near[faces].all(axis=1))
+    s_face = local[faces[idx], 0]
+    lo, hi = s_face.min(axis=1), s_face.max(axis=1)
+    in_slab = np.zeros(len(idx), dtype=bool)
+    for a, b in slabs:
+        in_slab |= (lo <= b) & (hi >= a)
+    idx = idx[in_slab]
+    tris = local[faces[idx]]
+    for axis, bound in ((1, 0.5 * w), (1, -0.5 * w), (2, 0.5 * h), (2, -0.5 * h)):
+        a = bound - tris[:, :, axis] if bound > 0 else tris[:, :, axis] - bound
+        tris, _, src = clip_below(tris, a)
+        idx = idx[src]
+    if not len(tris):
+        raise _miss(grasp, gripper)
+    s = tris[:, :, 0]
+    corners = tris @ grasp.rotation.T + grasp.center
+    return corners, idx, float(s.min()), float(s.max())
+
+
+_SWEEPS = {"csg": _sweep_csg, "clip": _sweep_clip}
 
 
 def contact_patches(
@@ -268,6 +340,7 @@ def contact_patches(
     grasp: ParallelJawGrasp,
     gripper: ParallelJawGripper,
     force: float | None = None,
+    method: str = "csg",
 ) -> tuple[ContactPatch, ContactPatch]:
     """The contact patches of both jaws at the closing force ``force``.
 
@@ -275,6 +348,9 @@ def contact_patches(
         obj: the object (its manifold3d solid is built once and cached).
         grasp: the grasp pose, object frame.
         gripper: the gripper; ``force`` defaults to its ``max_force``.
+        method: ``"csg"``: the pads' swept box intersected with the object by manifold3d
+            (REACH's construction); ``"clip"``: the mesh triangles clipped to the pads'
+            footprint in numpy. Both give the same patch (tested).
 
     Raises:
         NoContactError: a pad misses the object, touches no surface facing it, or the
@@ -285,19 +361,18 @@ def contact_patches(
         if force is None
         else _validate.real("force", force, minimum=0, strict=True)
     )
-    V, tri, face_id = _sweep(obj, grasp, gripper)
-    s_all = (V - grasp.center) @ grasp.axis
+    sweep = _SWEEPS[_validate.choice("method", method, tuple(_SWEEPS))]
+    corners, face_id, s_min, s_max = sweep(obj, grasp, gripper)
     half = 0.5 * gripper.max_opening
     margin = 1e-9 * max(gripper.max_opening, 1.0)
-    if s_all.min() <= -half + margin or s_all.max() >= half - margin:
+    if s_min <= -half + margin or s_max >= half - margin:
         raise NoContactError(
             f"grasp: the object is wider than the opening ({gripper.max_opening:g} m) "
             f"along the closing line through {grasp.center.tolist()}"
         )
     n_in = -obj.face_normals[face_id]
-    corners = V[tri]
     return tuple(  # type: ignore[return-value]
-        _jaw_patch(j, grasp, gripper, F, corners, n_in, s_all) for j in (0, 1)
+        _jaw_patch(j, grasp, gripper, F, corners, n_in, (s_min, s_max)) for j in (0, 1)
     )
 
 
@@ -308,11 +383,10 @@ def _jaw_patch(
     force: float,
     corners: NDArray,
     n_in: NDArray,
-    s_all: NDArray,
+    extent: tuple[float, float],
 ) -> ContactPatch:
     a_dir = grasp.closing_direction(jaw)
-    sign = 1.0 if jaw == 0 else -1.0
-    s0 = sign * (s_all.min() if jaw == 0 else s_all.max())  # first touch, along a_dir
+    s0 = extent[0] if jaw == 0 else -extent[1]  # first touch, along a_dir
     cos = n_in @ a_dir
     s = (corners - grasp.center) @ a_dir
     base = s0 - s  # penetration at depth 0 (negative: not yet touched)
@@ -324,18 +398,12 @@ def _jaw_patch(
     e2 = corners[:, 2] - corners[:, 0]
     area = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
     k = gripper.stiffness
-
-    def pad_force(d: float) -> float:
-        return float(k * np.sum(cos * area * pressed_area_integral(base + d)))
-
-    f_max = pad_force(gripper.max_depth)
+    pad_area = k * cos * area
+    f_max = float(pad_area @ pressed_area_integral(base + gripper.max_depth)[0])
     if f_max <= force:
         depth, saturated = gripper.max_depth, f_max < force * (1.0 - 1e-9)
     else:
-        depth = brentq(
-            lambda d: pad_force(d) - force, 0.0, gripper.max_depth, xtol=1e-12 * gripper.max_depth
-        )
-        saturated = False
+        depth, saturated = _depth_for_force(pad_area, base, force, gripper.max_depth), False
     tris, delta, src = clip_below(corners, base + depth)
     e1 = tris[:, 1] - tris[:, 0]
     e2 = tris[:, 2] - tris[:, 0]

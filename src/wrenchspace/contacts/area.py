@@ -180,8 +180,8 @@ class _EllipsoidRecipe:
         linearisation: ``"tangent-planes"`` or ``"exact"``.
     """
 
-    k1: int = 150
-    k2: int = 50
+    k1: int = 100
+    k2: int = 40
     r: float | None = None
     sampler: str = "6dfc"
     calibrate: bool = True

@@ -1,0 +1,151 @@
+"""Speed of parallel-jaw grasp analysis with area contacts (the shape of the 6DFC paper's
+Fig. 3(c, d)).
+
+Run:  python benchmarks/bench_area.py  [--grasps N] [--quick]
+
+One BLAS thread (one core). Three tables, in Markdown (recorded in benchmarks/README.md):
+
+1. per-grasp time of each model (patches, limit surfaces / wrench sets, QP) against the
+   number of patch triangles, on spheres of radius 20 mm meshed ever finer, for random
+   grasps through the centre (median over ``--grasps`` grasps);
+2. the 6DFC sampler against the dense sampler (Xu et al.) at equal numbers of wrenches:
+   time to sample, and the fitted ellipsoid's RMS support-function error;
+3. the QP stage of 6DFC against REACH with every triangle, on the same patches.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+import trimesh  # noqa: E402
+
+import wrenchspace as ws  # noqa: E402
+from wrenchspace.contacts.area import FrictionCone6D, Reach, area_model  # noqa: E402
+from wrenchspace.geometry import sample_unit_vectors  # noqa: E402
+from wrenchspace.grasps import ParallelJawGrasp, weight_wrench  # noqa: E402
+from wrenchspace.grippers import YUMI  # noqa: E402
+from wrenchspace.jaws import jaw_contacts, resists_gravity  # noqa: E402
+from wrenchspace.limit_surface import (  # noqa: E402
+    PatchFriction,
+    ellipsoid_error,
+    fit_ellipsoid,
+    sample_6dfc,
+    sample_dense,
+)
+from wrenchspace.objects import GraspableObject  # noqa: E402
+from wrenchspace.patch import contact_patches  # noqa: E402
+from wrenchspace.quality import wrench_resistance  # noqa: E402
+
+
+def grasps(n: int, rng) -> list[ParallelJawGrasp]:
+    axes = sample_unit_vectors(n, rng)
+    hints = sample_unit_vectors(n, rng)
+    return [ParallelJawGrasp([0, 0, 0], a, h) for a, h in zip(axes, hints, strict=True)]
+
+
+def per_model(n_grasps: int, quick: bool) -> None:
+    rng = np.random.default_rng(0)
+    gs = grasps(n_grasps, rng)
+    models = {
+        "point": area_model("point"),
+        "reach k=10": Reach(k=10),
+        "mfe": area_model("mfe"),
+        "6dfc": area_model("6dfc"),
+        "6dfc exact": "6dfc-exact",
+    }
+    print(
+        "| mesh faces | patch triangles (per jaw) | model | patch ms | model ms | QP ms "
+        "| total ms |"
+    )
+    print("|---:|---:|---|---:|---:|---:|---:|")
+    for sub in (2, 3, 4) if quick else (2, 3, 4, 5):
+        obj = GraspableObject.from_mesh(
+            trimesh.creation.icosphere(sub, radius=0.02), mass=0.2, mu=0.5
+        )
+        tris = np.median([contact_patches(obj, g, YUMI)[0].n_triangles for g in gs])
+        for name, model in models.items():
+            exact = model == "6dfc-exact"
+            m = area_model("6dfc") if exact else model
+            resists_gravity(obj, gs[0], YUMI, m, rng=0, exact=exact)  # warm the caches
+            t = [resists_gravity(obj, g, YUMI, m, rng=0, exact=exact).timings for g in gs]
+            med = {k: 1e3 * float(np.median([x[k] for x in t])) for k in t[0]}
+            print(
+                f"| {len(obj.mesh.faces)} | {tris:.0f} | {name} | {med['patch']:.2f} | "
+                f"{med['model']:.2f} | {med['solve']:.2f} | {med['total']:.2f} |"
+            )
+
+
+def samplers(quick: bool) -> None:
+    obj = GraspableObject.from_mesh(trimesh.creation.icosphere(5, radius=0.02), mass=0.2)
+    patch = contact_patches(obj, ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1]), YUMI)[0]
+    fr = PatchFriction.from_patch(patch, 0.5)
+    print(f"\npatch: {patch.n_triangles} triangles (sphere, 20,480 faces)\n")
+    print("| wrenches | 6DFC sampler ms | dense sampler ms | 6DFC fit rms | dense fit rms |")
+    print("|---:|---:|---:|---:|---:|")
+    for side in (8, 12, 16, 24) if quick else (8, 12, 16, 24, 32):
+        k = side * side
+        k2 = k // 4
+        reps = 20
+        start = time.perf_counter()
+        for i in range(reps):
+            W6 = sample_6dfc(fr, k - k2, k2, rng=i)
+        t6 = (time.perf_counter() - start) / reps
+        start = time.perf_counter()
+        for _ in range(reps):
+            Wd = sample_dense(fr, side, side)
+        td = (time.perf_counter() - start) / reps
+        e6 = ellipsoid_error(fit_ellipsoid(W6, fr.length), fr)["rms"]
+        ed = ellipsoid_error(fit_ellipsoid(Wd, fr.length), fr)["rms"]
+        print(f"| {k} | {1e3 * t6:.2f} | {1e3 * td:.2f} | {e6:.3f} | {ed:.3f} |")
+
+
+def qp_stage(quick: bool) -> None:
+    obj = GraspableObject.from_mesh(
+        trimesh.creation.icosphere(3 if quick else 4, radius=0.02), mass=0.2, mu=0.5
+    )
+    g = ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
+    w = weight_wrench(obj.mass, obj.com, obj.com, (0, 0, -9.81))
+    rows = []
+    for name, model in (("6dfc", FrictionCone6D()), ("reach (all triangles)", Reach())):
+        jc = jaw_contacts(obj, g, YUMI, model, rng=0)
+        _ = jc.grasp.grasp_map, jc.grasp.constraints
+        reps = 50 if name == "6dfc" else 3
+        start = time.perf_counter()
+        for _ in range(reps):
+            r = wrench_resistance(jc.grasp, w)
+        rows.append((name, jc, (time.perf_counter() - start) / reps, r.solver))
+    tri = rows[0][1].patches[0].n_triangles
+    print(f"\npatches: 2 x {tri} triangles (sphere, {len(obj.mesh.faces)} faces)\n")
+    print("| model | variables | inequality rows | solver | QP ms |")
+    print("|---|---:|---:|---|---:|")
+    for name, jc, t, solver in rows:
+        c = jc.grasp.constraints
+        print(f"| {name} | {jc.grasp.n_vars} | {c.F.shape[0]} | {solver} | {1e3 * t:.2f} |")
+    print(f"\nQP stage: 6DFC is {rows[1][2] / rows[0][2]:.0f}x faster than REACH")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grasps", type=int, default=50)
+    parser.add_argument("--quick", action="store_true", help="smaller meshes, fewer sizes")
+    args = parser.parse_args()
+    print(
+        f"Python {platform.python_version()}, numpy {np.__version__}, trimesh "
+        f"{trimesh.__version__}, wrenchspace {ws.__version__}, {platform.machine()}, "
+        "one BLAS thread\n"
+    )
+    per_model(args.grasps, args.quick)
+    samplers(args.quick)
+    qp_stage(args.quick)
+
+
+if __name__ == "__main__":
+    main()
