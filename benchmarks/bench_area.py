@@ -54,12 +54,14 @@ def grasps(n: int, rng) -> list[ParallelJawGrasp]:
 def per_model(n_grasps: int, quick: bool) -> None:
     rng = np.random.default_rng(0)
     gs = grasps(n_grasps, rng)
+    # name -> (model, exact cones, patch route)
     models = {
-        "point": area_model("point"),
-        "reach k=10": Reach(k=10),
-        "mfe": area_model("mfe"),
-        "6dfc": area_model("6dfc"),
-        "6dfc exact": "6dfc-exact",
+        "point": (area_model("point"), False, "csg"),
+        "reach k=10": (Reach(k=10), False, "csg"),
+        "mfe": (area_model("mfe"), False, "csg"),
+        "6dfc": (area_model("6dfc"), False, "csg"),
+        "6dfc, exact cones": (area_model("6dfc"), True, "csg"),
+        "6dfc, clipped patches": (area_model("6dfc"), False, "clip"),
     }
     print(
         "| mesh faces | patch triangles (per jaw) | model | patch ms | model ms | QP ms "
@@ -71,11 +73,10 @@ def per_model(n_grasps: int, quick: bool) -> None:
             trimesh.creation.icosphere(sub, radius=0.02), mass=0.2, mu=0.5
         )
         tris = np.median([contact_patches(obj, g, YUMI)[0].n_triangles for g in gs])
-        for name, model in models.items():
-            exact = model == "6dfc-exact"
-            m = area_model("6dfc") if exact else model
-            resists_gravity(obj, gs[0], YUMI, m, rng=0, exact=exact)  # warm the caches
-            t = [resists_gravity(obj, g, YUMI, m, rng=0, exact=exact).timings for g in gs]
+        for name, (m, exact, route) in models.items():
+            kw = {"rng": 0, "exact": exact, "patch_method": route}
+            resists_gravity(obj, gs[0], YUMI, m, **kw)  # warm the caches
+            t = [resists_gravity(obj, g, YUMI, m, **kw).timings for g in gs]
             med = {k: 1e3 * float(np.median([x[k] for x in t])) for k in t[0]}
             print(
                 f"| {len(obj.mesh.faces)} | {tris:.0f} | {name} | {med['patch']:.2f} | "
@@ -88,7 +89,10 @@ def samplers(quick: bool) -> None:
     patch = contact_patches(obj, ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1]), YUMI)[0]
     fr = PatchFriction.from_patch(patch, 0.5)
     print(f"\npatch: {patch.n_triangles} triangles (sphere, 20,480 faces)\n")
-    print("| wrenches | 6DFC sampler ms | dense sampler ms | 6DFC fit rms | dense fit rms |")
+    print(
+        "| wrenches | 6DFC sampler ms | dense sampler ms | 6DFC rms (calibrated / LS) "
+        "| dense rms (calibrated / LS) |"
+    )
     print("|---:|---:|---:|---:|---:|")
     for side in (8, 12, 16, 24) if quick else (8, 12, 16, 24, 32):
         k = side * side
@@ -102,9 +106,15 @@ def samplers(quick: bool) -> None:
         for _ in range(reps):
             Wd = sample_dense(fr, side, side)
         td = (time.perf_counter() - start) / reps
-        e6 = ellipsoid_error(fit_ellipsoid(W6, fr.length), fr)["rms"]
-        ed = ellipsoid_error(fit_ellipsoid(Wd, fr.length), fr)["rms"]
-        print(f"| {k} | {1e3 * t6:.2f} | {1e3 * td:.2f} | {e6:.3f} | {ed:.3f} |")
+        err = [
+            ellipsoid_error(fit_ellipsoid(W, fr.length, friction=cal), fr)["rms"]
+            for W in (W6, Wd)
+            for cal in (fr, None)
+        ]
+        print(
+            f"| {k} | {1e3 * t6:.2f} | {1e3 * td:.2f} | {err[0]:.3f} / {err[1]:.3f} "
+            f"| {err[2]:.3f} / {err[3]:.3f} |"
+        )
 
 
 def qp_stage(quick: bool) -> None:

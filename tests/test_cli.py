@@ -203,7 +203,7 @@ def test_grasp_json_every_model(capsys, ball_mm, model):
     assert d["object"]["mass"] == 0.2
     assert [j["jaw"] for j in d["jaws"]] == [0, 1]
     assert all(j["triangles"] > 0 and j["area"] > 0 for j in d["jaws"])
-    assert set(d["timings_ms"]) == {"patch", "model", "solve", "total"}
+    assert set(d["timings_ms"]) == {"patch", "model", "solve", "total", "setup"}
 
 
 def test_grasp_text_gripper_file_and_plot(capsys, ball_mm, tmp_path):

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, NoReturn
@@ -213,7 +214,8 @@ def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
     t = out["timings_ms"]
     lines.append(
         f"  time: patch {t['patch']:.2f} ms, model {t['model']:.2f} ms, "
-        f"solve {t['solve']:.2f} ms, total {t['total']:.2f} ms"
+        f"solve {t['solve']:.2f} ms, total {t['total']:.2f} ms "
+        f"(one-off set-up {t['setup']:.0f} ms)"
     )
     return "\n".join(lines)
 
@@ -222,7 +224,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
     from .contacts.area import area_model
     from .grasps import ParallelJawGrasp
     from .grippers import YUMI, read_gripper
-    from .jaws import resists_gravity
+    from .jaws import resists_gravity, warm_up
     from .objects import DEFAULT_MU, load_object
 
     gripper = read_gripper(args.gripper) if args.gripper else YUMI
@@ -236,6 +238,10 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
     )
     grasp = ParallelJawGrasp(np.asarray(args.center) * args.scale, args.axis, args.approach)
     options = {"k": args.reach_k} if args.model == "reach" else {}
+    setup = time.perf_counter()
+    warm_up()
+    _ = obj.manifold  # the mesh's solid, built once per object
+    setup = time.perf_counter() - setup
     g = np.asarray(args.gravity_dir, dtype=float)
     if not np.all(np.isfinite(g)) or not np.linalg.norm(g) > 0:
         raise InvalidInputError(f"--gravity-dir: must be a non-zero direction, got {g.tolist()}")
@@ -252,6 +258,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         patch_method=args.patch,
     )
     out = result.to_dict()
+    out["timings_ms"]["setup"] = 1e3 * setup
     if args.plot:
         from .plotting import grasp_figure
 

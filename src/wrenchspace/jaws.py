@@ -24,7 +24,19 @@ from .objects import GraspableObject
 from .patch import ContactPatch, contact_patches
 from .quality import ResistanceResult, wrench_resistance
 
-__all__ = ["JawContacts", "JawResult", "jaw_contacts", "resists_gravity"]
+__all__ = ["JawContacts", "JawResult", "jaw_contacts", "resists_gravity", "warm_up"]
+
+
+def warm_up(planes: int = 136) -> float:
+    """Build the one-off tables (the tangent-plane directions and their polytope) and load
+    the QP back ends, so that later timings are per grasp. Returns the seconds spent."""
+    import qpsolvers  # noqa: F401  (imported here: its first import is slow)
+
+    from .limit_surface import _unit_set
+
+    start = time.perf_counter()
+    _unit_set(planes)
+    return time.perf_counter() - start
 
 
 @dataclass(frozen=True, eq=False)

@@ -304,16 +304,10 @@ def fit_ellipsoid(
 
 
 @cache
-def unit_directions(n: int = 136) -> tuple[NDArray, float]:
-    """Evenly spread unit vectors of R^6 and the inradius of their hull.
-
-    ``n = 136`` (the default) is the structured set of the 12 axes, the 60 normalised
-    ``+-e_i +- e_j`` and the 64 normalised ``(+-1, ..., +-1)``, whose hull has inradius
-    0.789 (tangent planes at these points over-reach the sphere by at most 27 %). Other
-    ``n`` take the 12 axes and ``n - 12`` seeded uniform directions. The inradius is
-    computed from the hull's facets (Qhull) and cached.
-    """
-    n = _validate.integer("planes", n, minimum=12)
+def _unit_set(n: int) -> tuple[NDArray, float, NDArray]:
+    """The unit directions, their hull's inradius and the tangent polytope's vertices (the
+    polar of the hull: facet ``a.u + b = 0`` gives the vertex ``a / -b``), from one Qhull
+    call, cached."""
     eye = np.eye(6)
     axes = np.vstack([eye, -eye])
     if n == 136:
@@ -326,16 +320,21 @@ def unit_directions(n: int = 136) -> tuple[NDArray, float]:
         U = np.vstack([axes, pairs, corners])
     else:
         U = np.vstack([axes, sample_unit_vectors(n - 12, np.random.default_rng(6), dim=6)])
-    hull = ConvexHull(U)
-    return U, float(-np.max(hull.equations[:, -1]))
-
-
-@cache
-def _tangent_polytope_vertices(n: int) -> NDArray:
-    """Vertices of ``{u : u . u_i <= 1}`` (the polar of the hull of the unit set)."""
-    U, _ = unit_directions(n)
     eq = ConvexHull(U).equations
-    return eq[:, :-1] / (-eq[:, -1:])
+    return U, float(-np.max(eq[:, -1])), eq[:, :-1] / (-eq[:, -1:])
+
+
+def unit_directions(n: int = 136) -> tuple[NDArray, float]:
+    """Evenly spread unit vectors of R^6 and the inradius of their hull.
+
+    ``n = 136`` (the default) is the structured set of the 12 axes, the 60 normalised
+    ``+-e_i +- e_j`` and the 64 normalised ``(+-1, ..., +-1)``, whose hull has inradius
+    0.789 (tangent planes at these points over-reach the sphere by at most 27 %). Other
+    ``n`` take the 12 axes and ``n - 12`` seeded uniform directions. Computed once (Qhull,
+    about 60 ms for 136) and cached.
+    """
+    U, inradius, _ = _unit_set(_validate.integer("planes", n, minimum=12))
+    return U, inradius
 
 
 def tangent_planes(surface: LimitSurface, planes: int = 136) -> tuple[NDArray, NDArray]:
@@ -355,7 +354,7 @@ def tangent_planes(surface: LimitSurface, planes: int = 136) -> tuple[NDArray, N
 
 def tangent_polytope_vertices(surface: LimitSurface, planes: int = 136) -> NDArray:
     """Vertices of the tangent-plane polytope of :func:`tangent_planes` (patch frame)."""
-    return _tangent_polytope_vertices(planes) @ surface.sqrt[1]
+    return _unit_set(_validate.integer("planes", planes, minimum=12))[2] @ surface.sqrt[1]
 
 
 def limit_surface(

@@ -418,13 +418,16 @@ def force_closure(
         return ForceClosureResult(False, rank, 0.0, method)
     P = gws_union(grasp.contacts, grasp.com, grasp.resolved_torque_scale)  # (N, 6)
     N = len(P)
+    # With lambda_k = s + m_k, m_k >= 0, the LP has 7 equality rows and no inequality rows
+    # whatever N (rich area-contact V-views have thousands of generators).
     c = np.zeros(N + 1)
     c[-1] = -1.0
-    A_eq = np.vstack([np.hstack([P.T, np.zeros((6, 1))]), np.append(np.ones(N), 0.0)])
+    A_eq = np.vstack(
+        [np.hstack([P.T, P.sum(axis=0)[:, None]]), np.append(np.ones(N), float(N))]
+    )
     b_eq = np.append(np.zeros(6), 1.0)
-    A_ub = np.hstack([-np.eye(N), np.ones((N, 1))])
     bounds = [(0, None)] * N + [(None, None)]
-    sol = solve_lp(c, A_ub=A_ub, b_ub=np.zeros(N), A_eq=A_eq, b_eq=b_eq, bounds=bounds)
+    sol = solve_lp(c, A_eq=A_eq, b_eq=b_eq, bounds=bounds)
     margin = float(sol.x[-1]) * N if sol.status == "optimal" else 0.0
     return ForceClosureResult(margin > tolerances.closure_margin, rank, max(margin, 0.0), method)
 
