@@ -183,3 +183,17 @@ def test_gripper_json(tmp_path):
         parse_gripper({"max_depth": 0.01})
     with pytest.raises(InvalidInputError, match="no such file"):
         read_gripper(tmp_path / "missing.json")
+
+
+def test_every_metric_accepts_area_contacts():
+    from wrenchspace.jaws import warm_up
+    from wrenchspace.quality import force_closure, task_scale
+
+    assert warm_up() >= 0.0
+    obj = GraspableObject.from_mesh(trimesh.creation.icosphere(2, radius=0.015), mass=0.1)
+    w = weight_wrench(obj.mass, obj.com, obj.com, (0, 0, -9.81))
+    for name in ("point", "mfe", "6dfc"):
+        jc = jaw_contacts(obj, X, YUMI, name, rng=0)
+        assert force_closure(jc.grasp).force_closure  # two area patches span R^6
+        assert task_scale(jc.grasp, -w[None]).q > 1.0
+        assert wrench_resistance(jc.grasp, w).resists

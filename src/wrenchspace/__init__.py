@@ -28,7 +28,12 @@ from .errors import (
     SolverError,
     WrenchSpaceError,
 )
-from .grasps import ContactGrasp
+from .contacts.area import FrictionCone6D, MaxForceEllipsoid, Reach, SoftPointFromPatch
+from .grasps import ContactGrasp, ParallelJawGrasp
+from .grippers import YUMI, ParallelJawGripper, read_gripper
+from .jaws import jaw_contacts, resists_gravity
+from .objects import GraspableObject, load_object
+from .patch import ContactPatch, contact_patches
 from .quality import (
     ferrari_canny,
     force_closure,
@@ -48,20 +53,30 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
 __all__ = [
+    "YUMI",
     "Contact",
     "ContactGrasp",
     "ContactModel",
+    "ContactPatch",
+    "FrictionCone6D",
     "Frictionless",
+    "GraspableObject",
     "InvalidInputError",
+    "MaxForceEllipsoid",
     "MissingDependencyError",
     "NoContactError",
+    "ParallelJawGrasp",
+    "ParallelJawGripper",
     "PointWithFriction",
+    "Reach",
     "SoftPoint",
+    "SoftPointFromPatch",
     "SolverError",
     "Tolerances",
     "WrenchSet",
     "WrenchSpaceError",
     "__version__",
+    "contact_patches",
     "ferrari_canny",
     "force_closure",
     "grasp_caliber",
@@ -69,6 +84,10 @@ __all__ = [
     "grasp_map",
     "gravity_resistance",
     "gws_volume",
+    "jaw_contacts",
+    "load_object",
+    "read_gripper",
+    "resists_gravity",
     "task_scale",
     "tol",
     "wrench_resistance",

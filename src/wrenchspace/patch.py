@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from . import _validate
 from .errors import NoContactError
-from .geometry import contact_frame, transform_points
+from .geometry import contact_frame
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -444,8 +444,3 @@ def _jaw_patch(
         R=R,
         p=p,
     )
-
-
-def transform_patch_points(patch: ContactPatch, points: NDArray) -> NDArray:
-    """Points in the patch frame expressed in the object frame."""
-    return transform_points(patch.R, patch.p, points)
