@@ -2,22 +2,19 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+import pytest
+import trimesh
 
-matplotlib.use("Agg")
+from wrenchspace.errors import InvalidInputError
+from wrenchspace.grasps import ParallelJawGrasp
+from wrenchspace.grippers import YUMI
+from wrenchspace.jaws import jaw_contacts
+from wrenchspace.limit_surface import LimitSurface
+from wrenchspace.objects import GraspableObject
+from wrenchspace.plotting import _pyplot, grasp_figure, plot_friction_cone, plot_patches
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import trimesh  # noqa: E402
-
-from wrenchspace.errors import InvalidInputError  # noqa: E402
-from wrenchspace.grasps import ParallelJawGrasp  # noqa: E402
-from wrenchspace.grippers import YUMI  # noqa: E402
-from wrenchspace.jaws import jaw_contacts  # noqa: E402
-from wrenchspace.limit_surface import LimitSurface  # noqa: E402
-from wrenchspace.objects import GraspableObject  # noqa: E402
-from wrenchspace.plotting import grasp_figure, plot_friction_cone, plot_patches  # noqa: E402
+plt = _pyplot()  # the Agg back end unless one was chosen
 
 
 def test_cone_projection_extents_match_the_ellipsoid():

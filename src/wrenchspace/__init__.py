@@ -21,6 +21,7 @@ from .contacts import (
     SoftPoint,
     WrenchSet,
 )
+from .contacts.area import FrictionCone6D, MaxForceEllipsoid, Reach, SoftPointFromPatch
 from .errors import (
     InvalidInputError,
     MissingDependencyError,
@@ -28,7 +29,6 @@ from .errors import (
     SolverError,
     WrenchSpaceError,
 )
-from .contacts.area import FrictionCone6D, MaxForceEllipsoid, Reach, SoftPointFromPatch
 from .grasps import ContactGrasp, ParallelJawGrasp
 from .grippers import YUMI, ParallelJawGripper, read_gripper
 from .jaws import jaw_contacts, resists_gravity

@@ -422,9 +422,7 @@ def force_closure(
     # whatever N (rich area-contact V-views have thousands of generators).
     c = np.zeros(N + 1)
     c[-1] = -1.0
-    A_eq = np.vstack(
-        [np.hstack([P.T, P.sum(axis=0)[:, None]]), np.append(np.ones(N), float(N))]
-    )
+    A_eq = np.vstack([np.hstack([P.T, P.sum(axis=0)[:, None]]), np.append(np.ones(N), float(N))])
     b_eq = np.append(np.zeros(6), 1.0)
     bounds = [(0, None)] * N + [(None, None)]
     sol = solve_lp(c, A_eq=A_eq, b_eq=b_eq, bounds=bounds)
