@@ -36,9 +36,7 @@ from ..geometry import contact_frame
 from ..limit_surface import (
     LimitSurface,
     PatchFriction,
-    fit_ellipsoid,
-    sample_6dfc,
-    sample_dense,
+    limit_surface,
     tangent_planes,
     tangent_polytope_vertices,
     unit_directions,
@@ -197,13 +195,16 @@ class _EllipsoidRecipe:
 
     def surface(self, patch: ContactPatch, mu: float, rng=None) -> LimitSurface:
         """The patch's fitted friction ellipsoid at unit closing force."""
-        friction = PatchFriction.from_patch(patch, mu)
-        if self.sampler == "6dfc":
-            W = sample_6dfc(friction, self.k1, self.k2, self.r, rng)
-        else:
-            side = max(int(np.ceil(np.sqrt(self.k1 + self.k2))), 1)
-            W = sample_dense(friction, side, side, self.r)
-        return fit_ellipsoid(W, friction.length, friction=friction if self.calibrate else None)
+        return limit_surface(
+            patch,
+            mu,
+            k1=self.k1,
+            k2=self.k2,
+            r=self.r,
+            rng=rng,
+            sampler=self.sampler,
+            calibrate=self.calibrate,
+        )[0]
 
     def contacts(
         self, patch: ContactPatch, mu: float, max_force: float, rng=None
