@@ -1,7 +1,7 @@
 """Speed of parallel-jaw grasp analysis with area contacts (the shape of the 6DFC paper's
 Fig. 3(c, d)).
 
-Run:  python benchmarks/bench_area.py  [--grasps N] [--quick]
+Run:  python benchmarks/bench_area.py  [--grasps N] [--quick] [--plot FILE]
 
 One BLAS thread (one core). Three tables, in Markdown (recorded in benchmarks/README.md):
 
@@ -51,7 +51,7 @@ def grasps(n: int, rng) -> list[ParallelJawGrasp]:
     return [ParallelJawGrasp([0, 0, 0], a, h) for a, h in zip(axes, hints, strict=True)]
 
 
-def per_model(n_grasps: int, quick: bool) -> None:
+def per_model(n_grasps: int, quick: bool) -> list[tuple[float, str, float]]:
     rng = np.random.default_rng(0)
     gs = grasps(n_grasps, rng)
     # name -> (model, exact cones, patch route)
@@ -68,6 +68,7 @@ def per_model(n_grasps: int, quick: bool) -> None:
         "| total ms |"
     )
     print("|---:|---:|---|---:|---:|---:|---:|")
+    rows = []
     for sub in (2, 3, 4) if quick else (2, 3, 4, 5):
         obj = GraspableObject.from_mesh(
             trimesh.creation.icosphere(sub, radius=0.02), mass=0.2, mu=0.5
@@ -82,6 +83,30 @@ def per_model(n_grasps: int, quick: bool) -> None:
                 f"| {len(obj.mesh.faces)} | {tris:.0f} | {name} | {med['patch']:.2f} | "
                 f"{med['model']:.2f} | {med['solve']:.2f} | {med['total']:.2f} |"
             )
+            rows.append((float(tris), name, med["total"]))
+    return rows
+
+
+def plot(rows: list[tuple[float, str, float]], path: str) -> None:
+    """Per-grasp time against patch triangles, one line per model (cf. Fig. 3d)."""
+    from wrenchspace.plotting import _pyplot
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name in dict.fromkeys(r[1] for r in rows):
+        pts = sorted((t, ms) for t, n, ms in rows if n == name)
+        ax.plot(*zip(*pts, strict=True), marker="o", label=name)
+    ax.axhline(10.0, color="0.5", linestyle="--", linewidth=0.8, label="10 ms target")
+    ax.set(
+        xscale="log",
+        xlabel="patch triangles per jaw",
+        ylabel="median ms per grasp (one core)",
+        title="parallel-jaw grasp analysis, per model",
+    )
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    print(f"\nfigure: {path}")
 
 
 def samplers(quick: bool) -> None:
@@ -146,15 +171,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grasps", type=int, default=50)
     parser.add_argument("--quick", action="store_true", help="smaller meshes, fewer sizes")
+    parser.add_argument("--plot", metavar="FILE", help="save time vs triangles as a figure")
     args = parser.parse_args()
     print(
         f"Python {platform.python_version()}, numpy {np.__version__}, trimesh "
         f"{trimesh.__version__}, wrenchspace {ws.__version__}, {platform.machine()}, "
         "one BLAS thread\n"
     )
-    per_model(args.grasps, args.quick)
+    rows = per_model(args.grasps, args.quick)
     samplers(args.quick)
     qp_stage(args.quick)
+    if args.plot:
+        plot(rows, args.plot)
 
 
 if __name__ == "__main__":
