@@ -97,8 +97,11 @@ def plot(rows: list[tuple[float, str, float]], path: str) -> None:
         pts = sorted((t, ms) for t, n, ms in rows if n == name)
         ax.plot(*zip(*pts, strict=True), marker="o", label=name)
     ax.axhline(10.0, color="0.5", linestyle="--", linewidth=0.8, label="10 ms target")
+    ticks = sorted({r[0] for r in rows})
+    ax.set_xscale("log")
+    ax.set_xticks(ticks, [f"{t:.0f}" for t in ticks])
+    ax.minorticks_off()
     ax.set(
-        xscale="log",
         xlabel="patch triangles per jaw",
         ylabel="median ms per grasp (one core)",
         title="parallel-jaw grasp analysis, per model",
