@@ -112,7 +112,7 @@ def test_no_contact_and_too_wide():
     with pytest.raises(NoContactError, match="miss the object"):
         contact_patches(ball, ParallelJawGrasp([0, 0, 0.05], [1, 0, 0]), YUMI)
     big = obj(trimesh.creation.box([0.06, 0.06, 0.06]))
-    with pytest.raises(NoContactError, match="wider than the opening"):
+    with pytest.raises(NoContactError, match="does not fit between the open jaws"):
         contact_patches(big, X, YUMI)
 
 

@@ -16,7 +16,8 @@ not ABB figures. Give your own with a gripper JSON file (:func:`read_gripper`)::
 
     {"name": "my-gripper", "pad_width": 0.02, "pad_height": 0.02,
      "pad_thickness": 0.003, "modulus": 1.0e6, "max_depth": 0.0015,
-     "max_opening": 0.05, "max_force": 20.0}
+     "max_opening": 0.05, "max_force": 20.0, "finger_thickness": 0.008,
+     "finger_length": 0.03, "palm_depth": 0.03}
 
 ``"stiffness"`` (Pa/m) may replace ``"modulus"``; lengths are metres, forces newtons.
 """
@@ -27,6 +28,9 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 from . import _validate
 from .errors import InvalidInputError
@@ -47,7 +51,18 @@ class ParallelJawGripper:
         max_depth: largest pad deformation depth, metres (``<= pad_thickness``).
         max_opening: largest distance between the pads, metres.
         max_force: largest closing force ``f_C,max``, newtons.
+        finger_thickness: thickness of each jaw behind its pad (along the closing axis),
+            metres; with the pad, the jaw's body for collision checks.
+        finger_length: how far each jaw reaches back from its pad (against the approach
+            direction) to the palm, metres.
+        palm_depth: depth of the palm behind the fingers, metres.
         name: a label.
+
+    For collision checks (:mod:`wrenchspace.sampling`) the gripper is three boxes in the
+    grasp frame (x: closing axis, z: approach): each jaw spans
+    ``|x| in [opening/2, opening/2 + pad_thickness + finger_thickness]``,
+    ``|y| <= pad_width/2``, ``z in [-pad_height/2 - finger_length, pad_height/2]``, and the
+    palm joins them behind, ``palm_depth`` deep.
     """
 
     pad_width: float = 0.02
@@ -57,6 +72,9 @@ class ParallelJawGripper:
     max_depth: float = 0.0015
     max_opening: float = 0.05
     max_force: float = 20.0
+    finger_thickness: float = 0.008
+    finger_length: float = 0.03
+    palm_depth: float = 0.03
     name: str = "yumi"
 
     def __post_init__(self) -> None:
@@ -68,6 +86,9 @@ class ParallelJawGripper:
             "max_depth",
             "max_opening",
             "max_force",
+            "finger_thickness",
+            "finger_length",
+            "palm_depth",
         ):
             object.__setattr__(
                 self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
@@ -77,6 +98,17 @@ class ParallelJawGripper:
                 f"max_depth: must be <= pad_thickness ({self.pad_thickness:g} m), "
                 f"got {self.max_depth!r}"
             )
+
+    def boxes(self) -> list[tuple[NDArray, NDArray]]:
+        """The jaws' and the palm's boxes in the grasp frame, each ``(low, high)`` corners."""
+        o, t = 0.5 * self.max_opening, self.pad_thickness + self.finger_thickness
+        w, h = 0.5 * self.pad_width, 0.5 * self.pad_height
+        back = -h - self.finger_length
+        return [
+            (np.array([-o - t, -w, back]), np.array([-o, w, h])),
+            (np.array([o, -w, back]), np.array([o + t, w, h])),
+            (np.array([-o - t, -w, back - self.palm_depth]), np.array([o + t, w, back])),
+        ]
 
     @property
     def stiffness(self) -> float:
@@ -101,6 +133,9 @@ _FIELDS = {
     "max_depth",
     "max_opening",
     "max_force",
+    "finger_thickness",
+    "finger_length",
+    "palm_depth",
 }
 
 

@@ -46,10 +46,12 @@ def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
         raise InvalidInputError(f"{name}: the mesh has no faces")
     m = mesh.copy()
     m.merge_vertices()
-    m.update_faces(m.nondegenerate_faces())
-    m.update_faces(m.unique_faces())
-    m.remove_unreferenced_vertices()
     if not m.is_watertight:
+        # Degenerate and repeated faces only matter to an open mesh (dropping a sliver
+        # from a closed one would open it): remove them, then try to close the holes.
+        m.update_faces(m.nondegenerate_faces())
+        m.update_faces(m.unique_faces())
+        m.remove_unreferenced_vertices()
         trimesh.repair.fill_holes(m)
     if not m.is_watertight:
         raise InvalidInputError(
@@ -140,6 +142,34 @@ class GraspableObject:
     def extent(self) -> float:
         """Largest distance from the COM to a vertex, metres (the default torque length)."""
         return float(np.max(np.linalg.norm(self.mesh.vertices - self.com, axis=1)))
+
+    def stable_poses(
+        self, max_poses: int | None = None, min_probability: float = 0.0
+    ) -> tuple[NDArray, NDArray]:
+        """The object's stable resting poses on a table, most probable first.
+
+        trimesh's quasi-static algorithm after Goldberg et al. (1999): each face of the
+        convex hull on which the COM projects inside is a stable pose, with the probability
+        of the solid angle that drains into it (no sampling, so it is deterministic).
+        Hulls of more than 2,000 faces are simplified first.
+
+        Returns:
+            ``(transforms, probabilities)``: ``(k, 4, 4)`` transforms that place the object
+            on the table ``z = 0`` and their probabilities.
+        """
+        import trimesh
+
+        hull = self.mesh.convex_hull
+        if len(hull.faces) > 2000:
+            hull = hull.simplify_quadric_decimation(face_count=2000)
+        T, prob = trimesh.poses.compute_stable_poses(hull, center_mass=self.com)
+        order = np.argsort(-prob, kind="stable")
+        T, prob = T[order], prob[order]
+        keep = prob >= min_probability
+        T, prob = T[keep], prob[keep]
+        if max_poses is not None:
+            T, prob = T[:max_poses], prob[:max_poses]
+        return T, prob
 
     def transformed(self, R: ArrayLike, p: ArrayLike) -> GraspableObject:
         """The same object moved rigidly by ``x -> R x + p``."""

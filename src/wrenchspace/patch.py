@@ -9,7 +9,8 @@ Boolean grows with its output). Jaw ``j`` first touches the object at the extrem
 ``s_0`` of that solid along its closing direction (both jaws touch at once, assumption 4 of
 the paper) and is then pressed in by a depth ``d``: the pad volume at that depth,
 ``s <= s_0 + d``, overlaps the object in the **contact patch**, the object triangles that
-face the jaw, clipped at the plane ``s = s_0 + d``. ``method="clip"`` finds the same surface
+face the jaw (within :data:`MAX_CONTACT_ANGLE` of its closing direction), clipped at the
+plane ``s = s_0 + d``. ``method="clip"`` finds the same surface
 without a Boolean, by clipping the faces under the footprint against its four side planes.
 
 Pressure (Winkler or mattress foundation): a surface point at penetration
@@ -48,10 +49,20 @@ from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
 
-__all__ = ["ContactPatch", "clip_below", "contact_patches", "pressed_area_integral"]
+__all__ = [
+    "MAX_CONTACT_ANGLE",
+    "ContactPatch",
+    "clip_below",
+    "contact_patches",
+    "pressed_area_integral",
+]
 
-#: A triangle faces a jaw when ``n_t . a`` exceeds this (about 89.9 degrees).
-_FACING = 1e-3
+#: Triangles whose inward normal is further than this from the closing direction are not
+#: pressed: a surface that steep would carry a normal force ``1 / cos`` times the pad's
+#: push (the Winkler pad cannot press a wall parallel to its motion; in reality it slides
+#: off or bulges around it). 80 degrees caps that factor at 5.8.
+MAX_CONTACT_ANGLE = float(np.radians(80.0))
+_FACING = float(np.cos(MAX_CONTACT_ANGLE))
 
 
 @dataclass(frozen=True, eq=False)
@@ -358,7 +369,8 @@ def contact_patches(
 
     Raises:
         NoContactError: a pad misses the object, touches no surface facing it, or the
-            object is wider than the opening along the closing line.
+            object reaches past an open jaw along the closing line (the jaw would land on
+            it).
     """
     F = (
         gripper.max_force
@@ -371,8 +383,9 @@ def contact_patches(
     margin = 1e-9 * max(gripper.max_opening, 1.0)
     if s_min <= -half + margin or s_max >= half - margin:
         raise NoContactError(
-            f"grasp: the object is wider than the opening ({gripper.max_opening:g} m) "
-            f"along the closing line through {grasp.center.tolist()}"
+            f"grasp: the object does not fit between the open jaws (opening "
+            f"{gripper.max_opening:g} m) along the closing line through "
+            f"{grasp.center.tolist()}: a jaw would land on it"
         )
     n_in = -obj.face_normals[face_id]
     return tuple(  # type: ignore[return-value]

@@ -200,7 +200,7 @@ def _daqp_settings(problem: QPProblem) -> dict:
 register_qp_solver(
     QPBackend("daqp", _qpsolvers_backend("daqp", _daqp_settings), conic=False, fallback="piqp")
 )
-register_qp_solver(QPBackend("piqp", _qpsolvers_backend("piqp"), conic=False))
+register_qp_solver(QPBackend("piqp", _qpsolvers_backend("piqp"), conic=False, fallback="clarabel"))
 register_qp_solver(QPBackend("clarabel", _clarabel_solve, conic=True))
 
 
@@ -220,7 +220,7 @@ def solve_qp(
         problem: the QP.
         solver: a name in :data:`QP_SOLVERS`; default ``"clarabel"`` when the problem
             has cones or more than :data:`DENSE_QP_LIMIT` variables, else ``"daqp"``
-            (falling back to ``"piqp"`` if DAQP fails).
+            (falling back to ``"piqp"``, then ``"clarabel"``, if it fails).
         tolerances: the feasibility check applied to the answer.
 
     Raises:

@@ -265,8 +265,10 @@ class SoftPointFromPatch:
         gamma = self.gamma
         if gamma is None:
             gamma = PatchFriction.from_patch(patch, mu).spin_torque
+        # A patch too small to twist (a sliver) still gets a torsion of 1 um: the model's
+        # constraint rows scale with 1 / gamma, and QP solvers fail on 1e12.
         model = SoftPoint(
-            mu, max(gamma, 1e-12), max_force, self.edges, self.linearisation, self.planes
+            mu, max(gamma, 1e-6), max_force, self.edges, self.linearisation, self.planes
         )
         return (Contact(model, patch.R, patch.p),)
 

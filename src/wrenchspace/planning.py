@@ -1,0 +1,229 @@
+"""Grasp planning: rank candidate grasps by reliability in each stable pose, suppress
+near-duplicates, keep the best (6DFC paper, sec. V-C).
+
+For an object resting in each of its most probable stable poses (gravity then points along
+``-z`` of the table, which is a known direction in the object frame), the candidates from
+the antipodal sampler that keep the open gripper above the table are ranked by their Monte
+Carlo reliability (:func:`~wrenchspace.robust.reliability`; the same perturbed samples, the
+same patches and contacts serve every pose and every model). Going down the ranking, a grasp
+is dropped when an already kept grasp is within ``min_distance`` of its centre *and* within
+``min_angle`` of its axis (jaws are symmetric: an axis and its opposite are the same); the
+first ``top`` survive. Equal reliabilities are ordered at random with the seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _validate
+from .contacts.area import AreaModel, area_model
+from .grasps import ParallelJawGrasp
+from .grippers import ParallelJawGripper
+from .objects import GraspableObject
+from .robust import Uncertainty, reliability
+from .sampling import antipodal_grasps, collides_with_table
+
+__all__ = ["Plan", "PlannedGrasp", "PosePlan", "axis_angle", "plan_grasps", "suppress"]
+
+STANDARD_GRAVITY = 9.81
+
+
+def axis_angle(a: NDArray, b: NDArray) -> float:
+    """Angle between two closing axes, radians, in ``[0, pi/2]`` (an axis is its opposite)."""
+    c = abs(float(np.dot(a, b)) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return float(np.arccos(min(1.0, c)))
+
+
+def suppress(
+    grasps: Sequence[ParallelJawGrasp],
+    scores: NDArray,
+    top: int,
+    min_distance: float,
+    min_angle: float,
+    rng,
+) -> list[int]:
+    """Indices of up to ``top`` grasps, best score first, none near a better one.
+
+    Ties are broken by a random key drawn from ``rng``; only grasps with a positive score
+    are returned.
+    """
+    rng = np.random.default_rng(rng)
+    tie = rng.random(len(grasps))
+    order = np.lexsort((tie, -np.asarray(scores, dtype=float)))
+    kept: list[int] = []
+    for i in order:
+        if scores[i] <= 0.0 or len(kept) == top:
+            break
+        g = grasps[i]
+        if all(
+            np.linalg.norm(g.center - grasps[j].center) >= min_distance
+            or axis_angle(g.axis, grasps[j].axis) >= min_angle
+            for j in kept
+        ):
+            kept.append(int(i))
+    return kept
+
+
+@dataclass(frozen=True, eq=False)
+class PlannedGrasp:
+    """One planned grasp: the grasp (object frame), its reliability and 95 % interval."""
+
+    grasp: ParallelJawGrasp
+    q: float
+    low: float
+    high: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready values."""
+        return {**self.grasp.to_dict(), "q": self.q, "low": self.low, "high": self.high}
+
+
+@dataclass(frozen=True, eq=False)
+class PosePlan:
+    """The top grasps of each model in one stable pose.
+
+    Attributes:
+        index: the pose's rank by probability (0: most probable).
+        transform: ``(4, 4)`` places the object on the table ``z = 0``.
+        probability: the pose's probability.
+        gravity: gravity in the object frame, m/s^2.
+        candidates: how many candidates keep the gripper above the table.
+        grasps: model name -> its top grasps, best first.
+    """
+
+    index: int
+    transform: NDArray
+    probability: float
+    gravity: NDArray
+    candidates: int
+    grasps: dict[str, list[PlannedGrasp]]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready values."""
+        return {
+            "index": self.index,
+            "probability": self.probability,
+            "transform": self.transform.tolist(),
+            "gravity": self.gravity.tolist(),
+            "candidates": self.candidates,
+            "grasps": {m: [g.to_dict() for g in gs] for m, gs in self.grasps.items()},
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """Answer of :func:`plan_grasps`."""
+
+    object: str
+    models: tuple[str, ...]
+    poses: list[PosePlan]
+    candidates: list[ParallelJawGrasp]
+    q: NDArray  # (n_models, n_poses, n_candidates); NaN where the gripper hits the table
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready values."""
+        return {
+            "object": self.object,
+            "models": list(self.models),
+            "candidates": len(self.candidates),
+            "settings": self.settings,
+            "poses": [p.to_dict() for p in self.poses],
+        }
+
+
+def plan_grasps(
+    obj: GraspableObject,
+    gripper: ParallelJawGripper,
+    models: AreaModel | str | Sequence[AreaModel | str] = "6dfc",
+    *,
+    poses: int = 3,
+    top: int = 3,
+    candidates: int = 200,
+    robust: int = 10,
+    uncertainty: Uncertainty = Uncertainty(),
+    min_distance: float = 0.005,
+    min_angle: float = float(np.radians(20.0)),
+    rng=0,
+    patch_method: str = "csg",
+    progress: Callable[[int, int], None] | None = None,
+) -> Plan:
+    """Plan parallel-jaw grasps on ``obj`` in its ``poses`` most probable stable poses.
+
+    Args:
+        obj: the object.
+        gripper: the gripper.
+        models: area model(s) or name(s); each gets its own ranking.
+        poses: how many stable poses (most probable first).
+        top: grasps kept per pose and model.
+        candidates: antipodal candidates sampled (shared by all poses).
+        robust: Monte Carlo samples per candidate (``N_r``; 1 with ``uncertainty=NOMINAL``
+            is the nominal grasp only).
+        uncertainty: the perturbations (:class:`~wrenchspace.robust.Uncertainty`).
+        min_distance, min_angle: non-maximum suppression radii, metres and radians.
+        rng: seed: the same seed gives the same plan.
+        patch_method: ``"csg"`` or ``"clip"``.
+        progress: called with ``(done, total)`` after each candidate.
+    """
+    rng = np.random.default_rng(rng)
+    poses = _validate.integer("poses", poses, minimum=1)
+    top = _validate.integer("top", top, minimum=1)
+    robust = _validate.integer("robust", robust, minimum=1)
+    min_distance = _validate.real("min_distance", min_distance, minimum=0.0)
+    min_angle = _validate.real("min_angle", min_angle, minimum=0.0)
+    single = not isinstance(models, (list, tuple))
+    models = [area_model(m) if isinstance(m, str) else m for m in ([models] if single else models)]
+    names = tuple(m.name for m in models)
+    T, prob = obj.stable_poses(max_poses=poses)
+    gravity = np.stack([t[:3, :3].T @ [0.0, 0.0, -STANDARD_GRAVITY] for t in T])
+    cands = antipodal_grasps(obj, gripper, candidates, rng=rng)
+    blocked = np.stack([collides_with_table(cands, gripper, t) for t in T]) if cands else None
+    q = np.full((len(models), len(T), len(cands)), np.nan)
+    low, high = np.full_like(q, np.nan), np.full_like(q, np.nan)
+    seeds = rng.integers(0, 2**63, size=len(cands))
+    for i, g in enumerate(cands):
+        free = ~blocked[:, i]
+        if np.any(free):
+            r = reliability(
+                obj,
+                g,
+                gripper,
+                models,
+                uncertainty=uncertainty,
+                n=robust,
+                gravity=gravity[free],
+                rng=seeds[i],
+                patch_method=patch_method,
+            )
+            q[:, free, i], low[:, free, i], high[:, free, i] = r.q, r.low, r.high
+        if progress is not None:
+            progress(i + 1, len(cands))
+    plans = []
+    for k in range(len(T)):
+        per_model = {}
+        for m, name in enumerate(names):
+            scores = np.nan_to_num(q[m, k], nan=-1.0)
+            keep = suppress(cands, scores, top, min_distance, min_angle, rng)
+            per_model[name] = [
+                PlannedGrasp(
+                    cands[i], float(q[m, k, i]), float(low[m, k, i]), float(high[m, k, i])
+                )
+                for i in keep
+            ]
+        n_free = int(np.sum(~blocked[k])) if cands else 0
+        plans.append(PosePlan(k, T[k], float(prob[k]), gravity[k], n_free, per_model))
+    settings = {
+        "poses": poses,
+        "top": top,
+        "candidates": candidates,
+        "robust": robust,
+        "uncertainty": uncertainty.to_dict(),
+        "min_distance": min_distance,
+        "min_angle": min_angle,
+    }
+    return Plan(obj.name, names, plans, cands, q, settings)

@@ -1,0 +1,278 @@
+"""Grasp reliability under uncertainty: Monte Carlo over perturbed grasps and objects.
+
+The reliability of a grasp ``u`` on an object ``x`` is the probability that it holds,
+estimated as the sample mean ``Q(x, u) = (1/N) sum_i R_i`` over ``N`` perturbed copies of
+the situation (6DFC paper, sec. III-B; Dex-Net 1.0), with a Wilson score interval for the
+binomial proportion alongside. :class:`Uncertainty` says what is perturbed:
+
+- the grasp pose (the robot's error): a Gaussian translation of standard deviation
+  ``sigma_r`` per axis and a random rotation whose rotation vector has standard deviation
+  ``rotation_per_metre * sigma_r`` per axis (the paper, sec. V-D, scales the rotation angle
+  with ``sigma_r`` without giving the constant; 10 rad/m gives 1.7 degrees at 3 mm);
+- the object pose (registration error), which moves the grasp relative to the object and
+  tilts gravity in the object frame;
+- the friction coefficient (a Gaussian truncated below at ``mu_min``), the mass (relative
+  Gaussian, truncated at 5 % of the nominal) and the centre of mass (Gaussian per axis).
+
+Every sample's random numbers come from the seed, so a result is reproducible. Work that a
+perturbation leaves unchanged is reused: the patches of a sample serve every model and every
+gravity direction asked for, the contacts of a sample every gravity direction, and without
+pose perturbations all samples share one pair of patches. A pad that misses the object in
+a perturbed sample, or a jaw that would land on it, is a failure of that sample
+(``R_i = 0``) and is counted; a solver
+failure is raised, never counted as a failure.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.stats import truncnorm
+
+from . import _validate
+from .contacts.area import AreaModel, area_model
+from .errors import InvalidInputError, NoContactError
+from .geometry import perturb_pose, so3_exp
+from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
+from .grippers import ParallelJawGripper
+from .objects import GraspableObject
+from .patch import contact_patches
+from .quality import wrench_resistance
+
+__all__ = ["Reliability", "Uncertainty", "reliability", "wilson_interval"]
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """What is perturbed, and how much (standard deviations; SI units).
+
+    Attributes:
+        sigma_r: grasp translation per axis, metres (the paper's best: 0.003).
+        rotation_per_metre: grasp rotation-vector deviation per metre of ``sigma_r``, rad/m.
+        sigma_object_t: object position per axis, metres.
+        sigma_object_r: object rotation vector per axis, radians.
+        sigma_mu: friction coefficient (absolute), truncated below at ``mu_min``.
+        mu_min: smallest friction coefficient sampled.
+        sigma_mass: mass, relative to the nominal mass.
+        sigma_com: centre of mass per axis, metres.
+    """
+
+    sigma_r: float = 0.003
+    rotation_per_metre: float = 10.0
+    sigma_object_t: float = 0.0
+    sigma_object_r: float = 0.0
+    sigma_mu: float = 0.0
+    mu_min: float = 0.05
+    sigma_mass: float = 0.0
+    sigma_com: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "sigma_r",
+            "rotation_per_metre",
+            "sigma_object_t",
+            "sigma_object_r",
+            "sigma_mu",
+            "sigma_mass",
+            "sigma_com",
+        ):
+            object.__setattr__(self, name, _validate.real(name, getattr(self, name), minimum=0))
+        object.__setattr__(
+            self, "mu_min", _validate.real("mu_min", self.mu_min, minimum=0, strict=True)
+        )
+
+    @property
+    def moves_pose(self) -> bool:
+        """Whether samples move the grasp relative to the object (new patches each)."""
+        return self.sigma_r > 0 or self.sigma_object_t > 0 or self.sigma_object_r > 0
+
+    def to_dict(self) -> dict[str, float]:
+        """The settings as a plain dict."""
+        return dict(self.__dict__)
+
+
+#: No perturbation at all: the nominal grasp, once.
+NOMINAL = Uncertainty(sigma_r=0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class _Sample:
+    grasp: ParallelJawGrasp
+    R_obj: NDArray  # rotation of the object's true frame in the assumed one
+    mu: float
+    mass: float
+    com: NDArray
+
+
+def _samples(
+    obj: GraspableObject, grasp: ParallelJawGrasp, u: Uncertainty, n: int, rng
+) -> list[_Sample]:
+    """``n`` perturbed situations; sample 0 is the nominal one when ``n`` is 1 and nothing
+    is perturbed, otherwise all are random."""
+    rng = np.random.default_rng(rng)
+    # Grasp pose error, in the grasp's own frame.
+    Rg, pg = perturb_pose(
+        grasp.rotation, grasp.center, u.sigma_r, u.rotation_per_metre * u.sigma_r, n, rng
+    )
+    # Object pose error: the object sits at (Ro, po) relative to where it is believed.
+    Ro = so3_exp(rng.standard_normal((n, 3)) * u.sigma_object_r)
+    po = rng.standard_normal((n, 3)) * u.sigma_object_t
+    if u.sigma_mu > 0:
+        a = (u.mu_min - obj.mu) / u.sigma_mu
+        mus = truncnorm.rvs(a, np.inf, loc=obj.mu, scale=u.sigma_mu, size=n, random_state=rng)
+    else:
+        mus = np.full(n, obj.mu)
+    mass = obj.mass * np.maximum(1.0 + u.sigma_mass * rng.standard_normal(n), 0.05)
+    com = obj.com + u.sigma_com * rng.standard_normal((n, 3))
+    out = []
+    for i in range(n):
+        # The grasp in the object's true frame: x_true = Ro^T (x - po).
+        R = Ro[i].T @ Rg[i]
+        c = Ro[i].T @ (pg[i] - po[i])
+        out.append(_Sample(ParallelJawGrasp(c, R[:, 0], R[:, 2]), Ro[i], mus[i], mass[i], com[i]))
+    return out
+
+
+def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (Wilson 1927)."""
+    from scipy.stats import norm
+
+    if n == 0:
+        return 0.0, 1.0
+    z = float(norm.ppf(0.5 + 0.5 * confidence))
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+@dataclass(frozen=True, eq=False)
+class Reliability:
+    """Answer of :func:`reliability`, for each model and gravity direction.
+
+    Attributes:
+        q: ``(n_models, n_gravity)`` the fraction of samples that hold.
+        low, high: the 95 % Wilson interval of ``q``, same shape.
+        held: ``(n_models, n_gravity, n)`` each sample's outcome.
+        misses: samples in which a pad missed the object or a jaw would land on it (they
+            count as failures).
+        n: number of samples.
+        models: the models' names.
+        timings: seconds spent on ``patch``, ``model`` and ``solve``.
+    """
+
+    q: NDArray
+    low: NDArray
+    high: NDArray
+    held: NDArray
+    misses: int
+    n: int
+    models: tuple[str, ...]
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready values."""
+        return {
+            "q": self.q.tolist(),
+            "low": self.low.tolist(),
+            "high": self.high.tolist(),
+            "misses": self.misses,
+            "n": self.n,
+            "models": list(self.models),
+            "timings_ms": {k: 1e3 * v for k, v in self.timings.items()},
+        }
+
+
+def reliability(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    models: AreaModel | str | Sequence[AreaModel | str] = "6dfc",
+    *,
+    uncertainty: Uncertainty = Uncertainty(),
+    n: int = 10,
+    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    force: float | None = None,
+    rng=None,
+    patch_method: str = "csg",
+) -> Reliability:
+    """Monte Carlo reliability ``Q = (1/N) sum_i R_i`` of a parallel-jaw grasp.
+
+    Args:
+        obj: the object (nominal mass, COM and friction).
+        grasp: the nominal grasp, object frame.
+        gripper: the gripper.
+        models: one area model (or name) or several; all see the same samples.
+        uncertainty: what is perturbed (:class:`Uncertainty`; ``NOMINAL`` for none).
+        n: number of samples ``N`` (the paper's best: 10).
+        gravity: ``(3,)`` or ``(k, 3)`` gravity vectors in the (assumed) object frame, for
+            instance one per stable pose; each gets its own ``Q``.
+        force: largest closing force (default the gripper's).
+        rng: seed or generator: the same seed gives the same samples and answer.
+        patch_method: ``"csg"`` or ``"clip"`` (:func:`~wrenchspace.patch.contact_patches`).
+
+    Raises:
+        SolverError: a QP failed.
+    """
+    n = _validate.integer("n", n, minimum=1)
+    single = not isinstance(models, (list, tuple))
+    models = [area_model(m) if isinstance(m, str) else m for m in ([models] if single else models)]
+    g = np.atleast_2d(np.asarray(gravity, dtype=float))
+    if g.shape[1] != 3 or not np.all(np.isfinite(g)):
+        raise InvalidInputError(f"gravity: expected (3,) or (k, 3) vectors, got {g}")
+    F = (
+        gripper.max_force
+        if force is None
+        else _validate.real("force", force, minimum=0, strict=True)
+    )
+    rng = np.random.default_rng(rng)
+    samples = _samples(obj, grasp, uncertainty, n, rng)
+    model_rngs = rng.spawn(n)
+    held = np.zeros((len(models), len(g), n), dtype=bool)
+    misses = 0
+    t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
+    shared = None
+    for i, s in enumerate(samples):
+        t0 = time.perf_counter()
+        try:
+            if uncertainty.moves_pose or shared is None:
+                patches = contact_patches(obj, s.grasp, gripper, F, method=patch_method)
+                if not uncertainty.moves_pose:
+                    shared = patches
+            else:
+                patches = shared
+        except NoContactError:
+            misses += 1
+            t["patch"] += time.perf_counter() - t0
+            continue
+        t1 = time.perf_counter()
+        t["patch"] += t1 - t0
+        for k, model in enumerate(models):
+            t1 = time.perf_counter()
+            contacts = tuple(c for p in patches for c in model.contacts(p, s.mu, F, model_rngs[i]))
+            cg = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
+            _ = cg.grasp_map, cg.constraints
+            t2 = time.perf_counter()
+            t["model"] += t2 - t1
+            for j, gj in enumerate(g):
+                w = weight_wrench(s.mass, s.com, obj.com, s.R_obj.T @ gj)
+                held[k, j, i] = wrench_resistance(cg, w).resists
+            t["solve"] += time.perf_counter() - t2
+    q = held.mean(axis=2)
+    lows, highs = np.vectorize(lambda c: wilson_interval(int(c), n))(held.sum(axis=2))
+    return Reliability(
+        q=q,
+        low=np.asarray(lows, dtype=float),
+        high=np.asarray(highs, dtype=float),
+        held=held,
+        misses=misses,
+        n=n,
+        models=tuple(m.name for m in models),
+        timings=t,
+    )
