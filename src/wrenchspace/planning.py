@@ -25,7 +25,7 @@ from .contacts.area import AreaModel, area_model
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
-from .robust import Uncertainty, reliability
+from .robust import DEFAULT_UNCERTAINTY, Uncertainty, reliability
 from .sampling import antipodal_grasps, collides_with_table
 
 __all__ = ["Plan", "PlannedGrasp", "PosePlan", "axis_angle", "plan_grasps", "suppress"]
@@ -146,7 +146,7 @@ def plan_grasps(
     top: int = 3,
     candidates: int = 200,
     robust: int = 10,
-    uncertainty: Uncertainty = Uncertainty(),
+    uncertainty: Uncertainty = DEFAULT_UNCERTAINTY,
     min_distance: float = 0.005,
     min_angle: float = float(np.radians(20.0)),
     rng=0,

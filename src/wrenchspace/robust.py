@@ -44,7 +44,14 @@ from .objects import GraspableObject
 from .patch import contact_patches
 from .quality import wrench_resistance
 
-__all__ = ["Reliability", "Uncertainty", "reliability", "wilson_interval"]
+__all__ = [
+    "DEFAULT_UNCERTAINTY",
+    "NOMINAL",
+    "Reliability",
+    "Uncertainty",
+    "reliability",
+    "wilson_interval",
+]
 
 
 @dataclass(frozen=True)
@@ -98,6 +105,8 @@ class Uncertainty:
 
 #: No perturbation at all: the nominal grasp, once.
 NOMINAL = Uncertainty(sigma_r=0.0)
+#: The default: the grasp pose only, with the paper's best ``sigma_r = 0.003`` m.
+DEFAULT_UNCERTAINTY = Uncertainty()
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,7 +204,7 @@ def reliability(
     gripper: ParallelJawGripper,
     models: AreaModel | str | Sequence[AreaModel | str] = "6dfc",
     *,
-    uncertainty: Uncertainty = Uncertainty(),
+    uncertainty: Uncertainty = DEFAULT_UNCERTAINTY,
     n: int = 10,
     gravity: ArrayLike = (0.0, 0.0, -9.81),
     force: float | None = None,
