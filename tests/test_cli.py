@@ -168,14 +168,14 @@ def test_bad_file_field_from_the_console_script(tmp_path):
     assert proc.stderr.strip() == "wrenchspace: error: contacts[0].mu: must be > 0, got -1"
 
 
-def test_demo(capsys):
-    code, out, _ = run(capsys, "demo", "--json")
+def test_examples(capsys):
+    code, out, _ = run(capsys, "examples", "--json")
     rows = {r["example"]: r for r in json.loads(out)}
     assert code == 0
     assert rows["golf_ball_soft"]["force_closure"]
     assert not rows["golf_ball_thimbles"]["force_closure"]
     assert not rows["box_frictionless"]["force_closure"] and rows["can_tripod"]["holds_weight"]
-    code, out, _ = run(capsys, "demo")
+    code, out, _ = run(capsys, "examples")
     assert code == 0 and "golf_ball_soft" in out
 
 

@@ -7,7 +7,12 @@ Commands:
 - ``wrenchspace grasp MESH --center X Y Z --axis AX AY AZ --model M``: whether a
   parallel-jaw grasp on a mesh holds the object's weight, with area contact models
   (point, REACH, MFE, 6DFC), the patches and a timing breakdown.
-- ``wrenchspace demo``: every metric on every bundled example, as a table (or ``--json``).
+- ``wrenchspace plan MESH``: the most reliable grasps in the object's most probable
+  stable poses.
+- ``wrenchspace demo``: plans grasps on the bundled objects with the point model and with
+  6DFC, prints a comparison and writes figures (the README's main job).
+- ``wrenchspace objects``: the bundled objects (``--export DIR`` writes them as STL).
+- ``wrenchspace examples``: every metric on every bundled example grasp, as a table.
 
 User errors print one line and exit with status 2; a solver failure prints one line and
 exits with status 1. Nothing here is imported by the library.
@@ -281,8 +286,8 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
     return 0
 
 
-def demo_rows() -> list[dict[str, Any]]:
-    """Every metric on every bundled example (the ``demo`` command's data)."""
+def example_rows() -> list[dict[str, Any]]:
+    """Every metric on every bundled example grasp (the ``examples`` command's data)."""
     rows = []
     for name in example_names():
         data = read_contacts(example_path(name))
@@ -306,8 +311,8 @@ def demo_rows() -> list[dict[str, Any]]:
     return rows
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
-    rows = demo_rows()
+def _cmd_examples(args: argparse.Namespace) -> int:
+    rows = example_rows()
     if args.json:
         print(json.dumps(rows))
         return 0
@@ -318,7 +323,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         return "yes" if flag else "no"
 
     table = Table(
-        title="wrenchspace demo: the bundled example grasps",
+        title="wrenchspace examples: the bundled example grasps",
         caption="closure: force closure (LP); eps: Ferrari-Canny L1; caliber: "
         "s_6 of G; holds: resists its weight, linear / exact cones; "
         "q*: task scale of the weight with every contact at its "
@@ -340,6 +345,327 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         )
     Console(width=max(Console().width, 110)).print(table)
     return 0
+
+
+# ------------------------------------------------------------ planning and the demo
+
+
+def _models(text: str) -> list[str]:
+    from .contacts.area import AREA_MODELS
+
+    names = [m.strip() for m in text.split(",") if m.strip()]
+    bad = [m for m in names if m not in AREA_MODELS]
+    if not names or bad:
+        raise InvalidInputError(
+            f"--model: expected names from {', '.join(AREA_MODELS)} separated by commas, "
+            f"got {text!r}"
+        )
+    return names
+
+
+def _plan_text(plan: Any) -> str:
+    lines = [
+        f"{plan.object}: {len(plan.candidates)} antipodal candidates, "
+        f"{plan.settings['robust']} samples each"
+    ]
+    for pose in plan.poses:
+        lines.append(
+            f"  pose {pose.index} (probability {pose.probability:.3f}, "
+            f"{pose.candidates} candidates clear of the table)"
+        )
+        for model, grasps in pose.grasps.items():
+            if not grasps:
+                lines.append(f"    {model}: no grasp holds")
+            for rank, x in enumerate(grasps, 1):
+                c = np.round(1e3 * x.grasp.center, 1).tolist()
+                a = np.round(x.grasp.axis, 3).tolist()
+                lines.append(
+                    f"    {model} #{rank}: Q = {x.q:.2f} [{x.low:.2f}, {x.high:.2f}]  "
+                    f"centre {c} mm  axis {a}"
+                )
+    return "\n".join(lines)
+
+
+def _progress(description: str, total: int, quiet: bool):
+    """A rich progress bar on stderr (nothing with ``quiet``), and its update function."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    bar = Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        disable=quiet,
+        transient=False,
+    )
+    task = bar.add_task(description, total=total)
+    return bar, task
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from .bundled import bundled
+    from .grippers import YUMI, read_gripper
+    from .objects import DEFAULT_MU, load_object
+    from .planning import plan_grasps
+    from .robust import Uncertainty
+
+    if bool(args.mesh) == bool(args.object):
+        raise InvalidInputError("MESH/--object: give a mesh file or --object NAME, not both")
+    if args.mesh:
+        obj = load_object(
+            args.mesh,
+            scale=args.scale,
+            mass=args.mass,
+            mu=DEFAULT_MU if args.mu is None else args.mu,
+        )
+    else:
+        obj = bundled(args.object)
+    gripper = read_gripper(args.gripper) if args.gripper else YUMI
+    models = _models(args.model)
+    uncertainty = Uncertainty(sigma_r=args.sigma_r)
+    bar, task = _progress(f"planning {obj.name}", args.candidates, args.json)
+    with bar:
+        plan = plan_grasps(
+            obj,
+            gripper,
+            models,
+            poses=args.poses,
+            top=args.top,
+            candidates=args.candidates,
+            robust=args.robust,
+            uncertainty=uncertainty,
+            rng=args.seed,
+            patch_method=args.patch,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )
+    out = plan.to_dict()
+    if args.plot:
+        from .plotting import plan_figure
+
+        out["plot"] = str(plan_figure(plan, obj.mesh, gripper, args.plot))
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(_plan_text(plan))
+        if args.plot:
+            print(f"  figure: {out['plot']}")
+    return 0
+
+
+def demo_rows(
+    out_dir: Any, candidates: int, robust: int, quiet: bool, seed: int = 0
+) -> list[dict[str, Any]]:
+    """Plan on every bundled object with the point model and 6DFC (the ``demo`` data);
+    figures go to ``out_dir``."""
+    from pathlib import Path
+
+    from .bundled import bundled, bundled_names
+    from .grippers import YUMI
+    from .jaws import jaw_contacts, warm_up
+    from .planning import plan_grasps
+    from .plotting import grasp_figure, plan_figure
+
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"--out: cannot create {str(out)!r} ({exc})") from None
+    warm_up()
+    names = bundled_names()
+    rows = []
+    bar, task = _progress("demo: planning", candidates * len(names), quiet)
+    with bar:
+        for k, name in enumerate(names):
+            obj = bundled(name)
+            start = time.perf_counter()
+            plan = plan_grasps(
+                obj,
+                YUMI,
+                ["point", "6dfc"],
+                poses=3,
+                top=3,
+                candidates=candidates,
+                robust=robust,
+                rng=seed,
+                progress=lambda done, total, k=k: bar.update(
+                    task, completed=k * candidates + done * candidates / max(total, 1)
+                ),
+            )
+            seconds = time.perf_counter() - start
+            figures = [str(plan_figure(plan, obj.mesh, YUMI, out / f"{name}_plan.png"))]
+            best = [p.grasps["6dfc"][0] for p in plan.poses if p.grasps["6dfc"]]
+            if best:
+                top = max(best, key=lambda x: x.q)
+                jc = jaw_contacts(obj, top.grasp, YUMI, "6dfc", rng=seed)
+                figures.append(str(grasp_figure(jc, obj.mesh, out / f"{name}_patch.png")))
+            for pose in plan.poses:
+                rows.append(
+                    {
+                        "object": name,
+                        "mass": obj.mass,
+                        "pose": pose.index,
+                        "probability": pose.probability,
+                        "candidates": pose.candidates,
+                        "point": [x.q for x in pose.grasps["point"]],
+                        "6dfc": [x.q for x in pose.grasps["6dfc"]],
+                        "seconds": seconds,
+                        "figures": figures,
+                    }
+                )
+    return rows
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    rows = demo_rows(args.out, args.candidates, args.robust, args.json, args.seed)
+    if args.json:
+        print(json.dumps(rows))
+        return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    def qs(values: list[float]) -> str:
+        return " ".join(f"{v:.2f}" for v in values) if values else "-"
+
+    table = Table(
+        title="wrenchspace demo: grasps planned on the bundled objects (YuMi-like gripper)",
+        caption=f"Q: reliability of the top 3 grasps per stable pose ({args.robust} Monte "
+        "Carlo samples, sigma_r = 3 mm) with soft point contacts (point) and 6D friction "
+        "cones (6dfc); '-': no grasp held. Figures in " + str(args.out),
+    )
+    for col in ("object", "mass g", "pose", "p", "clear", "point Q", "6dfc Q"):
+        table.add_column(col, no_wrap=True)
+    for r in rows:
+        table.add_row(
+            r["object"],
+            f"{1e3 * r['mass']:.0f}",
+            str(r["pose"]),
+            f"{r['probability']:.2f}",
+            str(r["candidates"]),
+            qs(r["point"]),
+            qs(r["6dfc"]),
+        )
+    Console(width=max(Console().width, 100)).print(table)
+    return 0
+
+
+def _cmd_objects(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .bundled import bundled, bundled_names
+
+    rows = []
+    for name in bundled_names():
+        obj = bundled(name)
+        row = {
+            "name": name,
+            "faces": len(obj.mesh.faces),
+            "mass": obj.mass,
+            "mu": obj.mu,
+            "size": obj.mesh.extents.tolist(),
+        }
+        if args.export:
+            path = Path(args.export)
+            try:
+                path.mkdir(parents=True, exist_ok=True)
+                obj.mesh.export(path / f"{name}.stl")
+            except OSError as exc:
+                raise InvalidInputError(
+                    f"--export: cannot write to {str(path)!r} ({exc})"
+                ) from None
+            row["file"] = str(path / f"{name}.stl")
+        rows.append(row)
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        for r in rows:
+            size = " x ".join(f"{1e3 * v:.0f}" for v in r["size"])
+            extra = f"  -> {r['file']}" if "file" in r else ""
+            print(
+                f"{r['name']:<8} {size} mm, {1e3 * r['mass']:.0f} g, mu {r['mu']}, "
+                f"{r['faces']} faces{extra}"
+            )
+    return 0
+
+
+def _add_plan_parsers(sub: Any) -> None:
+    from .bundled import bundled_names
+
+    pl = sub.add_parser(
+        "plan",
+        help="the most reliable parallel-jaw grasps in each stable pose",
+        description="Sample antipodal grasps on an object, rank them by Monte Carlo "
+        "reliability (grasp pose perturbed by --sigma-r) in each of its most probable "
+        "stable poses, suppress near-duplicates and print the best (6DFC paper, sec. V-C).",
+    )
+    pl.add_argument("mesh", nargs="?", metavar="MESH", help="object mesh file")
+    pl.add_argument(
+        "--object",
+        choices=bundled_names(),
+        metavar="NAME",
+        help=f"a bundled object instead: {', '.join(bundled_names())}",
+    )
+    pl.add_argument(
+        "--model",
+        default="6dfc",
+        help="contact model(s), comma separated: point, reach, mfe, 6dfc",
+    )
+    pl.add_argument("--top", type=int, default=3, help="grasps per pose and model (3)")
+    pl.add_argument("--poses", type=int, default=3, help="most probable stable poses (3)")
+    pl.add_argument(
+        "--robust",
+        type=int,
+        default=10,
+        metavar="N",
+        help="Monte Carlo samples per grasp (10, the paper's N_r)",
+    )
+    pl.add_argument("--candidates", type=int, default=200, help="antipodal candidates (200)")
+    pl.add_argument(
+        "--sigma-r",
+        type=float,
+        default=0.003,
+        metavar="M",
+        help="grasp position uncertainty per axis, metres (0.003)",
+    )
+    pl.add_argument("--gripper", metavar="FILE", help="gripper JSON (default: YuMi-like)")
+    pl.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
+    pl.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
+    pl.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
+    pl.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
+    pl.add_argument("--seed", type=int, default=0, help="seed (sampling, perturbations, ties)")
+    pl.add_argument("--plot", metavar="FILE", help="save the top grasps per pose as a figure")
+    pl.add_argument("--json", action="store_true", help="print one JSON object")
+    pl.set_defaults(func=_cmd_plan)
+
+    d = sub.add_parser(
+        "demo",
+        help="plan grasps on the bundled objects with point contacts and 6DFC",
+        description="The main job: on each bundled object, plan parallel-jaw grasps in its "
+        "three most probable stable poses with soft point contacts and with 6D friction "
+        "cones, print the reliabilities side by side and write figures (top grasps per "
+        "pose, the best 6DFC grasp's patch and cone) to --out.",
+    )
+    d.add_argument(
+        "--out",
+        default="wrenchspace-demo",
+        metavar="DIR",
+        help="folder for the figures (default ./wrenchspace-demo)",
+    )
+    d.add_argument("--candidates", type=int, default=100, help="candidates per object (100)")
+    d.add_argument("--robust", type=int, default=10, metavar="N", help="samples per grasp (10)")
+    d.add_argument("--seed", type=int, default=0, help="seed")
+    d.add_argument("--json", action="store_true", help="print one JSON list")
+    d.set_defaults(func=_cmd_demo)
+
+    o = sub.add_parser(
+        "objects",
+        help="the bundled test objects",
+        description="List the bundled objects; --export writes them as STL.",
+    )
+    o.add_argument("--export", metavar="DIR", help="write each object as DIR/NAME.stl")
+    o.add_argument("--json", action="store_true", help="print one JSON list")
+    o.set_defaults(func=_cmd_objects)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -540,14 +866,16 @@ def build_parser() -> argparse.ArgumentParser:
     gp.add_argument("--json", action="store_true", help="print one JSON object")
     gp.set_defaults(func=_cmd_grasp)
 
-    d = sub.add_parser(
-        "demo",
-        help="every metric on the bundled example grasps",
+    e = sub.add_parser(
+        "examples",
+        help="every metric on the bundled example grasps (contacts files)",
         description="Evaluate force closure, Ferrari-Canny, caliber and "
         "gravity resistance on each bundled example grasp.",
     )
-    d.add_argument("--json", action="store_true", help="print one JSON list")
-    d.set_defaults(func=_cmd_demo)
+    e.add_argument("--json", action="store_true", help="print one JSON list")
+    e.set_defaults(func=_cmd_examples)
+
+    _add_plan_parsers(sub)
     return parser
 
 

@@ -4,7 +4,9 @@
   Fig. 1(b) of the 6DFC paper (warmer is higher pressure);
 - :func:`plot_friction_cone`: a 3D projection of a 6D friction cone, its ellipsoids at
   several closing forces, each centred at ``f_C f_N`` (Fig. 2(c));
-- :func:`grasp_figure`: both, for a :class:`~wrenchspace.jaws.JawResult`, saved to a file.
+- :func:`grasp_figure`: both, for a :class:`~wrenchspace.jaws.JawResult`, saved to a file;
+- :func:`plot_grasps` and :func:`plan_figure`: planned grasps on the object in its stable
+  poses, the open gripper drawn as boxes, labelled with their reliability.
 
 matplotlib is imported only when a figure is made, with the non-interactive Agg back end
 when no other has been chosen.
@@ -23,7 +25,7 @@ from .errors import InvalidInputError, MissingDependencyError
 from .limit_surface import LimitSurface
 from .patch import ContactPatch
 
-__all__ = ["grasp_figure", "plot_friction_cone", "plot_patches"]
+__all__ = ["grasp_figure", "plan_figure", "plot_friction_cone", "plot_grasps", "plot_patches"]
 
 _LABELS = (
     "$f_x$ (N)",
@@ -159,6 +161,105 @@ def grasp_figure(result: Any, mesh: Any, path: str | Path) -> Path:
     path = Path(path)
     try:
         fig.savefig(path, dpi=150)
+    except (OSError, ValueError) as exc:
+        raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
+    finally:
+        plt.close(fig)
+    return path
+
+
+_BOX_EDGES = [
+    (0, 1),
+    (0, 2),
+    (1, 3),
+    (2, 3),
+    (4, 5),
+    (4, 6),
+    (5, 7),
+    (6, 7),
+    (0, 4),
+    (1, 5),
+    (2, 6),
+    (3, 7),
+]
+
+
+def plot_grasps(
+    mesh: Any,
+    grasps: Sequence[Any],
+    gripper: Any,
+    transform: NDArray | None = None,
+    labels: Sequence[str] | None = None,
+    ax: Any = None,
+) -> Any:
+    """Draw the object (placed by ``transform``, e.g. a stable pose) and each grasp's open
+    gripper as wire boxes with its closing axis, best first in warmer colours."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from .sampling import gripper_corners
+
+    plt = _pyplot()
+    if ax is None:
+        ax = plt.figure().add_subplot(projection="3d")
+    T = np.eye(4) if transform is None else np.asarray(transform, dtype=float)
+    tri = np.asarray(mesh.triangles) @ T[:3, :3].T + T[:3, 3]
+    ax.add_collection3d(
+        Poly3DCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.1, alpha=0.5)
+    )
+    pts = [tri.reshape(-1, 3)]
+    cmap = plt.get_cmap("autumn")
+    if grasps:
+        corners = gripper_corners(list(grasps), gripper) @ T[:3, :3].T + T[:3, 3]
+        for i, (g, C) in enumerate(zip(grasps, corners, strict=True)):
+            colour = cmap(i / max(len(grasps) - 1, 1))
+            for box in C:
+                for a, b in _BOX_EDGES:
+                    ax.plot(*zip(box[a], box[b], strict=True), color=colour, linewidth=0.8)
+            c = T[:3, :3] @ g.center + T[:3, 3]
+            half = 0.5 * gripper.max_opening * (T[:3, :3] @ g.axis)
+            ax.plot(*zip(c - half, c + half, strict=True), color=colour, linewidth=1.5)
+            if labels is not None:
+                ax.text(*(c + 0.6 * half), labels[i], color="k", fontsize=7)
+            pts.append(box.reshape(-1, 3))
+    P = np.vstack(pts)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo))
+    ax.set(
+        xlim=(centre[0] - half, centre[0] + half),
+        ylim=(centre[1] - half, centre[1] + half),
+        zlim=(max(centre[2] - half, lo[2]), centre[2] + half),
+        xlabel="x (m)",
+        ylabel="y (m)",
+        zlabel="z (m)",
+    )
+    return ax
+
+
+def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path) -> Path:
+    """Save a grid of the plan's top grasps: a row per stable pose, a column per model."""
+    plt = _pyplot()
+    rows, cols = len(plan.poses), len(plan.models)
+    fig = plt.figure(figsize=(4.2 * cols, 3.8 * max(rows, 1)))
+    for r, pose in enumerate(plan.poses):
+        for c, model in enumerate(plan.models):
+            ax = fig.add_subplot(rows, cols, r * cols + c + 1, projection="3d")
+            top = pose.grasps[model]
+            plot_grasps(
+                mesh,
+                [x.grasp for x in top],
+                gripper,
+                pose.transform,
+                [f"Q={x.q:.2f}" for x in top],
+                ax,
+            )
+            ax.set_title(
+                f"{plan.object}, pose {pose.index} (p={pose.probability:.2f}): {model}",
+                fontsize=9,
+            )
+    fig.tight_layout()
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=110)
     except (OSError, ValueError) as exc:
         raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
     finally:

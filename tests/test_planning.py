@@ -1,0 +1,140 @@
+"""Antipodal sampling, collisions, stable poses, planning and the bundled objects."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import wrenchspace as ws
+from wrenchspace.bundled import bundled, bundled_names
+from wrenchspace.planning import axis_angle, plan_grasps, suppress
+from wrenchspace.robust import NOMINAL
+from wrenchspace.sampling import (
+    _vertices_inside,
+    antipodal_grasps,
+    collides_with_object,
+    collides_with_table,
+    gripper_corners,
+)
+
+
+def _surface_hits(obj, g):
+    """Where the closing line leaves the object on each side, and the outward normals
+    there (rays from the centre; the test objects are convex)."""
+    d = np.stack([-g.axis, g.axis])
+    loc, ray, tri = obj.mesh.ray.intersects_location(np.stack([g.center] * 2), d)
+    out = {}
+    for lo, r, t in zip(loc, ray, tri, strict=True):
+        dist = np.linalg.norm(lo - g.center)
+        if r not in out or dist > out[r][0]:
+            out[r] = (dist, lo, obj.face_normals[t])
+    return out[0], out[1]
+
+
+@pytest.mark.parametrize("mesh", [trimesh.creation.icosphere(3, 0.015), trimesh.creation.box([0.03, 0.02, 0.04])])
+def test_sampled_grasps_are_antipodal_and_fit(mesh):
+    obj = ws.GraspableObject.from_mesh(mesh, mass=0.1, mu=0.4)
+    grasps = antipodal_grasps(obj, ws.YUMI, 40, rng=0)
+    assert len(grasps) == 40
+    cos_alpha = np.cos(np.arctan(0.4))
+    for g in grasps:
+        (d0, p, n0), (d1, q, n1) = _surface_hits(obj, g)
+        # Each jaw's closing direction lies in the friction cone of the inward normal.
+        assert g.axis @ -n0 >= cos_alpha - 1e-9
+        assert -g.axis @ -n1 >= cos_alpha - 1e-9
+        assert np.linalg.norm(q - p) <= ws.YUMI.max_opening
+        assert not collides_with_object(obj, g, ws.YUMI)
+
+
+def test_vertex_prefilter_agrees_with_the_boolean(rng):
+    obj = bundled("mug")
+    grasps = [
+        ws.ParallelJawGrasp(rng.uniform(-0.03, 0.05, 3), rng.normal(size=3), rng.normal(size=3))
+        for _ in range(60)
+    ]
+    inside = _vertices_inside(obj, grasps, ws.YUMI)
+    exact = np.array([collides_with_object(obj, g, ws.YUMI) for g in grasps])
+    assert np.all(exact[inside])  # a vertex inside is a collision
+    assert inside.any() and (~exact).any()
+
+
+def test_table_check_uses_the_gripper_corners():
+    obj = ws.GraspableObject.from_mesh(trimesh.creation.box([0.03] * 3), mass=0.1)
+    T, prob = obj.stable_poses()
+    pose = T[0]
+    grasps = [
+        ws.ParallelJawGrasp([0, 0, 0], pose[:3, :3].T @ [1, 0, 0], pose[:3, :3].T @ [0, 0, -1]),
+        ws.ParallelJawGrasp([0, 0, 0], pose[:3, :3].T @ [1, 0, 0], pose[:3, :3].T @ [0, 0, 1]),
+    ]
+    hit = collides_with_table(grasps, ws.YUMI, pose)
+    # From above the palm is over the box; from below it is under the table.
+    assert list(hit) == [False, True]
+    z = gripper_corners(grasps, ws.YUMI) @ pose[2, :3] + pose[2, 3]
+    assert z[0].min() > 0 > z[1].min()
+
+
+def test_stable_poses_of_regular_solids():
+    # REFERENCES.md: a regular icosahedron has 20 stable poses of probability 0.05 each.
+    ico = ws.GraspableObject.from_mesh(trimesh.creation.icosahedron(), mass=1.0)
+    T, prob = ico.stable_poses()
+    assert len(prob) == 20
+    np.testing.assert_allclose(prob, 0.05, atol=1e-9)
+    cube = ws.GraspableObject.from_mesh(trimesh.creation.box([1, 1, 1]), mass=1.0)
+    T, prob = cube.stable_poses(max_poses=3)
+    assert len(prob) == 3
+    np.testing.assert_allclose(prob, 1 / 6, atol=1e-9)
+    for t in T:  # resting on the table: lowest vertex at z = 0
+        z = cube.mesh.vertices @ t[2, :3] + t[2, 3]
+        assert z.min() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_suppression_keeps_apart_and_breaks_ties_with_the_seed():
+    g = [
+        ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0]),
+        ws.ParallelJawGrasp([0.001, 0, 0], [1, 0.05, 0]),  # near the first
+        ws.ParallelJawGrasp([0.02, 0, 0], [1, 0, 0]),  # far in position
+        ws.ParallelJawGrasp([0, 0, 0], [0, 1, 0]),  # far in angle
+    ]
+    scores = np.array([0.9, 1.0, 0.5, 0.5])
+    kept = suppress(g, scores, 3, 0.005, np.radians(20), 0)
+    assert kept[0] == 1 and 0 not in kept and set(kept) == {1, 2, 3}
+    ties = [suppress(g, np.ones(4), 1, 0.0, 0.0, seed)[0] for seed in range(20)]
+    assert len(set(ties)) > 1  # the seed decides ties ...
+    assert ties == [suppress(g, np.ones(4), 1, 0.0, 0.0, s)[0] for s in range(20)]  # ... alone
+    assert axis_angle(np.array([1.0, 0, 0]), np.array([-1.0, 0, 0])) == 0.0
+
+
+def test_plan_is_reproducible_and_respects_suppression():
+    obj = bundled("vase")
+    kw = {"poses": 2, "top": 3, "candidates": 40, "robust": 3, "rng": 5}
+    a = plan_grasps(obj, ws.YUMI, ["point", "6dfc"], **kw)
+    b = plan_grasps(obj, ws.YUMI, ["point", "6dfc"], **kw)
+    assert a.to_dict() == b.to_dict()
+    for pose in a.poses:
+        for grasps in pose.grasps.values():
+            assert len(grasps) <= 3
+            assert [x.q for x in grasps] == sorted((x.q for x in grasps), reverse=True)
+            for i, x in enumerate(grasps):
+                for y in grasps[:i]:
+                    near = np.linalg.norm(x.grasp.center - y.grasp.center) < 0.005
+                    assert not (near and axis_angle(x.grasp.axis, y.grasp.axis) < np.radians(20))
+            # No planned grasp reaches through the table in its pose.
+            if grasps:
+                assert not collides_with_table([x.grasp for x in grasps], ws.YUMI, pose.transform).any()
+
+
+def test_plan_nominal_on_a_box():
+    obj = ws.GraspableObject.from_mesh(trimesh.creation.box([0.03] * 3), mass=0.1, mu=0.8)
+    plan = plan_grasps(obj, ws.YUMI, "6dfc", poses=1, candidates=20, robust=1, uncertainty=NOMINAL)
+    best = plan.poses[0].grasps["6dfc"]
+    assert best and best[0].q == 1.0
+
+
+@pytest.mark.parametrize("name", bundled_names())
+def test_bundled_objects(name):
+    obj = bundled(name)
+    assert obj.mesh.is_watertight and obj.mass > 0
+    size = obj.mesh.extents
+    assert 0.02 < size.max() < 0.1  # a few centimetres
+    assert obj.mesh.bounds[0, 2] == pytest.approx(0.0, abs=1e-9)  # base on z = 0
