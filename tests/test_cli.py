@@ -243,3 +243,68 @@ def test_grasp_missing_mesh_file(capsys, tmp_path):
     argv = ["grasp", str(tmp_path / "x.stl"), "--center", "0", "0", "0", "--axis", "1", "0", "0"]
     code, _, err = run(capsys, *argv)
     assert code == 2 and "no such file" in err
+
+
+# --------------------------------------------------------------- plan, demo, objects
+
+
+def test_plan_bundled_object_json_and_plot(capsys, tmp_path):
+    figure = tmp_path / "plan.png"
+    code, out, _ = run(
+        capsys, "plan", "--object", "vase", "--model", "point,6dfc", "--candidates", "30",
+        "--robust", "3", "--poses", "2", "--plot", str(figure), "--json",
+    )  # fmt: skip
+    assert code == 0
+    d = json.loads(out)
+    assert d["object"] == "vase" and d["models"] == ["point", "6dfc"]
+    assert len(d["poses"]) == 2 and d["settings"]["robust"] == 3
+    for pose in d["poses"]:
+        for grasps in pose["grasps"].values():
+            assert all(0 < g["q"] <= 1 and g["low"] <= g["q"] <= g["high"] for g in grasps)
+    assert figure.stat().st_size > 10_000
+
+
+def test_plan_mesh_text(capsys, ball_mm):
+    code, out, _ = run(
+        capsys, "plan", str(ball_mm), "--scale", "0.001", "--mass", "0.1", "--candidates",
+        "20", "--robust", "2", "--poses", "1",
+    )  # fmt: skip
+    assert code == 0
+    assert "pose 0" in out and "6dfc #1: Q = " in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["plan"], "MESH/--object"),
+        (["plan", "--object", "vase", "--model", "point,hard"], "--model"),
+        (["plan", "--object", "vase", "--robust", "0"], "--robust: must be >= 1"),
+        (["demo", "--candidates", "0"], "--candidates: must be >= 1"),
+    ],
+)
+def test_plan_errors_are_one_line(capsys, argv, message):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_demo_small(capsys, tmp_path):
+    code, out, _ = run(
+        capsys, "demo", "--out", str(tmp_path / "demo"), "--candidates", "8", "--robust", "2",
+        "--json",
+    )  # fmt: skip
+    assert code == 0
+    rows = json.loads(out)
+    assert {r["object"] for r in rows} == {"bottle", "mug", "vase", "bracket"}
+    assert all(set(r) >= {"point", "6dfc", "figures"} for r in rows)
+    assert (tmp_path / "demo" / "vase_plan.png").is_file()
+
+
+def test_objects_export(capsys, tmp_path):
+    code, out, _ = run(capsys, "objects", "--export", str(tmp_path), "--json")
+    assert code == 0
+    rows = json.loads(out)
+    assert [r["name"] for r in rows] == ["bottle", "mug", "vase", "bracket"]
+    import trimesh
+
+    mesh = trimesh.load(tmp_path / "mug.stl")
+    assert mesh.is_watertight

@@ -32,14 +32,16 @@ def _surface_hits(obj, g):
     return out[0], out[1]
 
 
-@pytest.mark.parametrize("mesh", [trimesh.creation.icosphere(3, 0.015), trimesh.creation.box([0.03, 0.02, 0.04])])
+@pytest.mark.parametrize(
+    "mesh", [trimesh.creation.icosphere(3, 0.015), trimesh.creation.box([0.03, 0.02, 0.04])]
+)
 def test_sampled_grasps_are_antipodal_and_fit(mesh):
     obj = ws.GraspableObject.from_mesh(mesh, mass=0.1, mu=0.4)
     grasps = antipodal_grasps(obj, ws.YUMI, 40, rng=0)
     assert len(grasps) == 40
     cos_alpha = np.cos(np.arctan(0.4))
     for g in grasps:
-        (d0, p, n0), (d1, q, n1) = _surface_hits(obj, g)
+        (_, p, n0), (_, q, n1) = _surface_hits(obj, g)
         # Each jaw's closing direction lies in the friction cone of the inward normal.
         assert g.axis @ -n0 >= cos_alpha - 1e-9
         assert -g.axis @ -n1 >= cos_alpha - 1e-9
@@ -61,8 +63,7 @@ def test_vertex_prefilter_agrees_with_the_boolean(rng):
 
 def test_table_check_uses_the_gripper_corners():
     obj = ws.GraspableObject.from_mesh(trimesh.creation.box([0.03] * 3), mass=0.1)
-    T, prob = obj.stable_poses()
-    pose = T[0]
+    pose = obj.stable_poses()[0][0]
     grasps = [
         ws.ParallelJawGrasp([0, 0, 0], pose[:3, :3].T @ [1, 0, 0], pose[:3, :3].T @ [0, 0, -1]),
         ws.ParallelJawGrasp([0, 0, 0], pose[:3, :3].T @ [1, 0, 0], pose[:3, :3].T @ [0, 0, 1]),
@@ -121,7 +122,9 @@ def test_plan_is_reproducible_and_respects_suppression():
                     assert not (near and axis_angle(x.grasp.axis, y.grasp.axis) < np.radians(20))
             # No planned grasp reaches through the table in its pose.
             if grasps:
-                assert not collides_with_table([x.grasp for x in grasps], ws.YUMI, pose.transform).any()
+                assert not collides_with_table(
+                    [x.grasp for x in grasps], ws.YUMI, pose.transform
+                ).any()
 
 
 def test_plan_nominal_on_a_box():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 import trimesh
@@ -56,7 +58,7 @@ def test_reliability_is_monotone_in_the_closing_force():
         for f in (3.0, 6.0, 6.5, 8.0, 20.0)
     ]
     assert qs[0] == 0.0 and qs[-1] == 1.0
-    assert all(a <= b for a, b in zip(qs, qs[1:], strict=False))
+    assert all(a <= b for a, b in itertools.pairwise(qs))
 
 
 def test_nominal_reliability_is_the_resistance_answer():

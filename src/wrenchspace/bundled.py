@@ -8,7 +8,7 @@ name       shape                                                     mass    mu
 ========== ========================================================= ======= ====
 bottle     40 mm body, rounded shoulder, 16 mm neck, 95 mm tall      from    0.5
 mug        44 mm cup with 3 mm walls and a loop handle, 55 mm tall   PLA     0.5
-vase       wavy surface of revolution, 26-42 mm across, 80 mm tall   density 0.5
+vase       wavy surface of revolution, 29-47 mm across, 80 mm tall   density 0.5
 bracket    L-bracket, 6 mm thick, rounded corner, a boss and a hole  (1240   0.5
                                                                      kg/m^3)
 ========== ========================================================= ======= ====

@@ -363,6 +363,14 @@ def _models(text: str) -> list[str]:
     return names
 
 
+def _check_counts(args: argparse.Namespace, *names: str) -> None:
+    """Counts must be >= 1; checked before any work starts, with the option's name."""
+    from . import _validate
+
+    for name in names:
+        _validate.integer(f"--{name}", getattr(args, name), minimum=1)
+
+
 def _plan_text(plan: Any) -> str:
     lines = [
         f"{plan.object}: {len(plan.candidates)} antipodal candidates, "
@@ -413,6 +421,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     if bool(args.mesh) == bool(args.object):
         raise InvalidInputError("MESH/--object: give a mesh file or --object NAME, not both")
+    _check_counts(args, "top", "poses", "robust", "candidates")
     if args.mesh:
         obj = load_object(
             args.mesh,
@@ -518,6 +527,7 @@ def demo_rows(
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
+    _check_counts(args, "robust", "candidates")
     rows = demo_rows(args.out, args.candidates, args.robust, args.json, args.seed)
     if args.json:
         print(json.dumps(rows))
