@@ -141,3 +141,31 @@ def test_bundled_objects(name):
     size = obj.mesh.extents
     assert 0.02 < size.max() < 0.1  # a few centimetres
     assert obj.mesh.bounds[0, 2] == pytest.approx(0.0, abs=1e-9)  # base on z = 0
+
+
+def test_sampler_in_a_stable_pose_keeps_above_the_table():
+    obj = bundled("bottle")
+    T, _ = obj.stable_poses(max_poses=2)
+    for pose in T:
+        grasps = antipodal_grasps(obj, ws.YUMI, 20, rng=1, pose=pose)
+        assert grasps
+        z = gripper_corners(grasps, ws.YUMI) @ pose[2, :3] + pose[2, 3]
+        assert z.min() >= 0.001  # the clearance
+
+
+def test_contacts_are_reused_when_only_the_weight_varies():
+    from wrenchspace.robust import Uncertainty, _samples, reliability
+
+    obj = ws.GraspableObject.from_mesh(trimesh.creation.box([0.03] * 3), mass=1.5, mu=0.5)
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
+    u = Uncertainty(sigma_r=0.0, sigma_mass=0.4, sigma_com=0.004)
+    r = reliability(obj, g, ws.YUMI, "point", uncertainty=u, n=30, rng=0)
+    assert 0.0 < r.q[0, 0] < 1.0  # heavier or off-centre samples slip
+    # Rebuilt for every sample (mass and COM only move the weight), the same answers.
+    held = [
+        ws.resists_gravity(
+            ws.GraspableObject(obj.mesh, s.mass, s.com, obj.mu), s.grasp, ws.YUMI, "point"
+        ).resists
+        for s in _samples(obj, g, u, 30, np.random.default_rng(0))
+    ]
+    np.testing.assert_array_equal(held, r.held[0, 0])

@@ -247,6 +247,7 @@ def reliability(
     misses = 0
     t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
     shared = None
+    cache: dict[tuple, ContactGrasp] = {}
     for i, s in enumerate(samples):
         t0 = time.perf_counter()
         try:
@@ -256,6 +257,8 @@ def reliability(
                     shared = patches
             else:
                 patches = shared
+            if uncertainty.moves_pose:
+                cache.clear()  # new patches: nothing to reuse
         except NoContactError:
             misses += 1
             t["patch"] += time.perf_counter() - t0
@@ -264,9 +267,15 @@ def reliability(
         t["patch"] += t1 - t0
         for k, model in enumerate(models):
             t1 = time.perf_counter()
-            contacts = tuple(c for p in patches for c in model.contacts(p, s.mu, F, model_rngs[i]))
-            cg = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
-            _ = cg.grasp_map, cg.constraints
+            key = (id(patches), float(s.mu), k)
+            cg = cache.get(key)
+            if cg is None:  # the same patches and friction give the same contacts
+                contacts = tuple(
+                    c for p in patches for c in model.contacts(p, s.mu, F, model_rngs[i])
+                )
+                cg = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
+                _ = cg.grasp_map, cg.constraints
+                cache[key] = cg
             t2 = time.perf_counter()
             t["model"] += t2 - t1
             for j, gj in enumerate(g):

@@ -95,6 +95,7 @@ def antipodal_grasps(
     rng=None,
     margin: float = 0.002,
     max_rounds: int = 10,
+    pose: NDArray | None = None,
 ) -> list[ParallelJawGrasp]:
     """Up to ``n`` antipodal, collision-free grasps of ``obj`` (object frame).
 
@@ -108,6 +109,8 @@ def antipodal_grasps(
         rng: seed or generator.
         margin: free space each open jaw keeps from the object along the axis, metres.
         max_rounds: rounds of ``4 n`` surface samples before giving up.
+        pose: a ``(4, 4)`` stable pose (object to table frame, table at ``z = 0``): only
+            grasps whose open gripper stays above the table are returned.
     """
     rng = np.random.default_rng(rng)
     n = _validate.integer("n", n, minimum=1)
@@ -153,6 +156,8 @@ def antipodal_grasps(
         # Cheap first: a mesh vertex inside the open gripper is a collision. The exact
         # Boolean then decides the rest.
         clear = ~_vertices_inside(obj, cands, gripper)
+        if pose is not None:
+            clear &= ~collides_with_table(cands, gripper, np.asarray(pose, dtype=float))
         for g, free in zip(cands, clear, strict=True):
             if free and not collides_with_object(obj, g, gripper):
                 out.append(g)
