@@ -599,6 +599,134 @@ def _cmd_objects(args: argparse.Namespace) -> int:
     return 0
 
 
+def _floats(name: str, text: str | None) -> list[float]:
+    if not text:
+        return []
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InvalidInputError(
+            f"{name}: expected numbers separated by commas, got {text!r}"
+        ) from None
+    if not values or not all(np.isfinite(values)) or min(values) <= 0:
+        raise InvalidInputError(f"{name}: expected positive numbers, got {text!r}")
+    return values
+
+
+def _eval_models(args: argparse.Namespace) -> list[Any]:
+    from .contacts.area import Reach, area_model
+
+    return [Reach(k=args.reach_k) if n == "reach" else area_model(n) for n in _models(args.models)]
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from .evaluation import (
+        cross_validate,
+        cv_predictions,
+        evaluate,
+        parameter_grid,
+        predict,
+        read_dataset,
+        write_predictions,
+    )
+    from .robust import Uncertainty
+
+    _check_counts(args, "robust")
+    if args.reach_k is not None and args.reach_k < 1:
+        raise InvalidInputError(f"--reach-k: must be >= 1, got {args.reach_k}")
+    models = _eval_models(args)
+    names = [m.name for m in models]
+    grid = parameter_grid(
+        _floats("--cv-mu", args.cv_mu),
+        _floats("--cv-modulus", args.cv_modulus),
+        _floats("--cv-sigma-r", args.cv_sigma_r),
+    )
+    dataset = read_dataset(args.dataset)
+    n = len(dataset.grasps)
+    bar, task = _progress(f"evaluating {n} grasps", n, args.json)
+    with bar:
+        scores = predict(
+            dataset,
+            models,
+            robust=args.robust,
+            uncertainty=Uncertainty(sigma_r=args.sigma_r),
+            rng=args.seed,
+            patch_method=args.patch,
+            progress=lambda done, total: bar.update(task, completed=done),
+        )
+        cv = {}
+        if args.cv:
+            for m in models:
+                task_cv = bar.add_task(f"cross-validating {m.name}", total=len(grid) * n)
+                preds = cv_predictions(
+                    dataset,
+                    m,
+                    grid,
+                    robust=args.robust,
+                    rng=args.seed,
+                    patch_method=args.patch,
+                    progress=lambda done, total, t=task_cv: bar.update(t, completed=done * n),
+                )
+                cv[m.name] = cross_validate(
+                    dataset.labels, dataset.object_names, preds, args.threshold
+                )
+    metrics = evaluate(dataset.labels, scores, dataset.object_names, names, args.threshold)
+    out: dict[str, Any] = {
+        "dataset": str(args.dataset),
+        "grasps": n,
+        "objects": sorted(dataset.objects),
+        "successes": int(np.sum(dataset.labels >= 0.5)),
+        "settings": {
+            "robust": args.robust,
+            "sigma_r": args.sigma_r,
+            "seed": args.seed,
+            "threshold": args.threshold,
+            "reach_k": args.reach_k,
+        },
+        "metrics": metrics,
+    }
+    if cv:
+        out["cross_validation"] = {
+            name: {
+                "chosen": {o: list(p) for o, p in c.chosen.items()},
+                "mAP": c.metrics["mAP"],
+                "mAR": c.metrics["mAR"],
+                "grid": [list(g) for g in grid],
+            }
+            for name, c in cv.items()
+        }
+    if args.predictions:
+        out["predictions"] = str(write_predictions(args.predictions, dataset, names, scores))
+    if args.plot:
+        from .plotting import evaluation_figure
+
+        out["plot"] = str(evaluation_figure(dataset.labels, scores, names, metrics, args.plot))
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(
+        f"{n} grasps on {len(dataset.objects)} objects, {out['successes']} successes; "
+        f"{args.robust} samples per grasp, threshold {args.threshold}"
+    )
+    print(
+        f"{'model':<8} {'mAP':>6} {'mAR':>6} {'prec':>6} {'recall':>6} {'acc':>6} "
+        f"{'ROC AUC':>8} {'Spearman':>9}"
+    )
+    for name, m in metrics.items():
+        print(
+            f"{name:<8} {m['mAP']:6.3f} {m['mAR']:6.3f} {m['precision']:6.3f} "
+            f"{m['recall']:6.3f} {m['accuracy']:6.3f} {m['roc_auc']:8.3f} {m['spearman']:9.3f}"
+        )
+    for name, c in cv.items():
+        print(f"cross-validated {name}: mAP {c.metrics['mAP']:.3f}, mAR {c.metrics['mAR']:.3f}")
+        for o, p in c.chosen.items():
+            print(f"  without {o}: mu {p[0]}, modulus {p[1]}, sigma_r {p[2]}")
+    for key in ("predictions", "plot"):
+        if key in out:
+            print(f"{key}: {out[key]}")
+    return 0
+
+
 def _add_plan_parsers(sub: Any) -> None:
     from .bundled import bundled_names
 
@@ -667,6 +795,60 @@ def _add_plan_parsers(sub: Any) -> None:
     d.add_argument("--seed", type=int, default=0, help="seed")
     d.add_argument("--json", action="store_true", help="print one JSON list")
     d.set_defaults(func=_cmd_demo)
+
+    ev = sub.add_parser(
+        "evaluate",
+        help="score contact models against a labelled grasp dataset (AP, AR, ROC ...)",
+        description="Predict the reliability of every grasp of a labelled dataset (a "
+        "directory with grasps.csv, the meshes and gripper.json; see the README) with each "
+        "model, and report per-object average precision and recall and their means (mAP, "
+        "mAR, as in the 6DFC paper's Table I), precision, recall and accuracy at "
+        "--threshold, ROC AUC and Spearman's rank correlation. --cv chooses friction, pad "
+        "modulus and sigma_r by leave-one-object-out cross-validation over the given lists.",
+    )
+    ev.add_argument("dataset", metavar="DATASET", help="dataset directory")
+    ev.add_argument(
+        "--models",
+        default="point,reach,mfe,6dfc",
+        help="models, comma separated (default point,reach,mfe,6dfc)",
+    )
+    ev.add_argument("--robust", type=int, default=10, metavar="N", help="samples per grasp (10)")
+    ev.add_argument(
+        "--sigma-r",
+        type=float,
+        default=0.003,
+        metavar="M",
+        help="grasp position uncertainty per axis, metres (0.003)",
+    )
+    ev.add_argument(
+        "--threshold",
+        type=float,
+        default=0.5,
+        help="reliability above which a grasp is predicted to hold (0.5)",
+    )
+    ev.add_argument(
+        "--reach-k",
+        type=int,
+        default=10,
+        metavar="K",
+        help="REACH keeps the K largest triangles per patch (10, as in the paper)",
+    )
+    ev.add_argument(
+        "--predictions",
+        metavar="FILE.csv",
+        help="write one row per grasp with its reliability under each model",
+    )
+    ev.add_argument("--plot", metavar="FILE", help="save precision-recall and success curves")
+    ev.add_argument("--cv", action="store_true", help="leave-one-object-out cross-validation")
+    ev.add_argument(
+        "--cv-mu", metavar="LIST", help="friction values to choose from, e.g. 0.3,0.5,0.8"
+    )
+    ev.add_argument("--cv-modulus", metavar="LIST", help="pad moduli to choose from, Pa")
+    ev.add_argument("--cv-sigma-r", metavar="LIST", help="sigma_r values to choose from, m")
+    ev.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
+    ev.add_argument("--seed", type=int, default=0, help="seed")
+    ev.add_argument("--json", action="store_true", help="print one JSON object")
+    ev.set_defaults(func=_cmd_evaluate)
 
     o = sub.add_parser(
         "objects",

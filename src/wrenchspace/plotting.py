@@ -6,7 +6,9 @@
   several closing forces, each centred at ``f_C f_N`` (Fig. 2(c));
 - :func:`grasp_figure`: both, for a :class:`~wrenchspace.jaws.JawResult`, saved to a file;
 - :func:`plot_grasps` and :func:`plan_figure`: planned grasps on the object in its stable
-  poses, the open gripper drawn as boxes, labelled with their reliability.
+  poses, the open gripper drawn as boxes, labelled with their reliability;
+- :func:`evaluation_figure`: precision-recall curves and the success-vs-attempt curve of
+  each model on a labelled dataset.
 
 matplotlib is imported only when a figure is made, with the non-interactive Agg back end
 when no other has been chosen.
@@ -260,6 +262,48 @@ def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path) -> Path:
     path = Path(path)
     try:
         fig.savefig(path, dpi=110)
+    except (OSError, ValueError) as exc:
+        raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
+    finally:
+        plt.close(fig)
+    return path
+
+
+def evaluation_figure(
+    labels: NDArray, scores: NDArray, names: Sequence[str], metrics: dict, path: str | Path
+) -> Path:
+    """Save each model's precision-recall curve (all grasps) and success-vs-attempt curve."""
+    from sklearn.metrics import precision_recall_curve
+
+    plt = _pyplot()
+    y = np.asarray(labels) >= 0.5
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for m, name in enumerate(names):
+        if y.any():
+            p, r, _ = precision_recall_curve(y, scores[:, m])
+            a.step(r, p, where="post", label=f"{name} (mAP {metrics[name]['mAP']:.2f})")
+        curve = metrics[name]["success_curve"]
+        b.plot(np.arange(1, len(curve) + 1), curve, label=name)
+    a.set(
+        xlabel="recall",
+        ylabel="precision",
+        xlim=(0, 1),
+        ylim=(0, 1.02),
+        title="precision-recall (all grasps)",
+    )
+    b.axhline(float(np.mean(y)), color="0.5", linestyle="--", linewidth=0.8, label="base rate")
+    b.set(
+        xlabel="attempts (most reliable first)",
+        ylabel="success rate",
+        ylim=(0, 1.02),
+        title="success vs attempts (Dex-Net 3.0)",
+    )
+    a.legend(fontsize=8)
+    b.legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=130)
     except (OSError, ValueError) as exc:
         raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
     finally:
