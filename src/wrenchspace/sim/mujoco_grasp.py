@@ -2,10 +2,12 @@
 whether the object stays.
 
 The scene is built in the grasp frame (x: closing axis, z: approach). The object is a free
-body with its mesh (MuJoCo collides a mesh through its **convex hull**: concave parts such
-as a mug's inside are filled), its mass and its inertia about its centre of mass (from the
-mesh at uniform density). The gripper is a fixed (mocap) palm with two fingers on slide
-joints, each a box pad of the gripper's size; a motor on each finger pushes it with the
+body with its mass and its inertia about its centre of mass (from the mesh at uniform
+density). MuJoCo collides a mesh through its **convex hull**, which would fill a mug's
+inside; so a concave object (volume under 90 % of its hull's) is split into convex parts
+by V-HACD (``vhacdx``, installed with the ``sim`` extra; up to 24 parts, once per mesh),
+and its collision shape is their union (``SimSettings.collision``). The gripper is a fixed
+(mocap) palm with two fingers on slide joints, each a box pad of the gripper's size; a motor on each finger pushes it with the
 closing force. Pad contacts are soft (MuJoCo's ``solref``/``solimp``: penetration grows
 with force, the analogue of the compliant layer) with ``condim = 6``: sliding friction
 ``mu``, torsional friction (a length: the spin torque of a uniform disc of the pad's area
@@ -23,8 +25,9 @@ A trial (:func:`simulate_grasp`):
    than ``max_rotation`` relative to the gripper during step 2.
 
 What it does not capture: the Winkler pressure distribution of the analytic patches (MuJoCo
-resolves a contact as few points with soft constraints), concave object geometry (convex
-hulls), dynamic effects of a real lift (acceleration, jaw bowing), pad wear and sensor
+resolves a contact as few points with soft constraints), concave detail finer than the
+convex decomposition (whose parts overlap and over-fill by a few tens of percent of the
+volume), dynamic effects of a real lift (acceleration, jaw bowing), pad wear and sensor
 noise. Labels are deterministic: the same grasp and settings give the same result; trials
 perturb the grasp with a seed (:func:`simulate_trials`).
 """
@@ -74,6 +77,8 @@ class SimSettings:
         finger_mass: mass of each finger, kg.
         solref: MuJoCo's contact time constant and damping ratio for the pads.
         rolling: rolling friction coefficient, m.
+        collision: ``"auto"`` (convex parts for a concave object, else its hull),
+            ``"hull"`` or ``"decompose"``.
     """
 
     timestep: float = 0.0005
@@ -86,8 +91,10 @@ class SimSettings:
     finger_mass: float = 0.05
     solref: tuple[float, float] = (0.004, 1.0)
     rolling: float = 1e-4
+    collision: str = "auto"
 
     def __post_init__(self) -> None:
+        _validate.choice("collision", self.collision, ("auto", "hull", "decompose"))
         for name in (
             "timestep",
             "close_speed",
@@ -113,6 +120,29 @@ class SimResult:
     details: dict[str, Any] = field(default_factory=dict)
 
 
+_PARTS: dict[str, list] = {}
+
+
+def _collision_parts(mesh: Any, mode: str) -> list:
+    """The convex pieces that stand for ``mesh`` in MuJoCo (cached per mesh)."""
+    if mode == "hull" or (mode == "auto" and mesh.volume >= 0.9 * mesh.convex_hull.volume):
+        return [mesh]
+    key = mesh.identifier_hash
+    if key not in _PARTS:
+        try:
+            import vhacdx  # noqa: F401  (trimesh's convex decomposition backend)
+        except ImportError:
+            if mode == "decompose":
+                raise MissingDependencyError(
+                    "convex decomposition needs vhacdx: pip install 'wrenchspace[sim]'"
+                ) from None
+            return [mesh]
+        parts = mesh.convex_decomposition(maxConvexHulls=24, resolution=100000)
+        # Flat slivers have no volume for MuJoCo's inertia computation; they add nothing.
+        _PARTS[key] = [p for p in parts if abs(p.volume) > 1e-6 * mesh.volume] or [mesh]
+    return _PARTS[key]
+
+
 def _fmt(a: ArrayLike) -> str:
     return " ".join(f"{float(x):.9g}" for x in np.ravel(a))
 
@@ -127,9 +157,9 @@ def _scene(
 ) -> str:
     """MJCF of the object (in the grasp frame) between the open jaws."""
     R, c = grasp.rotation, grasp.center
-    V = (obj.mesh.vertices - c) @ R  # grasp frame
     com = (obj.com - c) @ R
     mesh = obj.mesh
+    parts = _collision_parts(mesh, settings.collision)
     # Inertia about the COM at the object's mass, in the grasp frame.
     J = R.T @ (mesh.moment_inertia * (obj.mass / max(mesh.mass, 1e-12))) @ R
     full = [J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]]
@@ -150,19 +180,28 @@ def _scene(
               solref="{solref}" solimp="0.95 0.99 0.001" priority="1"/>
       </body>"""
         )
+    assets = "".join(
+        f"""
+    <mesh name="part{i}" vertex="{_fmt((p.vertices - c) @ R)}" face="{_fmt(p.faces)}"/>"""
+        for i, p in enumerate(parts)
+    )
+    geoms = "".join(
+        f"""      <geom name="part{i}" type="mesh" mesh="part{i}" condim="6" """
+        f"""friction="{friction}" mass="0"/>
+"""
+        for i in range(len(parts))
+    )
     return f"""<mujoco model="wrenchspace-grasp">
   <compiler angle="radian" boundmass="1e-6" boundinertia="1e-12"/>
   <option timestep="{settings.timestep:.6g}" gravity="0 0 0" cone="elliptic"
           impratio="10" integrator="implicitfast"/>
-  <asset>
-    <mesh name="object" vertex="{_fmt(V)}" face="{_fmt(mesh.faces)}"/>
+  <asset>{assets}
   </asset>
   <worldbody>
     <body name="object" pos="0 0 0">
       <freejoint name="object"/>
       <inertial pos="{_fmt(com)}" mass="{obj.mass:.9g}" fullinertia="{_fmt(full)}"/>
-      <geom name="object" type="mesh" mesh="object" condim="6" friction="{friction}"
-            contype="1" conaffinity="1" group="1" mass="0"/>
+{geoms}
     </body>
     <body name="palm" mocap="true" pos="0 0 0">{"".join(fingers)}
     </body>
