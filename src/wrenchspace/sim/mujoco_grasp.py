@@ -7,11 +7,12 @@ density). MuJoCo collides a mesh through its **convex hull**, which would fill a
 inside; so a concave object (volume under 90 % of its hull's) is split into convex parts
 by V-HACD (``vhacdx``, installed with the ``sim`` extra; up to 24 parts, once per mesh),
 and its collision shape is their union (``SimSettings.collision``). The gripper is a fixed
-(mocap) palm with two fingers on slide joints, each a box pad of the gripper's size; a motor on each finger pushes it with the
-closing force. Pad contacts are soft (MuJoCo's ``solref``/``solimp``: penetration grows
-with force, the analogue of the compliant layer) with ``condim = 6``: sliding friction
-``mu``, torsional friction (a length: the spin torque of a uniform disc of the pad's area
-per newton, ``2/3 mu sqrt(A / pi)``) and a small rolling friction.
+(mocap) palm with two fingers on slide joints, each a box pad of the gripper's size; a
+motor on each finger pushes it with the closing force. Pad contacts are soft (MuJoCo's
+``solref``/``solimp``: penetration grows with force, the analogue of the compliant layer)
+with ``condim = 6``: sliding friction ``mu``, torsional friction (a length: the spin
+torque of a uniform disc of the pad's area per newton, ``2/3 mu sqrt(A / pi)``) and a
+small rolling friction.
 
 A trial (:func:`simulate_grasp`):
 
