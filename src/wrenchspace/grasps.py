@@ -20,7 +20,7 @@ from .contacts.base import Contact
 from .errors import InvalidInputError
 from .wrench import StackedConstraints, default_torque_scale, grasp_map, stack_constraints
 
-__all__ = ["ContactGrasp", "ParallelJawGrasp", "as_grasp", "weight_wrench"]
+__all__ = ["ContactGrasp", "ParallelJawGrasp", "SuctionGrasp", "as_grasp", "weight_wrench"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -173,3 +173,31 @@ class ParallelJawGrasp:
             "axis": self.axis.tolist(),
             "approach": self.approach.tolist(),
         }
+
+
+@dataclass(frozen=True, eq=False)
+class SuctionGrasp:
+    """A suction grasp: the cup approaches along ``approach`` towards the target ``point``
+    (Dex-Net 3.0: the line of approach; by default the inward surface normal).
+
+    Attributes:
+        point: ``(3,)`` target point on the object surface, object frame, metres.
+        approach: ``(3,)`` unit approach direction, pointing into the object.
+    """
+
+    point: NDArray
+    approach: NDArray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "point", _validate.vector("point", self.point, 3))
+        a = _validate.vector("approach", self.approach, 3, nonzero=True)
+        object.__setattr__(self, "approach", a / np.linalg.norm(a))
+
+    def transformed(self, R: ArrayLike, p: ArrayLike) -> SuctionGrasp:
+        """The grasp moved rigidly by ``x -> R x + p``."""
+        R = np.asarray(R, dtype=float)
+        return SuctionGrasp(R @ self.point + np.asarray(p, float), R @ self.approach)
+
+    def to_dict(self) -> dict[str, list[float]]:
+        """Point and approach as lists."""
+        return {"point": self.point.tolist(), "approach": self.approach.tolist()}

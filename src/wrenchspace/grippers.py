@@ -35,7 +35,15 @@ from numpy.typing import NDArray
 from . import _validate
 from .errors import InvalidInputError
 
-__all__ = ["YUMI", "ParallelJawGripper", "parse_gripper", "read_gripper"]
+__all__ = [
+    "BELLOWS_20MM",
+    "YUMI",
+    "ParallelJawGripper",
+    "SuctionCup",
+    "parse_gripper",
+    "read_cup",
+    "read_gripper",
+]
 
 
 @dataclass(frozen=True)
@@ -173,3 +181,89 @@ def read_gripper(path: str | Path) -> ParallelJawGripper:
     except json.JSONDecodeError as exc:
         raise InvalidInputError(f"gripper: {str(path)!r} is not valid JSON ({exc})") from None
     return parse_gripper(data, path.name)
+
+
+@dataclass(frozen=True)
+class SuctionCup:
+    """A compliant suction cup (Dex-Net 3.0 supplement, sec. III and IV-B; SI units).
+
+    Attributes:
+        radius: radius ``r`` of the contact ring, metres.
+        height: height ``h`` of the cup's virtual cone (apex above the ring), metres.
+        vertices: number ``n`` of perimeter vertices of the spring model.
+        perimeter_stiffness: stiffness of the perimeter springs, N/m (for spring energies).
+        flexion_stiffness: stiffness of the apex-to-ring (flexion) springs, N/m.
+        vacuum: vacuum force ``V``, newtons (pressure difference times the ring's area).
+        kappa: material constant ``kappa`` of the elastic restoring torque, newtons:
+            ``||tau_e|| <= pi r kappa``.
+        max_stretch: largest relative change of a spring's length for a seal (10 %).
+        max_force: largest pushing force of the arm along the approach, newtons.
+        name: a label.
+
+    The default, :data:`BELLOWS_20MM`, is modelled on a common 20 mm single-bellows cup:
+    ring radius 10 mm and a 60 kPa (-0.6 bar) venturi vacuum, so ``V = 60 kPa * pi r^2 =
+    18.8 N`` (typical catalogue values for such cups). ``h``, ``kappa`` and the spring
+    stiffnesses are this project's assumptions, not manufacturer figures; the 10 % stretch
+    limit is the supplement's. A cup file is JSON with these fields.
+    """
+
+    radius: float = 0.01
+    height: float = 0.01
+    vertices: int = 16
+    perimeter_stiffness: float = 1000.0
+    flexion_stiffness: float = 1000.0
+    vacuum: float = 18.85
+    kappa: float = 1.0
+    max_stretch: float = 0.1
+    max_force: float = 50.0
+    name: str = "bellows-20mm"
+
+    def __post_init__(self) -> None:
+        for f in (
+            "radius",
+            "height",
+            "perimeter_stiffness",
+            "flexion_stiffness",
+            "vacuum",
+            "kappa",
+            "max_stretch",
+            "max_force",
+        ):
+            object.__setattr__(
+                self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
+            )
+        object.__setattr__(
+            self, "vertices", _validate.integer("vertices", self.vertices, minimum=3)
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as a JSON-ready dict (the cup file format)."""
+        return asdict(self)
+
+
+#: The default suction cup (see :class:`SuctionCup` for the numbers' sources).
+BELLOWS_20MM = SuctionCup()
+
+
+def read_cup(path: str | Path) -> SuctionCup:
+    """Read a suction cup JSON file; missing fields take :data:`BELLOWS_20MM`'s."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InvalidInputError(f"cup: no such file: {str(path)!r}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidInputError(f"cup: {str(path)!r} is not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"{path.name}: expected a JSON object")
+    known = set(asdict(BELLOWS_20MM))
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise InvalidInputError(
+            f"{path.name}: unknown field(s) {', '.join(unknown)}; "
+            f"known: {', '.join(sorted(known))}"
+        )
+    try:
+        return SuctionCup(**{**asdict(BELLOWS_20MM), "name": path.stem, **data})
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{path.name}: {exc}") from None

@@ -1,0 +1,196 @@
+"""Suction contact models (Dex-Net 3.0 supplement, sec. IV).
+
+:class:`SuctionRing`, the compliant suction ring (sec. IV-B). The cup touches the object
+along a ring of radius ``r``; the vacuum pulls with a constant ``V`` along the contact z
+axis (into the cup), the arm can push or pull with ``f_z``, and the cup material presses
+the ring with ``f_N = f_z + V`` through a linear pressure ``p(theta) = p_0 + p_x cos(theta) +
+p_y sin(theta)`` (so ``f_N = 2 pi p_0``, ``tau_x = pi r p_y``, ``tau_y = pi r p_x``). The
+contact wrench ``w = (f_x, f_y, f_z, tau_x, tau_y, tau_z)`` (contact frame, z along the
+inward normal) satisfies
+
+- friction (the box inscribed in the limit-surface ellipsoid
+  ``||f_t||^2 / (mu f_N)^2 + tau_z^2 / (r mu f_N)^2 <= 1``):
+  ``sqrt(3)|f_x| <= mu f_N``, ``sqrt(3)|f_y| <= mu f_N``, ``sqrt(3)|tau_z| <= r mu f_N``;
+- material (elastic restoring torques, ``||tau_e|| <= pi r kappa``, inscribed square):
+  ``sqrt(2)|tau_x| <= pi r kappa``, ``sqrt(2)|tau_y| <= pi r kappa``;
+- suction: ``f_z >= -V``; and here also ``f_z <= max_force``, the arm's push, so that
+  the set is bounded.
+
+``linearisation="exact"`` uses the ellipsoid and the disc themselves (second-order cones).
+
+:class:`SoftSuction`, the common soft-finger suction model (sec. IV-C): the basis
+``(f_x, f_y, f_z, tau_z)`` only, with ``sqrt(f_x^2 + f_y^2) <= mu f_N`` and
+``|tau_z| <= gamma f_N`` (the normal force including the vacuum, as for the ring). It has
+no basis wrench for torques about tangent axes, so a single such contact cannot resist
+them (Proposition 2).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .. import _validate
+from .base import SecondOrderCone, WrenchSet, basis
+
+__all__ = ["SoftSuction", "SuctionRing"]
+
+_S3, _S2 = np.sqrt(3.0), np.sqrt(2.0)
+
+
+def _bounds_rows(n: int, index: int, low: float, high: float) -> tuple[np.ndarray, np.ndarray]:
+    F = np.zeros((2, n))
+    F[0, index], F[1, index] = -1.0, 1.0
+    return F, np.array([-low, high])
+
+
+@dataclass(frozen=True)
+class SuctionRing:
+    """The compliant suction ring contact (see the module docstring).
+
+    Args:
+        mu: friction coefficient.
+        radius: ring radius ``r``, metres.
+        vacuum: vacuum force ``V``, newtons.
+        kappa: material constant, newtons.
+        max_force: the arm's largest push along the approach, newtons.
+        linearisation: ``"box"`` (the supplement's linear constraints) or ``"exact"``.
+    """
+
+    mu: float
+    radius: float
+    vacuum: float
+    kappa: float
+    max_force: float = 50.0
+    linearisation: str = "box"
+
+    def __post_init__(self) -> None:
+        for f in ("mu", "radius", "vacuum", "kappa", "max_force"):
+            object.__setattr__(
+                self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
+            )
+        _validate.choice("linearisation", self.linearisation, ("box", "exact"))
+
+    @property
+    def torque_limit(self) -> float:
+        """``pi r kappa``: the largest elastic restoring torque, N m."""
+        return float(np.pi * self.radius * self.kappa)
+
+    def wrench_set(self) -> WrenchSet:
+        """Variables ``(fx, fy, fz, tx, ty, tz)`` (``W = I``)."""
+        mu, r, V, F = self.mu, self.radius, self.vacuum, self.max_force
+        T = self.torque_limit
+        rows, rhs = [], []
+        # sqrt(3) |x_k| - c mu (f_z + V) <= 0 for the friction components.
+        for k, c in ((0, 1.0), (1, 1.0), (5, r)):
+            for sign in (1.0, -1.0):
+                row = np.zeros(6)
+                row[k], row[2] = sign * _S3, -c * mu
+                rows.append(row)
+                rhs.append(c * mu * V)
+        for k in (3, 4):  # material
+            for sign in (1.0, -1.0):
+                row = np.zeros(6)
+                row[k] = sign * _S2
+                rows.append(row)
+                rhs.append(T)
+        Fz, hz = _bounds_rows(6, 2, -V, F)
+        F_box, h_box = np.vstack([*rows, Fz]), np.concatenate([rhs, hz])
+        # V-view: the polytope's vertices. At f_z = -V friction vanishes; at f_z = F the
+        # friction box is widest; the material square is the same at every f_z.
+        t = T / _S2
+        verts = []
+        for fz in (-V, F):
+            s = mu * (fz + V) / _S3
+            for a, b, c, d, e in itertools.product((-1, 1), repeat=5):
+                verts.append([a * s, b * s, fz, d * t, e * t, c * r * s])
+        gens = np.unique(np.round(np.array(verts), 15), axis=0) / F
+        ws = WrenchSet(
+            W=np.eye(6),
+            F=F_box,
+            h=h_box,
+            E=np.zeros((0, 6)),
+            e=np.zeros(0),
+            cones=(),
+            generators=gens,
+            max_force=F,
+            linearisation="inner",
+            error=float(1.0 - 1.0 / _S3),
+            variables=("fx", "fy", "fz", "tx", "ty", "tz"),
+            fixed_load=True,
+        )
+        if self.linearisation == "box":
+            return ws
+        # Exact: (mu (f_z + V), f_x, f_y, tau_z / r) in Q^4 and (pi r kappa, tau_x, tau_y) in Q^3.
+        C1 = np.zeros((4, 6))
+        C1[0, 2], C1[1, 0], C1[2, 1], C1[3, 5] = mu, 1.0, 1.0, 1.0 / r
+        C2 = np.zeros((3, 6))
+        C2[1, 3], C2[2, 4] = 1.0, 1.0
+        cones = (
+            SecondOrderCone(C1, np.array([mu * V, 0.0, 0.0, 0.0])),
+            SecondOrderCone(C2, np.array([T, 0.0, 0.0])),
+        )
+        return replace(ws, F=Fz, h=hz, cones=cones, linearisation="exact")
+
+    def exact(self) -> SuctionRing:
+        """The same contact with the exact ellipsoid and material disc."""
+        return replace(self, linearisation="exact")
+
+
+@dataclass(frozen=True)
+class SoftSuction:
+    """The soft-finger suction contact of the supplement's sec. IV-C (the baseline).
+
+    Args:
+        mu: friction coefficient; gamma: torsional coefficient, metres.
+        vacuum: vacuum force ``V``; max_force: the arm's push, newtons.
+    """
+
+    mu: float
+    gamma: float
+    vacuum: float
+    max_force: float = 50.0
+
+    def __post_init__(self) -> None:
+        for f in ("mu", "gamma", "vacuum", "max_force"):
+            object.__setattr__(
+                self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
+            )
+
+    def wrench_set(self) -> WrenchSet:
+        """Variables ``(fx, fy, fz, tz)``; box-linearised friction on ``f_N = f_z + V``."""
+        mu, g, V, F = self.mu, self.gamma, self.vacuum, self.max_force
+        rows, rhs = [], []
+        for k, c in ((0, mu), (1, mu), (3, g)):
+            for sign in (1.0, -1.0):
+                row = np.zeros(4)
+                row[k], row[2] = sign * _S3, -c
+                rows.append(row)
+                rhs.append(c * V)
+        Fz, hz = _bounds_rows(4, 2, -V, F)
+        verts = []
+        for fz in (-V, F):
+            s = (fz + V) / _S3
+            for a, b, c in itertools.product((-1, 1), repeat=3):
+                verts.append([a * mu * s, b * mu * s, fz, 0.0, 0.0, c * g * s])
+        gens = np.unique(np.round(np.array(verts), 15), axis=0) / F
+        return WrenchSet(
+            W=basis(0, 1, 2, 5),
+            F=np.vstack([*rows, Fz]),
+            h=np.concatenate([rhs, hz]),
+            E=np.zeros((0, 4)),
+            e=np.zeros(0),
+            cones=(),
+            generators=gens,
+            max_force=F,
+            linearisation="inner",
+            error=float(1.0 - 1.0 / _S3),
+            variables=("fx", "fy", "fz", "tz"),
+            fixed_load=True,
+        )
+
+    def exact(self) -> SoftSuction:
+        """Polyhedral only: returns itself."""
+        return self
