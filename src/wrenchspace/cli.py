@@ -422,6 +422,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if bool(args.mesh) == bool(args.object):
         raise InvalidInputError("MESH/--object: give a mesh file or --object NAME, not both")
     _check_counts(args, "top", "poses", "robust", "candidates")
+    if args.gripper == "suction":
+        return _plan_suction(args, _load_mesh_object(args))
     if args.mesh:
         obj = load_object(
             args.mesh,
@@ -805,6 +807,115 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _load_mesh_object(args: argparse.Namespace) -> Any:
+    from .bundled import bundled
+    from .objects import DEFAULT_MU, load_object
+
+    if bool(getattr(args, "mesh", None)) == bool(getattr(args, "object", None)):
+        raise InvalidInputError("MESH/--object: give a mesh file or --object NAME, not both")
+    if args.object:
+        return bundled(args.object)
+    return load_object(
+        args.mesh, scale=args.scale, mass=args.mass, mu=DEFAULT_MU if args.mu is None else args.mu
+    )
+
+
+def _cmd_suction(args: argparse.Namespace) -> int:
+    from .grasps import SuctionGrasp
+    from .grippers import BELLOWS_20MM, read_cup
+    from .suction import METRICS, SuctionUncertainty, nearest_surface_normal, suction_metrics
+
+    obj = _load_mesh_object(args)
+    cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
+    point = np.asarray(args.point, dtype=float) * args.scale
+    if args.approach is None:
+        approach = nearest_surface_normal(obj, point)[1]
+    else:
+        approach = np.asarray(args.approach, dtype=float)
+    grasp = SuctionGrasp(point, approach)
+    metrics = (
+        METRICS if args.metric == "all" else (() if args.metric == "seal" else (args.metric,))
+    )
+    _check_counts(args, "samples")
+    out = suction_metrics(
+        obj,
+        grasp,
+        cup,
+        metrics=tuple(metrics),
+        mass=args.mass if args.mass is not None else obj.mass,
+        gravity=args.g * _unit(args.gravity_dir),
+        n=args.samples,
+        uncertainty=SuctionUncertainty(mass=args.mass if args.mass is not None else obj.mass),
+        model=args.model,
+        rng=args.seed,
+    )
+    out = {"grasp": grasp.to_dict(), "cup": cup.to_dict(), "mass": obj.mass, **out}
+    if args.json:
+        print(json.dumps(out, default=float))
+        return 0
+    seal = out["seal"]
+    verdict = "seals" if seal["formed"] else f"does NOT seal ({seal['reason']})"
+    stretch = seal["max_stretch"]
+    print(
+        f"suction at {np.round(1e3 * grasp.point, 2).tolist()} mm along "
+        f"{np.round(grasp.approach, 3).tolist()}: the cup {verdict}; largest spring stretch "
+        f"{'n/a' if not np.isfinite(stretch) else f'{100 * stretch:.2f} %'} "
+        f"(limit {100 * cup.max_stretch:.0f} %)"
+    )
+    for m in METRICS:
+        if m in out:
+            extra = ""
+            if m == "rwr":
+                lo, hi = out["rwr_interval"]
+                extra = f"  [{lo:.2f}, {hi:.2f}], {args.samples} samples"
+            print(f"  {m}: {out[m]:.4g}{extra}")
+    return 0
+
+
+def _unit(v: Any) -> np.ndarray:
+    g = np.asarray(v, dtype=float)
+    if not np.all(np.isfinite(g)) or not np.linalg.norm(g) > 0:
+        raise InvalidInputError(f"--gravity-dir: must be a non-zero direction, got {g.tolist()}")
+    return g / np.linalg.norm(g)
+
+
+def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
+    from .grippers import BELLOWS_20MM, read_cup
+    from .suction import plan_suction
+
+    cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
+    metric = args.metric
+    bar, task = _progress(f"planning suction on {obj.name}", args.candidates, args.json)
+    with bar:
+        plan = plan_suction(
+            obj,
+            cup,
+            metric=metric,
+            poses=args.poses,
+            top=args.top,
+            candidates=args.candidates,
+            n=args.robust,
+            rng=args.seed,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )
+    out = plan.to_dict()
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{obj.name}: {plan.candidates} suction targets ranked by {metric}")
+    for k, (_, prob, top) in enumerate(plan.poses):
+        print(f"  pose {k} (probability {prob:.3f})")
+        if not top:
+            print("    no target scores above 0")
+        for rank, (g, score) in enumerate(top, 1):
+            print(
+                f"    #{rank}: {metric} = {score:.3g}  point "
+                f"{np.round(1e3 * g.point, 1).tolist()} mm  approach "
+                f"{np.round(g.approach, 3).tolist()}"
+            )
+    return 0
+
+
 def _add_plan_parsers(sub: Any) -> None:
     from .bundled import bundled_names
 
@@ -844,7 +955,19 @@ def _add_plan_parsers(sub: Any) -> None:
         metavar="M",
         help="grasp position uncertainty per axis, metres (0.003)",
     )
-    pl.add_argument("--gripper", metavar="FILE", help="gripper JSON (default: YuMi-like)")
+    pl.add_argument(
+        "--gripper",
+        metavar="FILE|suction",
+        help="gripper JSON (default: YuMi-like parallel jaws), or 'suction' to plan suction "
+        "targets with --cup",
+    )
+    pl.add_argument("--cup", metavar="FILE", help="suction cup JSON (with --gripper suction)")
+    pl.add_argument(
+        "--metric",
+        choices=("pc3d", "ss", "wr", "rwr"),
+        default="rwr",
+        help="suction: the metric that ranks targets (default rwr)",
+    )
     pl.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
     pl.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
     pl.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
@@ -873,6 +996,61 @@ def _add_plan_parsers(sub: Any) -> None:
     d.add_argument("--seed", type=int, default=0, help="seed")
     d.add_argument("--json", action="store_true", help="print one JSON list")
     d.set_defaults(func=_cmd_demo)
+
+    su = sub.add_parser(
+        "suction",
+        help="seal and wrench resistance of a suction grasp (Dex-Net 3.0 model)",
+        description="Place a suction cup on a mesh at --point along --approach (default: "
+        "the inward normal of the nearest face) and report whether it seals (quasi-static "
+        "spring model), and the metrics PC3D, SS, WR and RWR of the Dex-Net 3.0 supplement "
+        "with the compliant suction ring contact model.",
+    )
+    su.add_argument("mesh", nargs="?", metavar="MESH", help="object mesh file")
+    su.add_argument("--object", choices=bundled_names(), metavar="NAME", help="a bundled object")
+    su.add_argument(
+        "--point",
+        nargs=3,
+        type=float,
+        required=True,
+        metavar=("X", "Y", "Z"),
+        help="target point, mesh units (scaled by --scale)",
+    )
+    su.add_argument(
+        "--approach",
+        nargs=3,
+        type=float,
+        metavar=("AX", "AY", "AZ"),
+        help="approach direction, into the object",
+    )
+    su.add_argument("--cup", metavar="FILE", help="cup JSON (default: a 20 mm bellows cup)")
+    su.add_argument(
+        "--metric",
+        choices=("seal", "pc3d", "ss", "wr", "rwr", "all"),
+        default="all",
+        help="what to compute (default all)",
+    )
+    su.add_argument(
+        "--model",
+        choices=("ring", "soft"),
+        default="ring",
+        help="contact model: suction ring (default) or soft-finger suction",
+    )
+    su.add_argument("--samples", type=int, default=50, help="RWR samples (50)")
+    su.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
+    su.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
+    su.add_argument(
+        "--gravity-dir",
+        nargs=3,
+        type=float,
+        default=[0.0, 0.0, -1.0],
+        metavar=("GX", "GY", "GZ"),
+        help="gravity direction, mesh frame (-z)",
+    )
+    su.add_argument("--g", type=float, default=9.81, help="gravity, m/s^2 (9.81)")
+    su.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
+    su.add_argument("--seed", type=int, default=0, help="seed of the RWR samples")
+    su.add_argument("--json", action="store_true", help="print one JSON object")
+    su.set_defaults(func=_cmd_suction)
 
     ev = sub.add_parser(
         "evaluate",

@@ -18,9 +18,10 @@ robust wrench resistance, target sampling and planning.
 - :class:`SuctionUncertainty`: the perturbations of the supplement's sec. VI-A, read as
   standard deviations: target point 1 mm and approach rotation 0.1 rad (Lie algebra
   coordinates), object pose 1 mm and 0.1 rad, centre of mass 2.5 mm, friction
-  ``N(0.5, 0.1)`` truncated to [0, 1], and gravity on a 1 kg mass with 0.01 N of noise per
-  axis. (The supplement writes them as ``N(0, s I)``; read as variances they would move the
-  target by 3 cm, more than the cup's radius, so we read them as standard deviations.)
+  ``N(0.5, 0.1)`` truncated to [0, 1], and 0.01 N of noise per axis on the weight (the
+  supplement's weight is that of 1 kg; here the object's own by default). The supplement
+  writes them as ``N(0, s I)``; read as variances they would move the target by 3 cm, more
+  than the cup's radius, so we read them as standard deviations.
 - :func:`suction_targets` samples targets uniformly over the surface with the approach along
   the inward normal; :func:`plan_suction` ranks them per stable pose with any metric,
   suppresses targets within ``min_distance`` of a better one, and keeps the top ``k``.
@@ -50,6 +51,7 @@ from .suction_seal import Seal, cup_frame, seal_formation
 __all__ = [
     "METRICS",
     "SuctionUncertainty",
+    "nearest_surface_normal",
     "plan_suction",
     "robust_wrench_resistance",
     "suction_contact",
@@ -115,8 +117,8 @@ class SuctionUncertainty:
         sigma_com: centre of mass per axis, m.
         mu_mean, sigma_mu: friction ``N(mu_mean, sigma_mu)`` truncated to [0, 1].
         sigma_gravity: noise on the weight's force per axis, N.
-        mass: the mass whose weight is resisted, kg (the supplement's 1 kg; ``None``: the
-            object's).
+        mass: the mass whose weight is resisted, kg; ``None`` (the default) takes the
+            object's. The supplement used 1 kg for every object: ``mass=1.0``.
     """
 
     sigma_point: float = 0.001
@@ -127,7 +129,7 @@ class SuctionUncertainty:
     mu_mean: float = 0.5
     sigma_mu: float = 0.1
     sigma_gravity: float = 0.01
-    mass: float | None = 1.0
+    mass: float | None = None
 
     def scaled(self, factor: float) -> SuctionUncertainty:
         """All deviations times ``factor`` (friction's mean kept)."""
@@ -257,6 +259,18 @@ def suction_metrics(
         out["rwr_interval"] = [r.low, r.high]
         out["rwr_failures"] = r.reasons
     return out
+
+
+def nearest_surface_normal(obj: GraspableObject, point: ArrayLike) -> tuple[NDArray, NDArray]:
+    """The closest surface point to ``point`` and the inward normal there (all faces
+    checked, vectorised)."""
+    from trimesh.triangles import closest_point
+
+    p = _validate.vector("point", point, 3)
+    tri = obj.mesh.triangles
+    q = closest_point(tri, np.broadcast_to(p, (len(tri), 3)))
+    i = int(np.argmin(np.linalg.norm(q - p, axis=1)))
+    return q[i], -obj.face_normals[i]
 
 
 def suction_targets(obj: GraspableObject, n: int, rng=None) -> list[SuctionGrasp]:

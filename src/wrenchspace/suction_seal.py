@@ -20,7 +20,8 @@ with ``v`` pointing away from the object.) A seal forms when every spring's leng
 - ``"gap"``: a ray of the ring, or one inside it, misses the object (the cup overhangs an
   edge, or a hole lies under it: the vacuum would leak);
 - ``"edge"``: the ring crosses a crease (neighbouring surface normals more than 45 degrees
-  apart) or a step (a height change along the ring steeper than the cup can follow);
+  apart) or a step (a height change along the ring steeper than the cup can follow), or the
+  surface inside the ring lies more than the cup's height above or below it (a ledge);
 - ``"curvature"``: the surface is smooth under the ring but curved more than the springs
   can stretch.
 
@@ -190,7 +191,11 @@ def seal_formation(
         heights = path @ v
         spacing = rest_p / (samples + 1)
         steep = np.abs(np.diff(heights, axis=1)) > MAX_SLOPE * spacing
-        if np.any(cosang < np.cos(CREASE_ANGLE)) or np.any(steep):
+        # A step inside the ring: the target or an inner ring sits higher or lower than
+        # the perimeter by more than the cup's height (a ledge or a neck under the cup).
+        inner_h = np.concatenate([[0.0], (inner - p) @ v])
+        ledge = np.max(np.abs(inner_h - float(np.mean(depth)))) > h
+        if np.any(cosang < np.cos(CREASE_ANGLE)) or np.any(steep) or ledge:
             reason = "edge"
     stretches = np.concatenate([np.abs(perim), np.abs(flex)])
     max_stretch = float(np.max(stretches)) if not gap else float("inf")
