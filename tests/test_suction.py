@@ -1,0 +1,185 @@
+"""Suction: seal formation cases, the ring model's derivation (Dex-Net 3.0 supplement,
+sec. IV-B), closed-form resistance limits, Proposition 2, RWR and the CLI."""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+import wrenchspace as ws
+from wrenchspace import cli
+from wrenchspace.contacts.suction import SoftSuction, SuctionRing
+from wrenchspace.grasps import SuctionGrasp
+from wrenchspace.grippers import BELLOWS_20MM as CUP
+from wrenchspace.grippers import SuctionCup, read_cup
+from wrenchspace.quality import wrench_resistance
+from wrenchspace.suction import (
+    SuctionUncertainty,
+    robust_wrench_resistance,
+    suction_metrics,
+    suction_resistance,
+)
+from wrenchspace.suction_seal import seal_formation
+
+DOWN = [0.0, 0.0, -1.0]
+
+
+@pytest.fixture(scope="module")
+def slab():
+    return ws.GraspableObject.from_mesh(trimesh.creation.box([0.1, 0.1, 0.04]), mass=1.0, mu=0.5)
+
+
+def test_flat_face_seals_without_stretch(slab):
+    s = seal_formation(slab, SuctionGrasp([0.01, 0.02, 0.02], DOWN), CUP)
+    assert s.formed and s.reason is None
+    assert s.max_stretch < 1e-12 and s.planarity < 1e-12
+    np.testing.assert_allclose(s.apex, [0.01, 0.02, 0.02 + CUP.height], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("point", "approach", "reason"),
+    [
+        ([0.05, 0.0, 0.02], DOWN, "gap"),  # the ring overhangs an edge
+        ([0.05, 0.05, 0.02], DOWN, "gap"),  # a corner
+        ([0.05, 0.0, 0.02], [-1.0, 0.0, -1.0], "edge"),  # across the edge at 45 degrees
+    ],
+)
+def test_edges_and_corners_do_not_seal(slab, point, approach, reason):
+    s = seal_formation(slab, SuctionGrasp(point, approach), CUP)
+    assert not s.formed and s.reason == reason
+
+
+def test_hole_under_the_cup_does_not_seal():
+    import manifold3d
+
+    box = manifold3d.Manifold.cube([0.1, 0.1, 0.04], True)
+    hole = manifold3d.Manifold.cylinder(0.1, 0.002, 0.002, 32, True).translate([0.005, 0, 0])
+    m = (box - hole).to_mesh64()
+    mesh = trimesh.Trimesh(np.asarray(m.vert_properties)[:, :3], np.asarray(m.tri_verts))
+    obj = ws.GraspableObject.from_mesh(mesh, mass=0.5)
+    s = seal_formation(obj, SuctionGrasp([0, 0, 0.02], DOWN), CUP)
+    assert not s.formed and s.reason == "gap"
+    far = seal_formation(obj, SuctionGrasp([-0.03, 0, 0.02], DOWN), CUP)
+    assert far.formed
+
+
+def test_surface_too_curved_for_the_cup():
+    # A cylinder of radius 30 mm seals (the ring bends by 4 %); 12 mm does not.
+    for radius, formed in ((0.03, True), (0.012, False)):
+        cyl = ws.GraspableObject.from_mesh(
+            trimesh.creation.cylinder(radius, 0.08, sections=256), mass=0.1
+        )
+        s = seal_formation(cyl, SuctionGrasp([radius, 0, 0], [-1, 0, 0]), CUP)
+        assert s.formed is formed
+        if not formed:
+            assert s.reason == "curvature" and s.max_stretch > CUP.max_stretch
+
+
+def test_ring_derivation_from_the_linear_pressure(rng):
+    # Supplement sec. IV-B: with p(theta) = p0 + px cos + py sin on a ring of radius r,
+    # f_N = 2 pi p0, tau_x = pi r py, tau_y = pi r px (sign as printed: tau_y from px).
+    r = 0.01
+    p0, px, py = rng.uniform(1, 2, 3)
+    th = np.linspace(0, 2 * np.pi, 200001)
+    p = p0 + px * np.cos(th) + py * np.sin(th)
+    integrate = lambda f: np.trapezoid(f, th)  # noqa: E731
+    assert integrate(p) == pytest.approx(2 * np.pi * p0, rel=1e-9)
+    assert integrate(r * np.sin(th) * p) == pytest.approx(np.pi * r * py, rel=1e-9)
+    assert integrate(r * np.cos(th) * p) == pytest.approx(np.pi * r * px, rel=1e-9)
+
+
+def test_inscribed_box_lies_in_the_friction_ellipsoid():
+    ring = SuctionRing(0.5, 0.01, 18.0, 1.0, 50.0)
+    ws_box = ring.wrench_set()
+    ws_exact = ring.exact().wrench_set()
+    V = ws_box.vertices()  # every vertex of the linear set
+    assert max(ws_exact.violation(x) for x in V) < 1e-9
+    # The box corners touch the ellipsoid: ||f_t||^2/(mu fN)^2 + tz^2/(r mu fN)^2 = 1.
+    top = V[np.isclose(V[:, 2], 50.0)]
+    fN = 50.0 + 18.0
+    val = (top[:, 0] ** 2 + top[:, 1] ** 2) / (0.5 * fN) ** 2 + top[:, 5] ** 2 / (
+        0.01 * 0.5 * fN
+    ) ** 2
+    np.testing.assert_allclose(val, 1.0, rtol=1e-9)
+
+
+def test_top_face_holds_up_to_the_vacuum_and_the_torque_limit(slab):
+    # Above the COM the cup must pull m g: f_z = -m g >= -V, so it holds up to m = V / g.
+    top = SuctionGrasp([0, 0, 0.02], DOWN)
+    g = 9.81
+    assert suction_resistance(slab, top, CUP, mass=0.95 * CUP.vacuum / g)[0]
+    assert not suction_resistance(slab, top, CUP, mass=1.05 * CUP.vacuum / g)[0]
+    # Off the COM by d, the weight's moment m g d needs sqrt(2) |tau| <= pi r kappa:
+    # d* = pi r kappa / (sqrt(2) m g).
+    m = 0.5
+    d_star = np.pi * CUP.radius * CUP.kappa / (np.sqrt(2) * m * g)
+    assert suction_resistance(slab, SuctionGrasp([0.97 * d_star, 0, 0.02], DOWN), CUP, mass=m)[0]
+    assert not suction_resistance(slab, SuctionGrasp([1.03 * d_star, 0, 0.02], DOWN), CUP, mass=m)[
+        0
+    ]
+
+
+def test_proposition_2_soft_suction_cannot_resist_tangent_torques():
+    ring = ws.Contact.at(SuctionRing(0.5, 0.01, 18.0, 1.0), [0, 0, 0], [0, 0, 1])
+    soft = ws.Contact.at(SoftSuction(0.5, 0.005, 18.0), [0, 0, 0], [0, 0, 1])
+    limit = np.pi * 0.01 * 1.0 / np.sqrt(2)
+    for tau in (1e-4, 0.9 * limit):
+        w = np.array([0, 0, 0, tau, 0, 0])
+        assert not wrench_resistance(ws.ContactGrasp((soft,)), w).resists
+        assert wrench_resistance(ws.ContactGrasp((ring,)), w).resists
+    assert not wrench_resistance(ws.ContactGrasp((ring,)), [0, 0, 0, 1.1 * limit, 0, 0]).resists
+
+
+def test_rwr_is_seeded_and_falls_as_the_perturbation_grows(slab):
+    top = SuctionGrasp([0, 0, 0.02], DOWN)
+    u = SuctionUncertainty(mass=0.3)
+    a = robust_wrench_resistance(slab, top, CUP, n=40, uncertainty=u, rng=3)
+    b = robust_wrench_resistance(slab, top, CUP, n=40, uncertainty=u, rng=3)
+    np.testing.assert_array_equal(a.held, b.held)
+    qs = [
+        robust_wrench_resistance(slab, top, CUP, n=40, uncertainty=u.scaled(f), rng=3).q
+        for f in (0.0, 0.5, 1.0, 2.0, 4.0)
+    ]
+    assert qs[0] == 1.0 and qs[-1] < 0.2
+    assert all(x >= y for x, y in itertools.pairwise(qs))
+
+
+def test_metrics(slab):
+    # 5 mm off the COM: within d* = 7.5 mm for 0.3 kg (see the torque-limit test).
+    m = suction_metrics(slab, SuctionGrasp([0.005, 0, 0.02], DOWN), CUP, mass=0.3, n=10)
+    assert m["pc3d"] == pytest.approx(1 / np.hypot(0.005, 0.02))
+    assert m["ss"] == pytest.approx(1.0) and m["wr"] == 1.0 and 0 <= m["rwr"] <= 1
+    edge = suction_metrics(slab, SuctionGrasp([0.05, 0, 0.02], DOWN), CUP, n=5)
+    assert edge["ss"] == 0.0 and edge["wr"] == 0.0 and edge["rwr"] == 0.0
+
+
+def test_cup_file(tmp_path):
+    path = tmp_path / "cup.json"
+    path.write_text(json.dumps({"radius": 0.015, "vacuum": 40.0}))
+    cup = read_cup(path)
+    assert cup.radius == 0.015 and cup.vacuum == 40.0 and cup.height == CUP.height
+    path.write_text(json.dumps({"radius": 0.015, "vaccum": 40.0}))
+    with pytest.raises(ws.InvalidInputError, match="unknown field"):
+        read_cup(path)
+    with pytest.raises(ws.InvalidInputError, match="vertices"):
+        SuctionCup(vertices=2)
+
+
+def test_suction_cli(capsys):
+    code = cli.main(
+        ["suction", "--object", "vase", "--point", "0", "0", "0.08", "--samples", "5", "--json"]
+    )
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and set(d) >= {"seal", "pc3d", "ss", "wr", "rwr"}
+    code = cli.main(["plan", "--object", "bracket", "--gripper", "suction", "--candidates", "10",
+                     "--robust", "3", "--poses", "1", "--json"])  # fmt: skip
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["metric"] == "rwr" and len(d["poses"]) == 1
+    code = cli.main(["suction", "--object", "vase", "--point", "0", "0", "0.5", "--approach",
+                     "1", "0", "0"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and "misses the object" in err
