@@ -183,3 +183,23 @@ def test_suction_cli(capsys):
                      "1", "0", "0"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 2 and "misses the object" in err
+
+
+def test_evaluate_suction_dataset(tmp_path, capsys, slab):
+    from wrenchspace.evaluation import LabelledGrasp, predict_suction, read_dataset, write_dataset
+
+    # Two targets that hold (centre of the top face) and two that do not (over the edge).
+    rows = []
+    for x, label in ((0.0, 1.0), (0.002, 1.0), (0.05, 0.0), (0.049, 0.0)):
+        g = ws.ParallelJawGrasp([x, 0, 0.02], [1, 0, 0], [0, 0, -1])
+        rows.append(LabelledGrasp("slab", g, label, np.array([0, 0, -9.81]), mass=0.3))
+    write_dataset(tmp_path / "ds", {"slab": slab}, rows)
+    ds = read_dataset(tmp_path / "ds")
+    np.testing.assert_allclose(ds.grasps[0].approach, [0, 0, -1])
+    scores = predict_suction(ds, ["ss", "wr", "rwr"], robust=5)
+    np.testing.assert_array_equal(scores[2:], 0.0)
+    np.testing.assert_allclose(scores[:2, :2], 1.0)
+    code = cli.main(["evaluate", str(tmp_path / "ds"), "--gripper", "suction", "--models",
+                     "wr,ss", "--robust", "3", "--json"])  # fmt: skip
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["metrics"]["wr"]["mAP"] == pytest.approx(1.0)

@@ -636,6 +636,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     _check_counts(args, "robust")
     if args.reach_k is not None and args.reach_k < 1:
         raise InvalidInputError(f"--reach-k: must be >= 1, got {args.reach_k}")
+    if args.gripper == "suction":
+        return _evaluate_suction(args)
     models = _eval_models(args)
     names = [m.name for m in models]
     grid = parameter_grid(
@@ -916,6 +918,53 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
     return 0
 
 
+def _evaluate_suction(args: argparse.Namespace) -> int:
+    from .evaluation import evaluate, predict_suction, read_dataset, write_predictions
+    from .grippers import BELLOWS_20MM, read_cup
+    from .suction import METRICS
+
+    names = [m.strip() for m in args.models.split(",") if m.strip()]
+    if args.models == "point,reach,mfe,6dfc":
+        names = list(METRICS)
+    bad = [m for m in names if m not in METRICS]
+    if not names or bad:
+        raise InvalidInputError(
+            f"--models: suction metrics are {', '.join(METRICS)}; got {args.models!r}"
+        )
+    cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
+    dataset = read_dataset(args.dataset)
+    n = len(dataset.grasps)
+    bar, task = _progress(f"evaluating {n} suction grasps", n, args.json)
+    with bar:
+        scores = predict_suction(
+            dataset,
+            names,
+            cup,
+            robust=args.robust,
+            rng=args.seed,
+            progress=lambda done, total: bar.update(task, completed=done),
+        )
+    metrics = evaluate(dataset.labels, scores, dataset.object_names, names, args.threshold)
+    out = {"dataset": str(args.dataset), "grasps": n, "gripper": "suction", "metrics": metrics}
+    if args.predictions:
+        out["predictions"] = str(write_predictions(args.predictions, dataset, names, scores))
+    if args.plot:
+        from .plotting import evaluation_figure
+
+        out["plot"] = str(evaluation_figure(dataset.labels, scores, names, metrics, args.plot))
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{n} suction grasps on {len(dataset.objects)} objects")
+    print(f"{'metric':<8} {'mAP':>6} {'mAR':>6} {'acc':>6} {'ROC AUC':>8} {'Spearman':>9}")
+    for name, m in metrics.items():
+        print(
+            f"{name:<8} {m['mAP']:6.3f} {m['mAR']:6.3f} {m['accuracy']:6.3f} "
+            f"{m['roc_auc']:8.3f} {m['spearman']:9.3f}"
+        )
+    return 0
+
+
 def _add_plan_parsers(sub: Any) -> None:
     from .bundled import bundled_names
 
@@ -1102,6 +1151,14 @@ def _add_plan_parsers(sub: Any) -> None:
     ev.add_argument("--cv-modulus", metavar="LIST", help="pad moduli to choose from, Pa")
     ev.add_argument("--cv-sigma-r", metavar="LIST", help="sigma_r values to choose from, m")
     ev.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
+    ev.add_argument(
+        "--gripper",
+        choices=("jaws", "suction"),
+        default="jaws",
+        help="jaws (parallel-jaw models, default) or suction (rows are suction grasps; "
+        "--models then names metrics: pc3d, ss, wr, rwr)",
+    )
+    ev.add_argument("--cup", metavar="FILE", help="suction cup JSON (with --gripper suction)")
     ev.add_argument("--seed", type=int, default=0, help="seed")
     ev.add_argument("--json", action="store_true", help="print one JSON object")
     ev.set_defaults(func=_cmd_evaluate)

@@ -15,6 +15,10 @@
   ``object`` named in the CSV, in the directory or in its ``meshes/`` folder;
 - ``gripper.json`` (:mod:`wrenchspace.grippers`); the YuMi-like default when absent.
 
+For suction grasps (:func:`predict_suction`) a row's ``center`` is the target point and its
+``approach`` the approach direction; ``axis`` is required by the format but not used (any
+direction not parallel to the approach).
+
 **Metrics** (:func:`evaluate`), per model, from the predicted reliabilities ``Q`` and the
 labels, with scikit-learn where a standard definition exists:
 
@@ -62,6 +66,7 @@ __all__ = [
     "cross_validate",
     "evaluate",
     "predict",
+    "predict_suction",
     "read_dataset",
     "write_dataset",
     "write_predictions",
@@ -121,6 +126,7 @@ class LabelledGrasp:
     mass: float | None = None
     com: NDArray | None = None
     row: int = 0
+    approach: NDArray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,9 +243,8 @@ def read_dataset(path: str | Path) -> Dataset:
             label = _number(r, "label", where)
             if not 0.0 <= label <= 1.0:
                 raise InvalidInputError(f"{where}: label: must be in [0, 1], got {label}")
-            grasp = ParallelJawGrasp(
-                center, _vector(r, "axis", where), _vector(r, "approach", where)
-            )
+            approach = _vector(r, "approach", where)
+            grasp = ParallelJawGrasp(center, _vector(r, "axis", where), approach)
             grasps.append(
                 LabelledGrasp(
                     object=name,
@@ -251,6 +256,7 @@ def read_dataset(path: str | Path) -> Dataset:
                     mass=_number(r, "mass", where, None),
                     com=_vector(r, "com", where),
                     row=i,
+                    approach=approach,
                 )
             )
         except InvalidInputError as exc:
@@ -335,6 +341,55 @@ def predict(
             patch_method=patch_method,
         )
         out[i] = r.q[:, 0]
+        if progress is not None:
+            progress(i + 1, len(dataset.grasps))
+    return out
+
+
+def predict_suction(
+    dataset: Dataset,
+    metrics: Sequence[str],
+    cup: Any = None,
+    *,
+    robust: int = 50,
+    rng=0,
+    progress: Callable[[int, int], None] | None = None,
+) -> NDArray:
+    """``(n_grasps, n_metrics)`` suction metrics (``pc3d``, ``ss``, ``wr``, ``rwr``) of every
+    row, read as a suction grasp: ``center`` is the target point and ``approach`` the
+    approach direction (default: the inward normal of the nearest face). ``mass`` and
+    ``mu`` columns override the object's; RWR samples are seeded per row."""
+    from .grasps import SuctionGrasp
+    from .grippers import BELLOWS_20MM
+    from .suction import SuctionUncertainty, nearest_surface_normal, suction_metrics
+
+    cup = BELLOWS_20MM if cup is None else cup
+    seed = int(np.random.default_rng(rng).integers(2**62))
+    out = np.zeros((len(dataset.grasps), len(metrics)))
+    for i, lg in enumerate(dataset.grasps):
+        obj = dataset.objects[lg.object]
+        if lg.mass is not None or lg.com is not None or lg.mu is not None:
+            obj = _with(obj, lg.mass, lg.com, obj.mu if lg.mu is None else lg.mu)
+        point = lg.grasp.center
+        approach = (
+            lg.approach if lg.approach is not None else nearest_surface_normal(obj, point)[1]
+        )
+        try:
+            m = suction_metrics(
+                obj,
+                SuctionGrasp(point, approach),
+                cup,
+                metrics=tuple(metrics),
+                gravity=lg.gravity,
+                n=robust,
+                uncertainty=SuctionUncertainty(mass=obj.mass),
+                rng=[seed, lg.row],
+            )
+            out[i] = [m[k] for k in metrics]
+        except WrenchSpaceError as exc:
+            if type(exc).__name__ != "NoContactError":
+                raise
+            out[i] = 0.0  # the line of approach misses the object
         if progress is not None:
             progress(i + 1, len(dataset.grasps))
     return out
