@@ -203,3 +203,16 @@ def test_evaluate_suction_dataset(tmp_path, capsys, slab):
                      "wr,ss", "--robust", "3", "--json"])  # fmt: skip
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and d["metrics"]["wr"]["mAP"] == pytest.approx(1.0)
+
+
+def test_ring_friction_limit_closed_form():
+    # A purely tangential load f along x leaves f_z = 0, so f_N = V and the ring holds
+    # while sqrt(3)|f| <= mu V (the linear model), or |f| <= mu V (the exact ellipsoid).
+    ring = SuctionRing(0.5, 0.01, 18.0, 1.0, 10.0)
+    c = ws.ContactGrasp((ws.Contact.at(ring, [0, 0, 0], [0, 0, 1], [1, 0, 0]),))
+    limit = 0.5 * 18.0 / np.sqrt(3)
+    assert wrench_resistance(c, [0.99 * limit, 0, 0, 0, 0, 0]).resists
+    assert not wrench_resistance(c, [1.01 * limit, 0, 0, 0, 0, 0]).resists
+    e = ws.ContactGrasp((ws.Contact.at(ring.exact(), [0, 0, 0], [0, 0, 1], [1, 0, 0]),))
+    assert wrench_resistance(e, [0.99 * np.sqrt(3) * limit, 0, 0, 0, 0, 0]).resists
+    assert not wrench_resistance(e, [1.01 * np.sqrt(3) * limit, 0, 0, 0, 0, 0]).resists

@@ -283,7 +283,7 @@ def evaluation_figure(
             p, r, _ = precision_recall_curve(y, scores[:, m])
             a.step(r, p, where="post", label=f"{name} (mAP {metrics[name]['mAP']:.2f})")
         curve = metrics[name]["success_curve"]
-        b.plot(np.arange(1, len(curve) + 1), curve, label=name)
+        b.plot(np.arange(1, len(curve) + 1) / len(curve), curve, label=name)
     a.set(
         xlabel="recall",
         ylabel="precision",
