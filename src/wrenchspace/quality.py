@@ -19,6 +19,8 @@ metrics the V-view.
 
 from __future__ import annotations
 
+import os
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
@@ -31,7 +33,7 @@ from scipy.linalg import null_space
 
 from . import _validate
 from .contacts.base import Contact
-from .errors import InvalidInputError
+from .errors import InvalidInputError, SolverError
 from .grasps import ContactGrasp, as_grasp, weight_wrench
 from .solvers import QPProblem, solve_lp, solve_qp
 from .tolerances import Tolerances, tol
@@ -215,8 +217,9 @@ def task_scale(
     task_wrenches: ArrayLike,
     *,
     release: bool = False,
+    method: str = "per-task",
 ) -> TaskScaleResult:
-    """Largest task scaling ``q*`` (Krug et al. 2016, eq. 8), an LP solved by HiGHS.
+    """Largest task scaling ``q*`` (Krug et al. 2016, eq. 8), LPs solved by HiGHS.
 
     ``max q`` over ``q >= 0`` and ``lambda_ij >= 0`` subject to
     ``sum_i W_i lambda_ij = q t_j`` and ``||lambda_ij||_1 = 1`` for every contact ``i``
@@ -224,14 +227,21 @@ def task_scale(
     ``max_force`` in the object frame about the COM. ``q* > 1`` means every task wrench
     can be produced (Krug et al. use it as the success boundary).
 
+    The tasks share only ``q``, so the LP splits into one small LP per task and
+    ``q* = min_j q_j``: ``method="per-task"`` (the default) solves them on one HiGHS model,
+    changing only the column of ``q`` between tasks and keeping the basis (warm starts);
+    ``method="joint"`` solves eq. 8 as written, as one LP (the tests check they agree).
+
     Args:
         grasp: the grasp.
         task_wrenches: ``(m, 6)`` (or ``(6,)``) wrenches the grasp must *apply*: the mirror
             images of the disturbances (for gravity, minus the weight).
         release: use ``||lambda_ij||_1 <= 1`` instead of ``= 1``, letting each contact push
             with less than its maximum force.
+        method: ``"per-task"`` or ``"joint"``.
     """
     grasp = as_grasp(grasp)
+    _validate.choice("method", method, ("per-task", "joint"))
     T = np.atleast_2d(np.asarray(task_wrenches, dtype=float))
     if T.ndim != 2 or T.shape[1] != 6 or len(T) == 0:
         raise InvalidInputError(f"task_wrenches: expected shape (m, 6), got {T.shape}")
@@ -242,6 +252,8 @@ def task_scale(
     gens = contact_generators(grasp.contacts, grasp.com, at_max_force=True)
     V = np.vstack(gens).T  # (6, L)
     sizes = [len(g) for g in gens]
+    if method == "per-task":
+        return _task_scale_per_task(V, sizes, T, release)
     m, L = len(T), V.shape[1]
     ones = sp.block_diag([np.ones((1, k)) for k in sizes])  # (n_c, L)
     eye = sp.identity(m, format="csr")
@@ -270,6 +282,87 @@ def task_scale(
         release=release,
         solver=sol.solver,
         solve_time=sol.solve_time,
+    )
+
+
+_HIGHS: list = []
+
+
+def _highs() -> Any:
+    """One HiGHS instance per process, made with the process's stdout silenced: HiGHS
+    prints a banner when an instance is made, which would corrupt ``--json`` output."""
+    if not _HIGHS:
+        import highspy
+
+        sys.stdout.flush()
+        saved, devnull = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, 1)
+            h = highspy.Highs()
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+            os.close(devnull)
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("time_limit", 60.0)
+        _HIGHS.append(h)
+    return _HIGHS[0]
+
+
+def _task_scale_per_task(
+    V: NDArray, sizes: list[int], T: NDArray, release: bool
+) -> TaskScaleResult:
+    """``q* = min_j q_j``, each ``q_j`` the LP of eq. 8 for task ``j`` alone, on one warm
+    HiGHS model (only the ``q`` column changes between tasks)."""
+    import highspy
+
+    start = time.perf_counter()
+    L, nc = V.shape[1], len(sizes)
+    A = np.zeros((6 + nc, L + 1))
+    A[:6, :L] = V
+    A[:6, L] = -T[0]
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    for i in range(nc):
+        A[6 + i, offsets[i] : offsets[i + 1]] = 1.0
+    Ac = sp.csc_matrix(A)
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = L + 1, 6 + nc
+    lp.col_cost_ = np.concatenate([np.zeros(L), [-1.0]])
+    lp.col_lower_ = np.zeros(L + 1)
+    lp.col_upper_ = np.full(L + 1, inf)
+    lp.row_lower_ = np.concatenate([np.zeros(6), np.full(nc, -inf if release else 1.0)])
+    lp.row_upper_ = np.concatenate([np.zeros(6), np.ones(nc)])
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = Ac.indptr
+    lp.a_matrix_.index_ = Ac.indices
+    lp.a_matrix_.value_ = Ac.data
+    h = _highs()
+    h.clearModel()
+    h.passModel(lp)
+    q = float("inf")
+    feasible = True
+    for j, t in enumerate(T):
+        if j:
+            for r in range(6):
+                h.changeCoeff(r, L, -float(t[r]))
+        h.run()
+        status = h.getModelStatus()
+        if status == highspy.HighsModelStatus.kInfeasible:
+            feasible, q = False, 0.0
+            break
+        if status == highspy.HighsModelStatus.kUnbounded:
+            raise InvalidInputError("task_wrenches: the task scale is unbounded")
+        if status != highspy.HighsModelStatus.kOptimal:
+            raise SolverError(f"LP failed (HiGHS model status {h.modelStatusToString(status)})")
+        q = min(q, -float(h.getInfo().objective_function_value))
+    return TaskScaleResult(
+        q=max(q, 0.0) + 0.0,
+        feasible=feasible,
+        n_tasks=len(T),
+        release=release,
+        solver="highs",
+        solve_time=time.perf_counter() - start,
     )
 
 

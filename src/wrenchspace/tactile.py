@@ -1,0 +1,630 @@
+"""Grasp success prediction from tactile images (Krug et al. 2016, ICRA).
+
+A **snapshot** is what a hand knows after closing on an object: for each finger pad its pose
+in the hand frame (from the hand's forward kinematics), its taxel readings, the hand Jacobian
+``J_i`` (3 x k) at the pad and the joint torque limits ``tau_bar`` (k), plus the object's
+mass, centre of mass, friction and gravity, all in the hand frame. From it:
+
+1. **Contact parametrisation** (sec. III-A): fit a 3D normal distribution to the centres of
+   the taxels with non-zero readings; the contact normal is the eigenvector of the smallest
+   eigenvalue, oriented into the object (along the pad's outward normal); the taxel centres
+   are projected onto the plane through the mean with that normal, and the pressure centre
+   ``p_i`` is the first-order moment of the tactile image (readings as weights).
+2. **Force limits**: ``g*_i``, the largest normal force with ``-tau_bar <= J_i^T n_i g <=
+   tau_bar`` (the LP of eq. 5, whose optimum is ``min_k tau_bar_k / |(J_i^T n_i)_k|``), and
+   ``tau*_i = mu g*_i / a sum_k g_k ||c_k - p_i||`` (eq. 6, ``a`` the sum of readings).
+3. **Contacts** (:class:`~wrenchspace.contacts.tactile.TactileContact`): the friction
+   ellipsoid at ``g*_i`` in 14 vertices at every active taxel (eqs. 1-3).
+4. **Task and quality**: gravity ``[-h, o x -h]`` (``h = m g``) and ``m`` more wrenches with
+   the weight moved to a horizontal circle of radius ``sigma`` about the COM (Fig. 5; the
+   paper: 20 wrenches, ``sigma = 20/3`` mm); ``q*`` is the LP of eq. 8
+   (:func:`~wrenchspace.quality.task_scale`, HiGHS); the grasp is predicted to hold when
+   ``q* > 1``.
+
+:func:`synthetic_snapshot` makes realistic snapshots from a mesh and pad poses (readings
+from each taxel's penetration into the object, linear-elastic), for tests and for users
+without a hand. The snapshot JSON format is documented in the README.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate
+from .contacts.base import Contact
+from .contacts.tactile import TactileContact
+from .errors import InvalidInputError
+from .geometry import contact_frame
+from .grasps import ContactGrasp
+from .quality import task_scale
+
+__all__ = [
+    "ContactEstimate",
+    "TactilePad",
+    "TactileResult",
+    "TactileSnapshot",
+    "estimate_contact",
+    "evaluate_predictions",
+    "example_snapshot",
+    "fit_plane",
+    "gravity_tasks",
+    "max_normal_force",
+    "max_torsion",
+    "plot_snapshot",
+    "predict_tactile",
+    "read_snapshot",
+    "sensitivity",
+    "synthetic_snapshot",
+    "three_finger_hand",
+    "write_snapshot",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class TactilePad:
+    """A tactile pad: a ``rows x cols`` grid of taxels with centre spacing ``pitch``.
+
+    In the pad frame the grid is centred on the origin, columns along x, rows along y, and
+    the sensing surface faces +z (towards the object). A curved pad (``radius > 0``) bends
+    about the pad's y axis with that radius (the surface stays tangent to the plane at the
+    origin; its centre of curvature lies at ``-radius`` along z).
+
+    Attributes:
+        name: a label.
+        rows, cols: taxel counts.
+        pitch: ``(along x, along y)`` centre spacing, metres.
+        radius: curvature radius, metres; 0 for a flat pad.
+    """
+
+    name: str
+    rows: int
+    cols: int
+    pitch: tuple[float, float] = (0.0034, 0.0034)
+    radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rows", _validate.integer("rows", self.rows, minimum=1))
+        object.__setattr__(self, "cols", _validate.integer("cols", self.cols, minimum=1))
+        p = _validate.vector("pitch", self.pitch, 2)
+        if not np.all(p > 0):
+            raise InvalidInputError(f"pitch: must be > 0, got {p.tolist()}")
+        object.__setattr__(self, "pitch", (float(p[0]), float(p[1])))
+        object.__setattr__(self, "radius", _validate.real("radius", self.radius, minimum=0))
+
+    def local_taxels(self) -> tuple[NDArray, NDArray]:
+        """``(rows * cols, 3)`` taxel centres and outward unit normals in the pad frame,
+        row-major (row ``i``, column ``j`` at index ``i * cols + j``)."""
+        x = (np.arange(self.cols) - 0.5 * (self.cols - 1)) * self.pitch[0]
+        y = (np.arange(self.rows) - 0.5 * (self.rows - 1)) * self.pitch[1]
+        X, Y = np.meshgrid(x, y)
+        X, Y = X.ravel(), Y.ravel()
+        if self.radius > 0:
+            phi = X / self.radius  # arc length -> angle about y
+            P = np.column_stack([self.radius * np.sin(phi), Y, self.radius * (np.cos(phi) - 1.0)])
+            N = np.column_stack([np.sin(phi), np.zeros_like(phi), np.cos(phi)])
+        else:
+            P = np.column_stack([X, Y, np.zeros_like(X)])
+            N = np.tile([0.0, 0.0, 1.0], (len(X), 1))
+        return P, N
+
+
+def three_finger_hand() -> dict[str, TactilePad]:
+    """The default hand, modelled on the three-finger hand of Krug et al. 2016 (a Schunk
+    SDH-2 with Weiss tactile sensors): per finger a proximal pad of 6 x 14 and a distal pad
+    of 6 x 13 taxels at 3.4 mm pitch; the distal pads are curved (radius 60 mm, our
+    assumption). Joint torque limits in the paper: 1.6 N m proximal, 1.1 N m distal."""
+    pads = {}
+    for f in (1, 2, 3):
+        pads[f"finger{f}_proximal"] = TactilePad(f"finger{f}_proximal", 14, 6)
+        pads[f"finger{f}_distal"] = TactilePad(f"finger{f}_distal", 13, 6, radius=0.06)
+    return pads
+
+
+@dataclass(frozen=True, eq=False)
+class PadReading:
+    """One pad in a snapshot: its geometry, pose in the hand frame, readings (``rows x
+    cols``), and the Jacobian (``3 x k``) and joint torque limits (``k``) for a contact on it."""
+
+    pad: TactilePad
+    R: NDArray
+    p: NDArray
+    readings: NDArray
+    jacobian: NDArray
+    torque_limits: NDArray
+
+    def taxels(self) -> tuple[NDArray, NDArray]:
+        """Taxel centres and outward normals in the hand frame."""
+        P, N = self.pad.local_taxels()
+        return P @ self.R.T + self.p, N @ self.R.T
+
+
+@dataclass(frozen=True, eq=False)
+class TactileSnapshot:
+    """A grasp as the hand senses it (hand frame, SI units); see the module docstring."""
+
+    pads: list[PadReading]
+    mass: float
+    com: NDArray
+    mu: float
+    gravity: NDArray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+    label: float | None = None
+    name: str = "snapshot"
+
+
+@dataclass(frozen=True, eq=False)
+class ContactEstimate:
+    """A contact parametrised from one pad's tactile image (sec. III-A, eqs. 5-6)."""
+
+    pad: str
+    centre: NDArray
+    normal: NDArray
+    R: NDArray
+    taxels: NDArray  # (k, 2) active taxel centres in the contact plane (frame axes)
+    weights: NDArray  # (k,) their readings
+    g_star: float
+    tau_star: float
+
+    @property
+    def active(self) -> int:
+        """Number of active taxels."""
+        return len(self.weights)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready values."""
+        return {
+            "pad": self.pad,
+            "centre": self.centre.tolist(),
+            "normal": self.normal.tolist(),
+            "g_star": self.g_star,
+            "tau_star": self.tau_star,
+            "active_taxels": self.active,
+        }
+
+
+def max_normal_force(jacobian: ArrayLike, normal: ArrayLike, torque_limits: ArrayLike) -> float:
+    """``g*``: the largest ``g >= 0`` with ``-tau_bar <= J^T n g <= tau_bar`` (eq. 5).
+
+    The LP has one variable; its optimum is ``min_k tau_bar_k / |(J^T n)_k|`` over the joints
+    the force loads. Raises if no joint is loaded (the hand could push without limit).
+    """
+    J = np.asarray(jacobian, dtype=float)
+    if J.ndim != 2 or J.shape[0] != 3:
+        raise InvalidInputError(f"jacobian: expected shape (3, k), got {J.shape}")
+    tau = _validate.vector("torque_limits", torque_limits, J.shape[1])
+    if np.any(tau < 0):
+        raise InvalidInputError(f"torque_limits: must be >= 0, got {tau.tolist()}")
+    load = np.abs(J.T @ np.asarray(normal, dtype=float))
+    loaded = load > 1e-12 * max(1.0, float(np.max(load, initial=0.0)))
+    if not np.any(loaded):
+        raise InvalidInputError(
+            "jacobian: no joint resists a force along the contact normal, so the normal "
+            "force has no limit"
+        )
+    return float(np.min(tau[loaded] / load[loaded]))
+
+
+def max_torsion(mu: float, g_star: float, readings: NDArray, distances: NDArray) -> float:
+    """``tau* = mu g* / a * sum_k g_k ||c_k - p||`` (eq. 6; readings as weights)."""
+    a = float(np.sum(readings))
+    return float(mu * g_star / a * np.sum(readings * distances)) if a > 0 else 0.0
+
+
+def fit_plane(points: NDArray, outward: NDArray) -> tuple[NDArray, NDArray, NDArray | None]:
+    """Mean, unit normal and main tangent of points (sec. III-A): the normal is the
+    eigenvector of the smallest eigenvalue of their covariance, turned to point along
+    ``outward`` (into the object). With fewer than 3 points, or collinear ones, the normal is
+    ``outward`` itself."""
+    c = np.asarray(points, dtype=float)
+    mean = c.mean(axis=0)
+    out = np.asarray(outward, dtype=float) / np.linalg.norm(outward)
+    if len(c) < 3:
+        return mean, out, None
+    lam, V = np.linalg.eigh(np.cov((c - mean).T, bias=True))
+    if lam[1] <= 1e-12 * max(lam[2], 1e-30):  # collinear: no plane to fit
+        return mean, out, V[:, 2]
+    normal = V[:, 0] if V[:, 0] @ out >= 0 else -V[:, 0]
+    return mean, normal, V[:, 2]
+
+
+def estimate_contact(reading: PadReading, mu: float) -> ContactEstimate | None:
+    """The contact on one pad, or ``None`` when it reads nothing."""
+    g = np.asarray(reading.readings, dtype=float).ravel()
+    C, N = reading.taxels()
+    active = g > 0
+    if not np.any(active):
+        return None
+    c, w = C[active], g[active]
+    outward = N[active].mean(axis=0)
+    mean, normal, tangent = fit_plane(c, outward)
+    proj = c - np.outer((c - mean) @ normal, normal)
+    centre = w @ proj / w.sum()
+    R, p = contact_frame(centre, normal, tangent)
+    local = (proj - p) @ R
+    g_star = max_normal_force(reading.jacobian, normal, reading.torque_limits)
+    tau_star = max_torsion(mu, g_star, w, np.linalg.norm(local[:, :2], axis=1))
+    return ContactEstimate(reading.pad.name, p, normal, R, local[:, :2], w, g_star, tau_star)
+
+
+def gravity_tasks(
+    mass: float,
+    com: ArrayLike,
+    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    sigma: float = 0.02 / 3,
+    count: int = 20,
+) -> NDArray:
+    """``(count + 1, 6)`` task wrenches (eq. 7, Fig. 5): the wrench that balances the weight
+    at the COM, and ``count`` more with the weight moved to a circle of radius ``sigma``
+    about the COM in the horizontal plane (normal to gravity); torques about the COM."""
+    com = _validate.vector("com", com, 3)
+    g = _validate.vector("gravity", gravity, 3, nonzero=True)
+    sigma = _validate.real("sigma", sigma, minimum=0)
+    count = _validate.integer("count", count, minimum=0)
+    z = g / np.linalg.norm(g)
+    e1 = np.cross(z, np.eye(3)[int(np.argmin(np.abs(z)))])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(z, e1)
+    th = 2 * np.pi * np.arange(count) / max(count, 1)
+    offsets = np.vstack(
+        [np.zeros((1, 3)), sigma * (np.outer(np.cos(th), e1) + np.outer(np.sin(th), e2))]
+    )
+    h = mass * g  # the weight, acting at com + offset; the grasp must apply its opposite
+    return np.hstack([np.broadcast_to(-h, offsets.shape), np.cross(offsets, -h)])
+
+
+@dataclass(frozen=True, eq=False)
+class TactileResult:
+    """Answer of :func:`predict_tactile`."""
+
+    q: float
+    success: bool
+    contacts: list[ContactEstimate]
+    grasp: ContactGrasp | None
+    timings: dict[str, float]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready values."""
+        return {
+            "q": self.q,
+            "success": self.success,
+            "contacts": [c.to_dict() for c in self.contacts],
+            "timings_ms": {k: 1e3 * v for k, v in self.timings.items()},
+        }
+
+
+def predict_tactile(
+    snapshot: TactileSnapshot,
+    *,
+    sigma: float = 0.02 / 3,
+    task_wrenches: int = 20,
+    samples: int = 14,
+    mass: float | None = None,
+    mu: float | None = None,
+) -> TactileResult:
+    """``q*`` of a snapshot and the prediction ``q* > 1`` (see the module docstring).
+
+    Args:
+        snapshot: the sensed grasp.
+        sigma: radius of the COM uncertainty circle, metres (the paper: 20/3 mm).
+        task_wrenches: wrenches on that circle (the paper: 20).
+        samples: vertices of each friction ellipsoid (the paper: 14).
+        mass, mu: override the snapshot's (for sensitivity studies, Table II).
+    """
+    t0 = time.perf_counter()
+    mu = snapshot.mu if mu is None else _validate.real("mu", mu, minimum=0, strict=True)
+    mass = snapshot.mass if mass is None else _validate.real("mass", mass, minimum=0)
+    estimates = [e for e in (estimate_contact(r, mu) for r in snapshot.pads) if e is not None]
+    t1 = time.perf_counter()
+    if not estimates:
+        return TactileResult(0.0, False, [], None, {"contacts": t1 - t0, "lp": 0.0})
+    contacts = tuple(
+        Contact(TactileContact(mu, e.g_star, e.tau_star, e.taxels, samples), e.R, e.centre)
+        for e in estimates
+    )
+    grasp = ContactGrasp(contacts, snapshot.com)
+    tasks = gravity_tasks(mass, snapshot.com, snapshot.gravity, sigma, task_wrenches)
+    q = task_scale(grasp, tasks).q
+    t2 = time.perf_counter()
+    return TactileResult(q, q > 1.0, estimates, grasp, {"contacts": t1 - t0, "lp": t2 - t1})
+
+
+# ------------------------------------------------------------------------ files
+
+
+def _pad_from_json(i: int, d: Any) -> PadReading:
+    where = f"pads[{i}]"
+    if not isinstance(d, dict):
+        raise InvalidInputError(f"{where}: expected an object")
+    known = {"name", "rows", "cols", "pitch", "radius", "pose", "readings", "jacobian",
+             "torque_limits"}  # fmt: skip
+    unknown = sorted(set(d) - known)
+    if unknown:
+        raise InvalidInputError(f"{where}: unknown field(s) {', '.join(unknown)}")
+    try:
+        pad = TactilePad(
+            str(d.get("name", f"pad{i}")),
+            d["rows"],
+            d["cols"],
+            tuple(d.get("pitch", (0.0034, 0.0034))),
+            d.get("radius", 0.0),
+        )
+        pose = d.get("pose", {})
+        R = np.asarray(pose.get("rotation", np.eye(3)), dtype=float)
+        if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-6):
+            raise InvalidInputError("pose.rotation: expected a 3 x 3 rotation matrix")
+        p = _validate.vector("pose.position", pose.get("position", [0, 0, 0]), 3)
+        g = np.asarray(d["readings"], dtype=float)
+        if g.shape != (pad.rows, pad.cols):
+            raise InvalidInputError(
+                f"readings: expected {pad.rows} x {pad.cols} values, got shape {g.shape}"
+            )
+        if not np.all(np.isfinite(g)) or np.any(g < 0):
+            raise InvalidInputError("readings: must be finite and >= 0")
+        J = np.asarray(d["jacobian"], dtype=float)
+        if J.ndim != 2 or J.shape[0] != 3 or not np.all(np.isfinite(J)):
+            raise InvalidInputError(f"jacobian: expected 3 x k numbers, got shape {J.shape}")
+        tau = _validate.vector("torque_limits", d["torque_limits"], J.shape[1])
+    except KeyError as exc:
+        raise InvalidInputError(f"{where}: missing field {exc.args[0]!r}") from None
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{where}: {exc}") from None
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{where}: {exc}") from None
+    return PadReading(pad, R, p, g, J, tau)
+
+
+def parse_snapshot(data: Any, name: str = "snapshot") -> TactileSnapshot:
+    """A snapshot from its JSON object (format in the README)."""
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"{name}: expected a JSON object")
+    known = {"pads", "mass", "com", "mu", "gravity", "label", "name"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise InvalidInputError(f"{name}: unknown field(s) {', '.join(unknown)}")
+    for key in ("pads", "mass", "com", "mu"):
+        if key not in data:
+            raise InvalidInputError(f"{name}: missing field {key!r}")
+    if not isinstance(data["pads"], list) or not data["pads"]:
+        raise InvalidInputError(f"{name}: pads: expected a non-empty list")
+    try:
+        label = data.get("label")
+        return TactileSnapshot(
+            pads=[_pad_from_json(i, d) for i, d in enumerate(data["pads"])],
+            mass=_validate.real("mass", data["mass"], minimum=0, strict=True),
+            com=_validate.vector("com", data["com"], 3),
+            mu=_validate.real("mu", data["mu"], minimum=0, strict=True),
+            gravity=_validate.vector(
+                "gravity", data.get("gravity", [0, 0, -9.81]), 3, nonzero=True
+            ),
+            label=None if label is None else _validate.real("label", label, minimum=0),
+            name=str(data.get("name", name)),
+        )
+    except InvalidInputError as exc:
+        msg = str(exc)
+        raise InvalidInputError(msg if msg.startswith(name) else f"{name}: {msg}") from None
+
+
+def read_snapshot(path: str | Path) -> TactileSnapshot:
+    """Read a snapshot JSON file."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InvalidInputError(f"SNAPSHOT: no such file: {str(path)!r}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidInputError(f"SNAPSHOT: {str(path)!r} is not valid JSON ({exc})") from None
+    return parse_snapshot(data, path.name)
+
+
+def snapshot_to_dict(s: TactileSnapshot) -> dict[str, Any]:
+    """The JSON object of a snapshot."""
+    return {
+        "name": s.name,
+        "mass": s.mass,
+        "com": s.com.tolist(),
+        "mu": s.mu,
+        "gravity": s.gravity.tolist(),
+        **({} if s.label is None else {"label": s.label}),
+        "pads": [
+            {
+                "name": r.pad.name,
+                "rows": r.pad.rows,
+                "cols": r.pad.cols,
+                "pitch": list(r.pad.pitch),
+                "radius": r.pad.radius,
+                "pose": {"rotation": r.R.tolist(), "position": r.p.tolist()},
+                "readings": r.readings.tolist(),
+                "jacobian": r.jacobian.tolist(),
+                "torque_limits": r.torque_limits.tolist(),
+            }
+            for r in s.pads
+        ],
+    }
+
+
+def write_snapshot(s: TactileSnapshot, path: str | Path) -> Path:
+    """Write a snapshot JSON file."""
+    path = Path(path)
+    path.write_text(json.dumps(snapshot_to_dict(s)))
+    return path
+
+
+# ------------------------------------------------------------- synthetic snapshots
+
+
+def synthetic_snapshot(
+    obj: Any,
+    pads: list[tuple[TactilePad, NDArray, NDArray]],
+    *,
+    stiffness: float = 1.0e9,
+    jacobians: list[NDArray] | None = None,
+    torque_limits: list[NDArray] | None = None,
+    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    name: str = "synthetic",
+) -> TactileSnapshot:
+    """Tactile readings from pads pressed into a mesh (hand frame = object frame).
+
+    Each taxel reads ``stiffness * delta * A`` (newtons; ``A`` its pitch area), ``delta``
+    its penetration into the object along its outward normal: a ray from outside along the
+    normal finds where the object's surface is (Embree ray casts, all taxels at once).
+
+    Args:
+        obj: a :class:`~wrenchspace.objects.GraspableObject`.
+        pads: ``(pad, R, p)``: each pad and its pose in the object frame.
+        stiffness: taxel stiffness per area, Pa/m.
+        jacobians, torque_limits: per pad; by default a one-joint finger whose joint,
+            0.05 m behind the pad, resists the normal force with 1.6 N m (so ``g* = 32 N``).
+    """
+    readings = []
+    far = 2.0 * obj.extent
+    for pad, R, p in pads:
+        P, N = pad.local_taxels()
+        C, Nw = P @ np.asarray(R).T + p, N @ np.asarray(R).T
+        origins = C - far * Nw
+        loc, ray, _ = obj.mesh.ray.intersects_location(origins, Nw, multiple_hits=False)
+        depth = np.zeros(len(C))
+        hit = np.linalg.norm(loc - origins[ray], axis=1)
+        depth[ray] = np.maximum(far - hit, 0.0)  # the pad surface is inside by this much
+        a = pad.pitch[0] * pad.pitch[1]
+        readings.append((stiffness * depth * a).reshape(pad.rows, pad.cols))
+    out = []
+    for i, ((pad, R, p), g) in enumerate(zip(pads, readings, strict=True)):
+        R = np.asarray(R, dtype=float)
+        J = (
+            jacobians[i]
+            if jacobians is not None
+            else 0.05 * R[:, 2:3]  # one joint: torque = 0.05 m x the normal force
+        )
+        tau = torque_limits[i] if torque_limits is not None else np.array([1.6])
+        out.append(
+            PadReading(
+                pad, R, np.asarray(p, float), g, np.asarray(J, float), np.asarray(tau, float)
+            )
+        )
+    return TactileSnapshot(out, obj.mass, obj.com, obj.mu, np.asarray(gravity, float), None, name)
+
+
+# ------------------------------------------------------------------- evaluation
+
+
+def evaluate_predictions(q: ArrayLike, labels: ArrayLike, fpr_target: float = 0.05) -> dict:
+    """Classification quality of ``q*`` against success labels (the paper's Figs. 10-11):
+    accuracy, true positive and negative rates at ``q* > 1``, the ROC curve and its AUC
+    (scikit-learn), and the success rate (true positive rate) at ``fpr_target`` false
+    positives with the threshold that gives it."""
+    from sklearn.metrics import roc_auc_score, roc_curve
+
+    q = np.asarray(q, dtype=float)
+    y = np.asarray(labels, dtype=float) >= 0.5
+    pred = q > 1.0
+    both = y.any() and (~y).any()
+    out: dict[str, Any] = {
+        "n": len(q),
+        "accuracy": float(np.mean(pred == y)),
+        "tpr": float(np.mean(pred[y])) if y.any() else float("nan"),
+        "tnr": float(np.mean(~pred[~y])) if (~y).any() else float("nan"),
+    }
+    if both:
+        fpr, tpr, thr = roc_curve(y, q)
+        ok = fpr <= fpr_target + 1e-12
+        k = int(np.flatnonzero(ok)[-1])
+        out.update(
+            roc_auc=float(roc_auc_score(y, q)),
+            roc={"fpr": fpr.tolist(), "tpr": tpr.tolist()},
+            tpr_at_fpr=float(tpr[k]),
+            threshold_at_fpr=float(thr[k]),
+            fpr_target=fpr_target,
+        )
+    return out
+
+
+def sensitivity(
+    snapshot: TactileSnapshot,
+    *,
+    samples: ArrayLike = (6, 8, 10, 14, 20, 26, 38, 50, 98),
+    sigmas: ArrayLike = (0.0, 0.0033, 0.0067, 0.01, 0.0133, 0.02),
+    mass_offsets: ArrayLike = (-0.2, -0.1, 0.0, 0.1, 0.2),
+    mu_offsets: ArrayLike = (-0.2, -0.1, 0.0, 0.1, 0.2),
+) -> dict[str, list[tuple[float, float]]]:
+    """``q*`` against the ellipsoid samples (Fig. 8), the task radius ``sigma`` (Fig. 12)
+    and relative offsets of mass and friction (Table II)."""
+    return {
+        "samples": [(int(k), predict_tactile(snapshot, samples=int(k)).q) for k in samples],
+        "sigma": [(float(s), predict_tactile(snapshot, sigma=float(s)).q) for s in sigmas],
+        "mass": [
+            (float(d), predict_tactile(snapshot, mass=snapshot.mass * (1 + d)).q)
+            for d in mass_offsets
+        ],
+        "mu": [
+            (float(d), predict_tactile(snapshot, mu=snapshot.mu * (1 + d)).q) for d in mu_offsets
+        ],
+    }
+
+
+def example_snapshot(press: float = 0.0005, name: str = "bottle-three-fingers") -> TactileSnapshot:
+    """A synthetic three-finger snapshot on the bundled bottle: distal pads (6 x 13, flat
+    here) 120 degrees apart around its body at mid height, pressed ``press`` metres in, with
+    one-joint fingers limited to 1.1 N m at 0.05 m (the paper's distal torque limit)."""
+    from .bundled import bundled
+
+    obj = bundled("bottle")
+    r, z = 0.020, 0.035
+    pads = []
+    for k in range(3):
+        a = 2 * np.pi * k / 3
+        facing = -np.array([np.cos(a), np.sin(a), 0.0])  # the pad's +z, towards the axis
+        x = np.array([0.0, 0.0, 1.0])  # columns run up the bottle
+        R = np.column_stack([x, np.cross(facing, x), facing])
+        p = np.array([0.0, 0.0, z]) - facing * (r - press)
+        pads.append((TactilePad(f"finger{k + 1}_distal", 13, 6), R, p))
+    return synthetic_snapshot(obj, pads, torque_limits=[np.array([1.1])] * 3, name=name)
+
+
+def plot_snapshot(result: TactileResult, snapshot: TactileSnapshot, path: str | Path) -> Path:
+    """The tactile images with each contact's pressure centre and frame (the paper's
+    Fig. 2), one panel per pad."""
+    from .plotting import _pyplot
+
+    plt = _pyplot()
+    pads = snapshot.pads
+    fig, axes = plt.subplots(1, len(pads), figsize=(2.6 * len(pads), 4.2), squeeze=False)
+    by_pad = {c.pad: c for c in result.contacts}
+    for ax, r in zip(axes[0], pads, strict=True):
+        img = ax.imshow(r.readings, origin="lower", cmap="viridis")
+        fig.colorbar(img, ax=ax, shrink=0.7)
+        c = by_pad.get(r.pad.name)
+        if c is not None:
+            # Pressure centre and frame axes, from the hand frame to pad pixel coordinates.
+            def to_pad(x, r=r):
+                return (x - r.p) @ r.R
+
+            px = np.array(r.pad.pitch)
+            origin = np.array([0.5 * (r.pad.cols - 1), 0.5 * (r.pad.rows - 1)])
+            ctr = to_pad(c.centre)[:2] / px + origin
+            ax.plot(*ctr, "r+", markersize=12)
+            for axis, colour in ((0, "r"), (1, "w")):
+                tip = to_pad(c.centre + 2 * px[0] * c.R[:, axis])[:2] / px + origin
+                ax.annotate("", tip, ctr, arrowprops={"arrowstyle": "->", "color": colour})
+            ax.set_title(
+                f"{r.pad.name}\ng* {c.g_star:.3g} N, tau* {c.tau_star:.2g} N m", fontsize=7
+            )
+        else:
+            ax.set_title(f"{r.pad.name}\n(no contact)", fontsize=7)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(f"{snapshot.name}: q* = {result.q:.3g}", fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=130)
+    except (OSError, ValueError) as exc:
+        raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
+    finally:
+        plt.close(fig)
+    return path
