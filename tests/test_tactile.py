@@ -1,0 +1,182 @@
+"""Tactile success prediction (Krug et al. 2016): eq. 5 and 6, plane fitting, q* scaling and
+closed forms, discretisation convergence, the snapshot format and the command."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+import wrenchspace as ws
+from wrenchspace import cli
+from wrenchspace.quality import task_scale
+from wrenchspace.solvers import solve_lp
+from wrenchspace.tactile import (
+    PadReading,
+    TactilePad,
+    TactileSnapshot,
+    estimate_contact,
+    evaluate_predictions,
+    example_snapshot,
+    fit_plane,
+    gravity_tasks,
+    max_normal_force,
+    parse_snapshot,
+    predict_tactile,
+    snapshot_to_dict,
+    synthetic_snapshot,
+)
+
+
+def test_g_star_is_the_lp_of_eq_5(rng):
+    for _ in range(20):
+        J = rng.normal(size=(3, 4))
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        tau = rng.uniform(0.5, 2.0, 4)
+        a = J.T @ n
+        # max g s.t. -tau <= a g <= tau, g >= 0, by HiGHS (written differently).
+        A = np.concatenate([a, -a])[:, None]
+        sol = solve_lp(
+            np.array([-1.0]), A_ub=A, b_ub=np.concatenate([tau, tau]), bounds=[(0, None)]
+        )
+        assert max_normal_force(J, n, tau) == pytest.approx(sol.x[0], rel=1e-9)
+    with pytest.raises(ws.InvalidInputError, match="no joint"):
+        max_normal_force(np.zeros((3, 2)), [0, 0, 1], [1, 1])
+
+
+def test_eq_6_on_a_uniform_disc_tends_to_two_thirds():
+    # tau* = mu g* / a * sum g_k ||c_k - p||: for uniform readings on a disc of radius a
+    # the mean distance is 2a/3, so tau* -> 2/3 mu g* a as the grid is refined.
+    mu, a = 0.5, 0.01
+    errors = []
+    for pitch in (0.002, 0.001, 0.0005):
+        n = int(2 * a / pitch) + 3
+        pad = TactilePad("disc", n, n, (pitch, pitch))
+        P, _ = pad.local_taxels()
+        readings = (np.linalg.norm(P[:, :2], axis=1) <= a).astype(float).reshape(n, n)
+        r = PadReading(pad, np.eye(3), np.zeros(3), readings, np.array([[0.0], [0.0], [0.1]]),
+                       np.array([1.0]))  # fmt: skip
+        c = estimate_contact(r, mu)
+        assert c.g_star == pytest.approx(10.0)  # 1 N m at 0.1 m
+        errors.append(abs(c.tau_star / (2 / 3 * mu * c.g_star * a) - 1))
+    assert errors[-1] < 0.01 and errors[0] > errors[-1]
+
+
+def test_plane_fit_recovers_a_noisy_plane(rng):
+    n_true = np.array([0.2, -0.3, 0.93])
+    n_true /= np.linalg.norm(n_true)
+    e1 = np.cross(n_true, [1, 0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(n_true, e1)
+    uv = rng.uniform(-0.01, 0.01, (60, 2))
+    pts = uv[:, :1] * e1 + uv[:, 1:] * e2 + rng.normal(scale=1e-4, size=(60, 1)) * n_true
+    _, n, _ = fit_plane(pts, n_true + 0.5 * e1)  # the outward hint only orients it
+    assert np.degrees(np.arccos(n @ n_true)) < 1.0
+    _, n_flip, _ = fit_plane(pts, -n_true)
+    np.testing.assert_allclose(n_flip, -n, atol=1e-12)
+
+
+def _three_fingers(mass=0.5, mu=0.5, torque=1.6, press=0.0005):
+    cyl = ws.GraspableObject.from_mesh(trimesh.creation.cylinder(0.03, 0.15, sections=128),
+                                       mass=mass, mu=mu)  # fmt: skip
+    pads = []
+    for k in range(3):
+        a = 2 * np.pi * k / 3
+        facing = -np.array([np.cos(a), np.sin(a), 0.0])
+        x = np.array([0.0, 0.0, 1.0])
+        R = np.column_stack([x, np.cross(facing, x), facing])
+        pads.append((TactilePad(f"f{k}", 13, 6), R, -facing * (0.03 - press)))
+    return synthetic_snapshot(cyl, pads, torque_limits=[np.array([torque])] * 3)
+
+
+def test_symmetric_three_finger_grasp_closed_form():
+    # Three contacts 120 degrees apart, each pushing g* = 1.6 N m / 0.05 m = 32 N: friction
+    # can carry 3 mu g* upwards, so without the COM circle q* = 3 mu g* / (m g) exactly.
+    s = _three_fingers()
+    q0 = predict_tactile(s, sigma=0.0, task_wrenches=0).q
+    assert q0 == pytest.approx(3 * 0.5 * 32.0 / (0.5 * 9.81), rel=1e-9)
+    heavy = TactileSnapshot(s.pads, 1.2 * 3 * 0.5 * 32.0 / 9.81, s.com, s.mu)
+    light = TactileSnapshot(s.pads, 0.8 * 3 * 0.5 * 32.0 / 9.81, s.com, s.mu)
+    assert predict_tactile(heavy).q < 1 < predict_tactile(light).q
+
+
+def test_q_scales_with_mass_and_normal_force():
+    s = _three_fingers()
+    q = predict_tactile(s).q
+    assert predict_tactile(s, mass=2 * s.mass).q == pytest.approx(q / 2, rel=1e-9)
+    stronger = _three_fingers(torque=3.2)  # g* doubles
+    assert predict_tactile(stronger).q == pytest.approx(2 * q, rel=1e-6)
+
+
+def test_q_converges_with_the_ellipsoid_samples():
+    # Tilt gravity so that the load does not line up with an ellipsoid vertex.
+    s = _three_fingers()
+    tilted = TactileSnapshot(s.pads, s.mass, s.com, s.mu, np.array([0.3, 0.7, -9.7]))
+    qs = {k: predict_tactile(tilted, samples=k).q for k in (6, 8, 14, 26, 50, 98)}
+    ref = qs[98]
+    assert abs(qs[14] / ref - 1) < 0.035  # within 1 - cos(pi / 12) of the converged value
+    errs = [abs(qs[k] / ref - 1) for k in (6, 8, 14, 26)]
+    assert errs[0] >= errs[-1] and errs[-1] < 0.01
+
+
+def test_per_task_and_joint_lps_agree(rng):
+    s = _three_fingers()
+    g = predict_tactile(s).grasp
+    for _ in range(3):
+        tasks = gravity_tasks(rng.uniform(0.2, 2.0), s.com, rng.normal(size=3), 0.01, 8)
+        a = task_scale(g, tasks, method="per-task")
+        b = task_scale(g, tasks, method="joint")
+        assert a.q == pytest.approx(b.q, rel=1e-7)
+
+
+def test_gravity_tasks_lie_on_the_circle():
+    t = gravity_tasks(1.0, [0, 0, 0.1], [0, 0, -9.81], sigma=0.01, count=8)
+    assert t.shape == (9, 6)
+    np.testing.assert_allclose(t[:, :3], [[0, 0, 9.81]] * 9)
+    np.testing.assert_allclose(np.linalg.norm(t[1:, 3:], axis=1), 9.81 * 0.01)
+    np.testing.assert_allclose(t[0, 3:], 0.0, atol=1e-15)
+
+
+def test_evaluation_rates():
+    q = np.array([0.5, 0.8, 1.2, 1.5, 2.0, 0.9, 1.1])
+    y = np.array([0, 0, 1, 1, 1, 1, 0])
+    e = evaluate_predictions(q, y)
+    assert e["accuracy"] == pytest.approx(5 / 7)  # wrong: the 0.9 success, the 1.1 failure
+    assert e["tpr"] == pytest.approx(3 / 4) and e["tnr"] == pytest.approx(2 / 3)
+    assert 0 <= e["roc_auc"] <= 1 and e["tpr_at_fpr"] <= 1
+
+
+def test_snapshot_json_roundtrip_and_errors(tmp_path):
+    s = example_snapshot()
+    d = snapshot_to_dict(s)
+    back = parse_snapshot(json.loads(json.dumps(d)))
+    assert predict_tactile(back).q == pytest.approx(predict_tactile(s).q, rel=1e-12)
+    bad = json.loads(json.dumps(d))
+    bad["pads"][0]["readings"] = [[1.0]]
+    with pytest.raises(ws.InvalidInputError, match=r"pads\[0\]: readings: expected 13 x 6"):
+        parse_snapshot(bad, "s.json")
+    bad = json.loads(json.dumps(d))
+    del bad["mass"]
+    with pytest.raises(ws.InvalidInputError, match="missing field 'mass'"):
+        parse_snapshot(bad)
+
+
+def test_tactile_cli(tmp_path, capsys):
+    path = tmp_path / "snap.json"
+    code = cli.main(["tactile", "--example", "--write-example", str(path), "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["snapshots"][0]["q"] > 1
+    data = json.loads(path.read_text())
+    data["label"] = 1
+    (tmp_path / "a.json").write_text(json.dumps(data))
+    data["label"], data["mass"] = 0, 50.0
+    (tmp_path / "b.json").write_text(json.dumps(data))
+    code = cli.main(["tactile", str(tmp_path / "a.json"), str(tmp_path / "b.json"),
+                     "--plot", str(tmp_path / "t.png")])  # fmt: skip
+    out = capsys.readouterr().out
+    assert code == 0 and "accuracy 1.000" in out and (tmp_path / "t.png").is_file()
+    code = cli.main(["tactile", str(tmp_path / "missing.json")])
+    assert code == 2 and "no such file" in capsys.readouterr().err
