@@ -38,11 +38,14 @@ from .errors import InvalidInputError
 __all__ = [
     "BELLOWS_20MM",
     "YUMI",
+    "Hand",
     "ParallelJawGripper",
     "SuctionCup",
+    "TactilePad",
     "parse_gripper",
     "read_cup",
     "read_gripper",
+    "three_finger_hand",
 ]
 
 
@@ -267,3 +270,97 @@ def read_cup(path: str | Path) -> SuctionCup:
         return SuctionCup(**{**asdict(BELLOWS_20MM), "name": path.stem, **data})
     except InvalidInputError as exc:
         raise InvalidInputError(f"{path.name}: {exc}") from None
+
+
+@dataclass(frozen=True, eq=False)
+class TactilePad:
+    """A tactile pad: a ``rows x cols`` grid of taxels with centre spacing ``pitch``.
+
+    In the pad frame the grid is centred on the origin, columns along x, rows along y, and
+    the sensing surface faces +z (towards the object). A curved pad (``radius > 0``) bends
+    about the pad's y axis with that radius (the surface stays tangent to the plane at the
+    origin; its centre of curvature lies at ``-radius`` along z).
+
+    Attributes:
+        name: a label.
+        rows, cols: taxel counts.
+        pitch: ``(along x, along y)`` centre spacing, metres.
+        radius: curvature radius, metres; 0 for a flat pad.
+    """
+
+    name: str
+    rows: int
+    cols: int
+    pitch: tuple[float, float] = (0.0034, 0.0034)
+    radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rows", _validate.integer("rows", self.rows, minimum=1))
+        object.__setattr__(self, "cols", _validate.integer("cols", self.cols, minimum=1))
+        p = _validate.vector("pitch", self.pitch, 2)
+        if not np.all(p > 0):
+            raise InvalidInputError(f"pitch: must be > 0, got {p.tolist()}")
+        object.__setattr__(self, "pitch", (float(p[0]), float(p[1])))
+        object.__setattr__(self, "radius", _validate.real("radius", self.radius, minimum=0))
+
+    def local_taxels(self) -> tuple[NDArray, NDArray]:
+        """``(rows * cols, 3)`` taxel centres and outward unit normals in the pad frame,
+        row-major (row ``i``, column ``j`` at index ``i * cols + j``); computed once."""
+        cached = self.__dict__.get("_taxels")
+        if cached is not None:
+            return cached
+        out = self._make_taxels()
+        object.__setattr__(self, "_taxels", out)
+        return out
+
+    def _make_taxels(self) -> tuple[NDArray, NDArray]:
+        x = (np.arange(self.cols) - 0.5 * (self.cols - 1)) * self.pitch[0]
+        y = (np.arange(self.rows) - 0.5 * (self.rows - 1)) * self.pitch[1]
+        X, Y = np.meshgrid(x, y)
+        X, Y = X.ravel(), Y.ravel()
+        if self.radius > 0:
+            phi = X / self.radius  # arc length -> angle about y
+            P = np.column_stack([self.radius * np.sin(phi), Y, self.radius * (np.cos(phi) - 1.0)])
+            N = np.column_stack([np.sin(phi), np.zeros_like(phi), np.cos(phi)])
+        else:
+            P = np.column_stack([X, Y, np.zeros_like(X)])
+            N = np.tile([0.0, 0.0, 1.0], (len(X), 1))
+        return P, N
+
+
+@dataclass(frozen=True, eq=False)
+class Hand:
+    """A multi-finger hand with tactile pads.
+
+    Attributes:
+        name: a label.
+        pads: the pads (their poses come with each snapshot, from the hand's kinematics).
+        torque_limits: pad name -> the torque limit of the joint that drives it, N m (a
+            snapshot gives the full ``tau_bar`` per contact; this is the documented default).
+    """
+
+    name: str
+    pads: tuple[TactilePad, ...]
+    torque_limits: dict[str, float]
+
+    def pad(self, name: str) -> TactilePad:
+        """The pad called ``name``."""
+        for p in self.pads:
+            if p.name == name:
+                return p
+        raise InvalidInputError(
+            f"pad: no pad {name!r}; pads: {', '.join(p.name for p in self.pads)}"
+        )
+
+
+def three_finger_hand() -> Hand:
+    """The default hand, modelled on the three-finger hand of Krug et al. 2016 (a Schunk
+    SDH-2 with Weiss tactile sensors): per finger a proximal pad of 6 x 14 and a distal pad
+    of 6 x 13 taxels at 3.4 mm pitch; the distal pads are curved (radius 60 mm, our
+    assumption). Joint torque limits in the paper: 1.6 N m proximal, 1.1 N m distal."""
+    pads, limits = [], {}
+    for f in (1, 2, 3):
+        pads.append(TactilePad(f"finger{f}_proximal", 14, 6))
+        pads.append(TactilePad(f"finger{f}_distal", 13, 6, radius=0.06))
+        limits[f"finger{f}_proximal"], limits[f"finger{f}_distal"] = 1.6, 1.1
+    return Hand("three-finger", tuple(pads), limits)

@@ -305,6 +305,8 @@ def _highs() -> Any:
             os.close(devnull)
         h.setOptionValue("output_flag", False)
         h.setOptionValue("time_limit", 60.0)
+        # The per-task LPs are tiny and solved warm: presolve only costs time.
+        h.setOptionValue("presolve", "off")
         _HIGHS.append(h)
     return _HIGHS[0]
 

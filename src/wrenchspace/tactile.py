@@ -43,10 +43,12 @@ from .contacts.tactile import TactileContact
 from .errors import InvalidInputError
 from .geometry import contact_frame
 from .grasps import ContactGrasp
+from .grippers import Hand, TactilePad, three_finger_hand
 from .quality import task_scale
 
 __all__ = [
     "ContactEstimate",
+    "Hand",
     "TactilePad",
     "TactileResult",
     "TactileSnapshot",
@@ -65,66 +67,6 @@ __all__ = [
     "three_finger_hand",
     "write_snapshot",
 ]
-
-
-@dataclass(frozen=True, eq=False)
-class TactilePad:
-    """A tactile pad: a ``rows x cols`` grid of taxels with centre spacing ``pitch``.
-
-    In the pad frame the grid is centred on the origin, columns along x, rows along y, and
-    the sensing surface faces +z (towards the object). A curved pad (``radius > 0``) bends
-    about the pad's y axis with that radius (the surface stays tangent to the plane at the
-    origin; its centre of curvature lies at ``-radius`` along z).
-
-    Attributes:
-        name: a label.
-        rows, cols: taxel counts.
-        pitch: ``(along x, along y)`` centre spacing, metres.
-        radius: curvature radius, metres; 0 for a flat pad.
-    """
-
-    name: str
-    rows: int
-    cols: int
-    pitch: tuple[float, float] = (0.0034, 0.0034)
-    radius: float = 0.0
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "rows", _validate.integer("rows", self.rows, minimum=1))
-        object.__setattr__(self, "cols", _validate.integer("cols", self.cols, minimum=1))
-        p = _validate.vector("pitch", self.pitch, 2)
-        if not np.all(p > 0):
-            raise InvalidInputError(f"pitch: must be > 0, got {p.tolist()}")
-        object.__setattr__(self, "pitch", (float(p[0]), float(p[1])))
-        object.__setattr__(self, "radius", _validate.real("radius", self.radius, minimum=0))
-
-    def local_taxels(self) -> tuple[NDArray, NDArray]:
-        """``(rows * cols, 3)`` taxel centres and outward unit normals in the pad frame,
-        row-major (row ``i``, column ``j`` at index ``i * cols + j``)."""
-        x = (np.arange(self.cols) - 0.5 * (self.cols - 1)) * self.pitch[0]
-        y = (np.arange(self.rows) - 0.5 * (self.rows - 1)) * self.pitch[1]
-        X, Y = np.meshgrid(x, y)
-        X, Y = X.ravel(), Y.ravel()
-        if self.radius > 0:
-            phi = X / self.radius  # arc length -> angle about y
-            P = np.column_stack([self.radius * np.sin(phi), Y, self.radius * (np.cos(phi) - 1.0)])
-            N = np.column_stack([np.sin(phi), np.zeros_like(phi), np.cos(phi)])
-        else:
-            P = np.column_stack([X, Y, np.zeros_like(X)])
-            N = np.tile([0.0, 0.0, 1.0], (len(X), 1))
-        return P, N
-
-
-def three_finger_hand() -> dict[str, TactilePad]:
-    """The default hand, modelled on the three-finger hand of Krug et al. 2016 (a Schunk
-    SDH-2 with Weiss tactile sensors): per finger a proximal pad of 6 x 14 and a distal pad
-    of 6 x 13 taxels at 3.4 mm pitch; the distal pads are curved (radius 60 mm, our
-    assumption). Joint torque limits in the paper: 1.6 N m proximal, 1.1 N m distal."""
-    pads = {}
-    for f in (1, 2, 3):
-        pads[f"finger{f}_proximal"] = TactilePad(f"finger{f}_proximal", 14, 6)
-        pads[f"finger{f}_distal"] = TactilePad(f"finger{f}_distal", 13, 6, radius=0.06)
-    return pads
 
 
 @dataclass(frozen=True, eq=False)
@@ -226,7 +168,8 @@ def fit_plane(points: NDArray, outward: NDArray) -> tuple[NDArray, NDArray, NDAr
     out = np.asarray(outward, dtype=float) / np.linalg.norm(outward)
     if len(c) < 3:
         return mean, out, None
-    lam, V = np.linalg.eigh(np.cov((c - mean).T, bias=True))
+    d = c - mean
+    lam, V = np.linalg.eigh(d.T @ d / len(c))
     if lam[1] <= 1e-12 * max(lam[2], 1e-30):  # collinear: no plane to fit
         return mean, out, V[:, 2]
     normal = V[:, 0] if V[:, 0] @ out >= 0 else -V[:, 0]
