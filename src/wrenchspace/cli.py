@@ -1015,6 +1015,10 @@ def _cmd_tactile(args: argparse.Namespace) -> int:
         out["evaluation"] = evaluate_predictions(q, y)
     if args.plot:
         out["plot"] = str(plot_snapshot(results[0], snapshots[0], args.plot))
+    if args.sensitivity:
+        from .tactile import sensitivity
+
+        out["sensitivity"] = sensitivity(snapshots[0])
     if args.json:
         print(json.dumps(out))
         return 0
@@ -1044,6 +1048,16 @@ def _cmd_tactile(args: argparse.Namespace) -> int:
                 else ""
             )
         )
+    if "sensitivity" in out:
+        names = {
+            "samples": "ellipsoid samples",
+            "sigma": "sigma (m)",
+            "mass": "mass offset",
+            "mu": "friction offset",
+        }
+        for key, rows in out["sensitivity"].items():
+            cells = ", ".join(f"{x:g}: {q:.3g}" for x, q in rows)
+            print(f"q* vs {names[key]}: {cells}")
     if args.plot:
         print(f"figure: {out['plot']}")
     return 0
@@ -1228,6 +1242,12 @@ def _add_plan_parsers(sub: Any) -> None:
         help="vertices of each friction ellipsoid (14)",
     )
     ta.add_argument("--plot", metavar="FILE", help="the tactile images with the contact frames")
+    ta.add_argument(
+        "--sensitivity",
+        action="store_true",
+        help="q* of the first snapshot against the ellipsoid samples, sigma, "
+        "and mass and friction offsets (the paper's Figs. 8, 12, Table II)",
+    )
     ta.add_argument("--json", action="store_true", help="print one JSON object")
     ta.set_defaults(func=_cmd_tactile)
 
