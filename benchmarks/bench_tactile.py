@@ -35,7 +35,8 @@ def main() -> None:
         f"wrenchspace {ws.__version__}, {platform.machine()}, one BLAS thread\n"
     )
     print(
-        "| press mm | active taxels per pad | hull taxels | q* | median ms | p90 ms | joint LP ms |"
+        "| press mm | active taxels per pad | hull taxels | q* | median ms | p90 ms "
+        "| joint LP ms |"
     )
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for press in (0.00025, 0.0005, 0.001, 0.002):
