@@ -1,0 +1,517 @@
+"""Prehension analysis from six-axis digit sensors (Singh & Ambike 2015, J. Biomech.).
+
+Each digit presses on an instrumented handle through a six-axis force/torque sensor. From
+the sensor's force ``p`` and moment ``q`` (about the sensor's origin, sensor frame):
+
+- :func:`point_of_wrench_application`: the point of wrench application (PWA) on the sensor's
+  contact surface and the soft-contact wrench ``(f_x, f_y, f_z, m_z)``: the residual moment
+  ``q - r x p`` at the PWA ``r`` is a free moment along the surface normal there. For a
+  flat surface ``z = h`` this is the centre of pressure (closed form, vectorised over
+  samples); for a sphere cap or a cylinder (non-concave) the surface point is found by
+  least squares, and a failure (no such point on the surface) is reported.
+- Wrench bases (eq. 3a hard, 3b soft) and friction cones (eqs. 5a, 5b; ``mu_tor`` is a
+  length): :func:`in_friction_cone`.
+- Frames (eqs. 6-8): the adjoint chain PWA -> sensor -> object (COM) -> lab, from each
+  sensor's mounting pose in the object frame and the handle's pose in the lab (motion
+  capture), all through :func:`~wrenchspace.geometry.wrench_transform`; per-digit grasp
+  matrices ``G_k`` and the full ``G`` (eq. 9) in the object or the lab frame, and the
+  equilibrium residual of ``-w = G f_C`` (eq. 10).
+- Indices: grasp caliber ``s_n``, the smallest singular value of ``G``; grasp intensity
+  ``||lambda||`` with ``f_C = f_P + f_H``, ``f_P = -G^+ w`` (``G^+ = G^T (G G^T)^-1``) and
+  ``f_H = null(G) lambda`` (eqs. 11-12; with an orthonormal null basis ``||lambda|| =
+  ||f_H||``, and ``f_H`` is taken as the null-space part of the measured ``f_C``, so that
+  measurement error shows as the equilibrium residual, not as squeeze).
+
+:func:`analyse_trial` runs all of it vectorised over the time samples of a trial;
+:func:`read_trial` and :func:`read_layout` read the trial CSV and the layout JSON (formats
+in the README); :func:`compare_conditions` is the Wilcoxon signed-rank test of the paper's
+fatigue study.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from . import _validate
+from .errors import InvalidInputError
+from .geometry import contact_frame, wrench_transform
+
+__all__ = [
+    "PWA",
+    "Digit",
+    "Layout",
+    "Trial",
+    "TrialAnalysis",
+    "analyse_trial",
+    "compare_conditions",
+    "grasp_matrices",
+    "hard_basis",
+    "in_friction_cone",
+    "indices",
+    "point_of_wrench_application",
+    "read_layout",
+    "read_trial",
+    "soft_basis",
+]
+
+
+def hard_basis() -> NDArray:
+    """The hard-contact wrench basis (eq. 3a): forces only."""
+    return np.eye(6)[:, :3]
+
+
+def soft_basis() -> NDArray:
+    """The soft-contact wrench basis (eq. 3b): forces and the moment about the normal."""
+    return np.eye(6)[:, [0, 1, 2, 5]]
+
+
+def in_friction_cone(f: ArrayLike, mu: float, mu_tor: float | None = None) -> NDArray:
+    """Whether contact wrenches satisfy eq. 5a (``(..., 3)``: ``sqrt(f_x^2 + f_y^2) <= mu
+    f_z``, ``f_z >= 0``) or, with ``mu_tor`` (metres), eq. 5b (``(..., 4)``, also
+    ``|m_z| <= mu_tor f_z``)."""
+    f = np.asarray(f, dtype=float)
+    ok = (np.hypot(f[..., 0], f[..., 1]) <= mu * f[..., 2]) & (f[..., 2] >= 0)
+    if mu_tor is not None:
+        ok &= np.abs(f[..., 3]) <= mu_tor * f[..., 2]
+    return ok
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A sensor's contact surface in the sensor frame, facing +z (towards the digit).
+
+    Attributes:
+        kind: ``"flat"`` (the plane ``z = offset``), ``"sphere"`` (a cap of radius
+            ``radius`` whose top is at ``z = offset``) or ``"cylinder"`` (axis along y,
+            top line at ``z = offset``).
+        offset: height of the surface's top above the sensor origin, metres.
+        radius: curvature radius for spheres and cylinders, metres.
+        extent: largest distance of a PWA from the surface's top point, metres (beyond it
+            the PWA is reported as off the surface).
+    """
+
+    kind: str = "flat"
+    offset: float = 0.0
+    radius: float = 0.0
+    extent: float = 0.02
+
+    def __post_init__(self) -> None:
+        _validate.choice("surface.type", self.kind, ("flat", "sphere", "cylinder"))
+        if self.kind != "flat" and not self.radius > 0:
+            raise InvalidInputError(f"surface.radius: must be > 0 for a {self.kind}")
+
+
+@dataclass(frozen=True, eq=False)
+class PWA:
+    """Points of wrench application and soft-contact wrenches (sensor frame).
+
+    Attributes:
+        point: ``(n, 3)`` the PWA on the surface.
+        normal: ``(n, 3)`` the surface normal there, pointing out of the sensor (towards
+            the digit); the contact frame's z points the other way, into the object.
+        wrench: ``(n, 4)`` ``(f_x, f_y, f_z, m_z)`` in the contact frame at the PWA.
+        ok: ``(n,)`` whether a PWA exists on the surface for that sample.
+        residual: ``(n,)`` moment error of the solution, N m.
+    """
+
+    point: NDArray
+    normal: NDArray
+    R: NDArray
+    wrench: NDArray
+    ok: NDArray
+    residual: NDArray
+
+
+def _surface_point(surface: Surface, u: NDArray) -> tuple[NDArray, NDArray]:
+    """Surface points and outward normals for parameters ``u`` (``(n, 2)``, metres)."""
+    h, r = surface.offset, surface.radius
+    if surface.kind == "flat":
+        P = np.column_stack([u[:, 0], u[:, 1], np.full(len(u), h)])
+        return P, np.tile([0.0, 0.0, 1.0], (len(u), 1))
+    if surface.kind == "sphere":
+        # Angles from the top: u = (r * a, r * b), the point at polar offset (a, b).
+        a, b = u[:, 0] / r, u[:, 1] / r
+        n = np.column_stack([np.sin(a) * np.cos(b), np.sin(b), np.cos(a) * np.cos(b)])
+    else:  # cylinder about y
+        a = u[:, 0] / r
+        n = np.column_stack([np.sin(a), np.zeros(len(u)), np.cos(a)])
+    centre = np.array([0.0, 0.0, h - r])
+    P = centre + r * n
+    if surface.kind == "cylinder":
+        P[:, 1] = u[:, 1]
+    return P, n
+
+
+def _tangential_moment(surface: Surface, u: NDArray, p: NDArray, q: NDArray) -> NDArray:
+    """``(n, 3)`` the part of the residual moment ``q - r x p`` across the normal at the
+    surface points of parameters ``u``: zero at the PWA."""
+    P, n = _surface_point(surface, u)
+    m = q - np.cross(P, p)
+    return m - np.sum(m * n, axis=1, keepdims=True) * n
+
+
+def _gauss_newton(
+    surface: Surface, u: NDArray, p: NDArray, q: NDArray, iterations: int = 30
+) -> NDArray:
+    """Solve ``_tangential_moment = 0`` for ``u`` by Gauss-Newton, all samples at once
+    (finite-difference Jacobians; step halving keeps each sample's error from growing)."""
+    h = 1e-7 * max(surface.radius, 1e-3)
+    e = _tangential_moment(surface, u, p, q)
+    for _ in range(iterations):
+        J = np.stack(
+            [(_tangential_moment(surface, u + h * np.eye(2)[k], p, q) - e) / h for k in (0, 1)],
+            axis=2,
+        )  # (n, 3, 2)
+        step = -_lstsq(J, e)
+        t = np.ones(len(u))
+        for _ in range(8):
+            trial = u + t[:, None] * step
+            e_new = _tangential_moment(surface, trial, p, q)
+            worse = np.linalg.norm(e_new, axis=1) > np.linalg.norm(e, axis=1)
+            if not np.any(worse):
+                break
+            t[worse] *= 0.5
+        u, e = trial, e_new
+        if np.max(np.linalg.norm(step, axis=1), initial=0.0) < 1e-15:
+            break
+    return u
+
+
+def _lstsq(J: NDArray, e: NDArray) -> NDArray:
+    """Batched least-squares solutions of ``J x = e`` (``(n, 3, 2)``, ``(n, 3)``)."""
+    JtJ = np.einsum("nki,nkj->nij", J, J) + 1e-30 * np.eye(2)
+    Jte = np.einsum("nki,nk->ni", J, e)
+    return np.linalg.solve(JtJ, Jte[..., None])[..., 0]
+
+
+def point_of_wrench_application(
+    force: ArrayLike, moment: ArrayLike, surface: Surface = Surface(), tolerance: float = 1e-6
+) -> PWA:
+    """The PWA and the soft-contact wrench of sensor readings (``(n, 3)`` force and moment
+    about the sensor origin, sensor frame); see the module docstring.
+
+    Flat: ``x = (h p_x - q_y) / p_z``, ``y = (q_x + h p_y) / p_z``, ``m_z = q_z - (x p_y -
+    y p_x)``. Curved: the surface point whose normal is parallel to the residual moment
+    ``q - r x p`` (Gauss-Newton from the flat solution, vectorised over the samples; ``ok``
+    is false where the best
+    point leaves a moment error above ``tolerance`` times ``|q| + |p| extent``, or lies
+    beyond ``extent``).
+    """
+    p = np.atleast_2d(np.asarray(force, dtype=float))
+    q = np.atleast_2d(np.asarray(moment, dtype=float))
+    if p.shape != q.shape or p.shape[1] != 3:
+        raise InvalidInputError(f"force/moment: expected matching (n, 3) arrays, got {p.shape}")
+    h = surface.offset
+    pz = p[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = (h * p[:, 0] - q[:, 1]) / pz
+        y = (q[:, 0] + h * p[:, 1]) / pz
+    u = np.column_stack([x, y])
+    loaded = np.abs(pz) > 1e-9 * np.maximum(np.linalg.norm(p, axis=1), 1e-12)
+    u[~loaded] = 0.0
+    if surface.kind != "flat":
+        u[loaded] = _gauss_newton(surface, u[loaded], p[loaded], q[loaded])
+    P, n = _surface_point(surface, u)
+    m = q - np.cross(P, p)
+    m_n = np.sum(m * n, axis=1)
+    residual = np.linalg.norm(m - m_n[:, None] * n, axis=1)
+    scale = np.linalg.norm(q, axis=1) + np.linalg.norm(p, axis=1) * surface.extent
+    ok = (
+        loaded
+        & (residual <= tolerance * np.maximum(scale, 1e-12))
+        & (np.linalg.norm(u, axis=1) <= surface.extent)
+    )
+    # Contact frame: z into the sensor (against the outward normal), x from the sensor's x.
+    z = -n
+    R, _ = contact_frame(P, z, np.tile([1.0, 0.0, 0.0], (len(P), 1)))
+    # The digit applies p (in the sensor frame) and m_n about the outward normal.
+    f_local = np.einsum("nji,nj->ni", R, p)
+    mz_local = -m_n  # the frame's z is the inward normal
+    return PWA(P, n, R, np.column_stack([f_local, mz_local]), ok, residual)
+
+
+@dataclass(frozen=True)
+class Digit:
+    """A digit's sensor on the handle.
+
+    Attributes:
+        name: e.g. ``"thumb"``.
+        R, p: the sensor frame's pose in the handle's frame (the frame motion capture
+            tracks; the object frame is the same frame moved to the COM).
+        surface: its contact surface.
+        model: ``"soft"`` (eq. 3b) or ``"hard"`` (eq. 3a).
+        mu: linear friction coefficient; mu_tor: torsional coefficient, metres.
+    """
+
+    name: str
+    R: NDArray
+    p: NDArray
+    surface: Surface = Surface()
+    model: str = "soft"
+    mu: float = 1.0
+    mu_tor: float = 0.005
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The instrumented handle: its digits, mass and COM (the object frame's origin is the
+    COM, so ``com`` is where the COM sits in the handle's tracked frame)."""
+
+    digits: tuple[Digit, ...]
+    mass: float
+    com: NDArray = field(default_factory=lambda: np.zeros(3))
+    gravity: NDArray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+
+
+def grasp_matrices(
+    layout: Layout,
+    pwa: list[PWA],
+    frame: str = "object",
+    handle_R: NDArray | None = None,
+    handle_p: NDArray | None = None,
+) -> NDArray:
+    """``(n, 6, m)`` grasp matrices ``G = [G_1 ... G_k]`` (eqs. 8-9) for ``n`` samples.
+
+    ``G_k = X(T_COM^sensor) X(T_sensor^PWA) B_k`` in the object frame; in the lab frame
+    also ``X(T_Lab^COM)`` from the handle's pose (``(n, 3, 3)``, ``(n, 3)``: the COM frame
+    in the lab). ``X`` is :func:`~wrenchspace.geometry.wrench_transform` (eq. 6b).
+    """
+    _validate.choice("frame", frame, ("object", "lab"))
+    blocks = []
+    for d, w in zip(layout.digits, pwa, strict=True):
+        B = soft_basis() if d.model == "soft" else hard_basis()
+        X_sp = wrench_transform(w.R, w.point)  # PWA -> sensor
+        X_os = wrench_transform(d.R, d.p - layout.com)  # sensor -> object (COM)
+        Gk = X_os @ X_sp @ B
+        blocks.append(Gk)
+    G = np.concatenate(blocks, axis=2)
+    if frame == "lab":
+        if handle_R is None or handle_p is None:
+            raise InvalidInputError("frame: the lab frame needs the handle's pose")
+        G = wrench_transform(handle_R, handle_p) @ G
+    return G
+
+
+def indices(G: NDArray, f_C: NDArray, w: NDArray) -> dict[str, NDArray]:
+    """Grasp caliber, grasp intensity and the equilibrium residual, per sample.
+
+    Args:
+        G: ``(n, 6, m)`` grasp matrices; f_C: ``(n, m)`` digit wrenches; w: ``(n, 6)``
+            the external wrench (the handle's weight) in the same frame.
+    """
+    s = np.linalg.svd(G, compute_uv=False)
+    caliber = s[:, -1]
+    GGt = G @ np.transpose(G, (0, 2, 1))
+    # f_P = -G^T (G G^T)^-1 w; the null-space part of f_C is f_C - G^+ G f_C.
+    f_P = -np.einsum("nji,nj->ni", G, np.linalg.solve(GGt, w[..., None])[..., 0])
+    Gf = np.einsum("nij,nj->ni", G, f_C)
+    f_H = f_C - np.einsum("nji,nj->ni", G, np.linalg.solve(GGt, Gf[..., None])[..., 0])
+    return {
+        "caliber": caliber,
+        "intensity": np.linalg.norm(f_H, axis=1),
+        "f_P": f_P,
+        "f_H": f_H,
+        "residual": np.linalg.norm(Gf + w, axis=1),
+        "rank": np.sum(s > 1e-9 * s[:, :1], axis=1),
+    }
+
+
+@dataclass(frozen=True, eq=False)
+class Trial:
+    """A recorded trial: ``time`` (``(n,)``, s), per digit force and moment (``(n, 3)``
+    each, sensor frame) and the handle pose in the lab (``(n, 3, 3)``, ``(n, 3)``)."""
+
+    time: NDArray
+    force: dict[str, NDArray]
+    moment: dict[str, NDArray]
+    handle_R: NDArray
+    handle_p: NDArray
+    name: str = "trial"
+
+
+@dataclass(frozen=True, eq=False)
+class TrialAnalysis:
+    """Per-sample results of :func:`analyse_trial` and their trial means."""
+
+    time: NDArray
+    caliber: NDArray
+    intensity: NDArray
+    residual: NDArray
+    rank: NDArray
+    wrenches: dict[str, NDArray]  # per digit (n, 3 or 4), contact frame at the PWA
+    in_cone: dict[str, NDArray]
+    pwa_ok: dict[str, NDArray]
+    frame: str
+
+    def summary(self) -> dict[str, Any]:
+        """Trial means and the fraction of samples with valid PWAs and in-cone wrenches."""
+        return {
+            "samples": len(self.time),
+            "frame": self.frame,
+            "caliber": float(np.mean(self.caliber)),
+            "intensity": float(np.mean(self.intensity)),
+            "residual": float(np.mean(self.residual)),
+            "rank": int(np.min(self.rank)),
+            "in_cone": {k: float(np.mean(v)) for k, v in self.in_cone.items()},
+            "pwa_ok": {k: float(np.mean(v)) for k, v in self.pwa_ok.items()},
+        }
+
+
+def analyse_trial(layout: Layout, trial: Trial, frame: str = "object") -> TrialAnalysis:
+    """PWAs, wrenches, grasp matrices and both indices for every sample of a trial."""
+    pwas, wrenches, cones, oks, f_parts = [], {}, {}, {}, []
+    for d in layout.digits:
+        if d.name not in trial.force:
+            raise InvalidInputError(f"trial: no readings for digit {d.name!r}")
+        w = point_of_wrench_application(trial.force[d.name], trial.moment[d.name], d.surface)
+        pwas.append(w)
+        f = w.wrench if d.model == "soft" else w.wrench[:, :3]
+        wrenches[d.name] = f
+        cones[d.name] = in_friction_cone(f, d.mu, d.mu_tor if d.model == "soft" else None)
+        oks[d.name] = w.ok
+        f_parts.append(f)
+    G = grasp_matrices(layout, pwas, frame, trial.handle_R, trial.handle_p)
+    f_C = np.concatenate(f_parts, axis=1)
+    # The handle's weight, in the object frame from the handle's orientation, or in the
+    # lab at the COM's position.
+    g_lab = layout.mass * layout.gravity
+    weight = np.zeros((len(trial.time), 6))
+    if frame == "object":
+        weight[:, :3] = np.einsum("nji,j->ni", trial.handle_R, g_lab)
+    else:
+        weight[:, :3] = g_lab
+        weight[:, 3:] = np.cross(trial.handle_p, g_lab)
+    ind = indices(G, f_C, weight)
+    return TrialAnalysis(
+        trial.time,
+        ind["caliber"],
+        ind["intensity"],
+        ind["residual"],
+        ind["rank"],
+        wrenches,
+        cones,
+        oks,
+        frame,
+    )
+
+
+def compare_conditions(a: ArrayLike, b: ArrayLike) -> dict[str, float]:
+    """Wilcoxon signed-rank test of paired per-trial (or per-subject) values (scipy)."""
+    from scipy.stats import wilcoxon
+
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape or len(a) < 2:
+        raise InvalidInputError("compare: expected two paired sets of at least 2 values")
+    res = wilcoxon(a, b)
+    return {
+        "statistic": float(res.statistic),
+        "p_value": float(res.pvalue),
+        "n": len(a),
+        "median_difference": float(np.median(b - a)),
+    }
+
+
+# ------------------------------------------------------------------------ files
+
+
+def read_layout(path: str | Path) -> Layout:
+    """Read a layout JSON file (format in the README)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InvalidInputError(f"--layout: no such file: {str(path)!r}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidInputError(f"--layout: {str(path)!r} is not valid JSON ({exc})") from None
+    try:
+        digits = []
+        for i, d in enumerate(data["digits"]):
+            s = d.get("surface", {})
+            R = np.asarray(d.get("rotation", np.eye(3)), dtype=float)
+            if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-6):
+                raise InvalidInputError(f"digits[{i}].rotation: expected a rotation matrix")
+            digits.append(
+                Digit(
+                    str(d["name"]),
+                    R,
+                    _validate.vector(f"digits[{i}].position", d["position"], 3),
+                    Surface(
+                        s.get("type", "flat"),
+                        float(s.get("offset", 0.0)),
+                        float(s.get("radius", 0.0)),
+                        float(s.get("extent", 0.02)),
+                    ),
+                    _validate.choice(
+                        f"digits[{i}].model", d.get("model", "soft"), ("soft", "hard")
+                    ),
+                    _validate.real(f"digits[{i}].mu", d.get("mu", 1.0), minimum=0, strict=True),
+                    _validate.real(f"digits[{i}].mu_tor", d.get("mu_tor", 0.005), minimum=0),
+                )
+            )
+        return Layout(
+            tuple(digits),
+            _validate.real("mass", data["mass"], minimum=0, strict=True),
+            _validate.vector("com", data.get("com", [0, 0, 0]), 3),
+            _validate.vector("gravity", data.get("gravity", [0, 0, -9.81]), 3),
+        )
+    except KeyError as exc:
+        raise InvalidInputError(f"{path.name}: missing field {exc.args[0]!r}") from None
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{path.name}: {exc}") from None
+
+
+def read_trial(path: str | Path, layout: Layout) -> Trial:
+    """Read a trial CSV: ``time``, per digit ``NAME_fx, NAME_fy, NAME_fz, NAME_mx, NAME_my,
+    NAME_mz`` (N, N m, sensor frame), and the handle pose ``handle_x, handle_y, handle_z``
+    (m) and ``handle_qw, handle_qx, handle_qy, handle_qz`` (unit quaternion)."""
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidInputError(f"TRIALS: no such file: {str(path)!r}")
+    with path.open(newline="") as f:
+        reader = csv.reader(f)
+        header = [h.strip() for h in next(reader, [])]
+        rows = list(reader)
+    need = [
+        "time",
+        "handle_x",
+        "handle_y",
+        "handle_z",
+        "handle_qw",
+        "handle_qx",
+        "handle_qy",
+        "handle_qz",
+    ] + [f"{d.name}_{c}" for d in layout.digits for c in ("fx", "fy", "fz", "mx", "my", "mz")]
+    missing = [c for c in need if c not in header]
+    if missing:
+        raise InvalidInputError(f"{path.name}: missing column(s) {', '.join(missing)}")
+    try:
+        A = np.array([[float(v) for v in r] for r in rows if r], dtype=float)
+    except ValueError as exc:
+        raise InvalidInputError(f"{path.name}: {exc}") from None
+    if A.ndim != 2 or not len(A):
+        raise InvalidInputError(f"{path.name}: no samples")
+    bad = np.argwhere(~np.isfinite(A))
+    if len(bad):
+        r, c = bad[0]
+        raise InvalidInputError(f"{path.name} row {r + 1}: {header[c]}: not a finite number")
+    col = {h: A[:, i] for i, h in enumerate(header)}
+    q = np.column_stack([col["handle_qx"], col["handle_qy"], col["handle_qz"], col["handle_qw"]])
+    R = Rotation.from_quat(q).as_matrix()
+    p = np.column_stack([col["handle_x"], col["handle_y"], col["handle_z"]])
+    # The object frame sits at the COM: move the tracked point to it.
+    p = p + np.einsum("nij,j->ni", R, layout.com)
+    force = {
+        d.name: np.column_stack([col[f"{d.name}_f{c}"] for c in "xyz"]) for d in layout.digits
+    }
+    moment = {
+        d.name: np.column_stack([col[f"{d.name}_m{c}"] for c in "xyz"]) for d in layout.digits
+    }
+    return Trial(col["time"], force, moment, R, p, path.stem)
