@@ -249,3 +249,32 @@ def test_prehension_cli(tmp_path, capsys, rng):
     assert "compare" in d and (tmp_path / "p.png").is_file()
     code = cli.main(["prehension", files[0], "--layout", str(tmp_path / "missing.json")])
     assert code == 2 and "no such file" in capsys.readouterr().err
+
+
+def test_mesh_surface_pwa_and_force_closure(rng):
+    import trimesh
+
+    from wrenchspace.prehension import force_closure_conditions
+
+    # A dome: the top of an icosphere of radius 15 mm, as a mesh surface.
+    sphere = trimesh.creation.icosphere(3, radius=0.015)
+    surf = Surface("mesh", 0.0, 0.0, 0.02, sphere)
+    k = rng.choice(np.flatnonzero(sphere.face_normals[:, 2] > 0.8), 5, replace=False)
+    P = sphere.triangles_center[k]
+    n = sphere.face_normals[k]
+    f = -n * 3.0 + rng.normal(scale=0.2, size=(5, 3))
+    mz = rng.normal(scale=0.003, size=5)
+    q = np.cross(P, f) + mz[:, None] * n
+    w = point_of_wrench_application(f, q, surf)
+    assert w.ok.all()
+    np.testing.assert_allclose(w.point, P, atol=1e-9)
+    np.testing.assert_allclose(-w.wrench[:, 3], mz, atol=1e-9)
+    # Two soft digits pinching across: force closure; two hard ones: rank 5, not.
+    for model, closure, rank in (("soft", True, 6), ("hard", False, 5)):
+        lay, pwa = _two_digits([-0.02, 0, 0], [-1, 0, 0], [0.02, 0, 0], [1, 0, 0], model)
+        lay = Layout(
+            tuple(Digit(d.name, d.R, d.p, model=model, mu=0.8, mu_tor=0.005) for d in lay.digits),
+            0.1,
+        )
+        fc = force_closure_conditions(lay, pwa)
+        assert fc["force_closure"] is closure and fc["rank"] == rank

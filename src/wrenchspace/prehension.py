@@ -52,6 +52,7 @@ __all__ = [
     "TrialAnalysis",
     "analyse_trial",
     "compare_conditions",
+    "force_closure_conditions",
     "grasp_matrices",
     "hard_basis",
     "in_friction_cone",
@@ -90,8 +91,9 @@ class Surface:
 
     Attributes:
         kind: ``"flat"`` (the plane ``z = offset``), ``"sphere"`` (a cap of radius
-            ``radius`` whose top is at ``z = offset``) or ``"cylinder"`` (axis along y,
-            top line at ``z = offset``).
+            ``radius`` whose top is at ``z = offset``), ``"cylinder"`` (axis along y,
+            top line at ``z = offset``) or ``"mesh"`` (a non-concave triangle mesh in the
+            sensor frame, ``mesh``, with outward normals).
         offset: height of the surface's top above the sensor origin, metres.
         radius: curvature radius for spheres and cylinders, metres.
         extent: largest distance of a PWA from the surface's top point, metres (beyond it
@@ -102,11 +104,14 @@ class Surface:
     offset: float = 0.0
     radius: float = 0.0
     extent: float = 0.02
+    mesh: Any = None
 
     def __post_init__(self) -> None:
-        _validate.choice("surface.type", self.kind, ("flat", "sphere", "cylinder"))
-        if self.kind != "flat" and not self.radius > 0:
+        _validate.choice("surface.type", self.kind, ("flat", "sphere", "cylinder", "mesh"))
+        if self.kind in ("sphere", "cylinder") and not self.radius > 0:
             raise InvalidInputError(f"surface.radius: must be > 0 for a {self.kind}")
+        if self.kind == "mesh" and self.mesh is None:
+            raise InvalidInputError("surface.mesh: a mesh surface needs a mesh")
 
 
 @dataclass(frozen=True, eq=False)
@@ -185,6 +190,44 @@ def _gauss_newton(
     return u
 
 
+def _mesh_pwa(surface: Surface, p: NDArray, q: NDArray, loaded: NDArray, tolerance: float) -> PWA:
+    """PWAs on a mesh surface: on each face's plane the point where the residual moment is
+    along the face normal solves a small linear system; the PWA is the solution that lies
+    inside its triangle, on a face the force pushes into (unique on a non-concave
+    surface). Vectorised over the faces, one
+    sample at a time (sensor surface meshes are small)."""
+    tri = np.asarray(surface.mesh.triangles, dtype=float)  # (F, 3, 3)
+    nrm = np.asarray(surface.mesh.face_normals, dtype=float)  # outward
+    a, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    Pn = np.eye(3) - nrm[:, :, None] * nrm[:, None, :]  # (F, 3, 3)
+    n = len(p)
+    point = np.full((n, 3), np.nan)
+    normal = np.full((n, 3), np.nan)
+    residual = np.full(n, np.inf)
+    for i in np.flatnonzero(loaded):
+        # P_n (q - (a + s e1 + t e2) x p) = 0, i.e.
+        # [P_n (e1 x p), P_n (e2 x p)] (s, t) = P_n (q - a x p).
+        A = np.stack([np.einsum("fij,fj->fi", Pn, np.cross(e, p[i])) for e in (e1, e2)], axis=2)
+        b = np.einsum("fij,fj->fi", Pn, q[i] - np.cross(a, p[i]))
+        st = _lstsq(A, b)
+        inside = (st[:, 0] >= -1e-9) & (st[:, 1] >= -1e-9) & (st.sum(axis=1) <= 1 + 1e-9)
+        r = a + st[:, :1] * e1 + st[:, 1:] * e2
+        err = np.linalg.norm(np.einsum("fij,fj->fi", Pn, q[i] - np.cross(r, p[i])), axis=1)
+        # The digit pushes into the surface: its force points against the outward normal.
+        err[~inside | (nrm @ p[i] >= 0)] = np.inf
+        k = int(np.argmin(err))
+        point[i], normal[i], residual[i] = r[k], nrm[k], err[k]
+    scale = np.linalg.norm(q, axis=1) + np.linalg.norm(p, axis=1) * surface.extent
+    ok = loaded & (residual <= tolerance * np.maximum(scale, 1e-12))
+    safe_n = np.where(np.isfinite(normal), normal, [0.0, 0.0, 1.0])
+    safe_p = np.where(np.isfinite(point), point, 0.0)
+    m = q - np.cross(safe_p, p)
+    m_n = np.sum(m * safe_n, axis=1)
+    R, _ = contact_frame(safe_p, -safe_n, np.tile([1.0, 0.0, 0.0], (n, 1)))
+    f_local = np.einsum("nji,nj->ni", R, p)
+    return PWA(point, normal, R, np.column_stack([f_local, -m_n]), ok, residual)
+
+
 def _lstsq(J: NDArray, e: NDArray) -> NDArray:
     """Batched least-squares solutions of ``J x = e`` (``(n, 3, 2)``, ``(n, 3)``)."""
     JtJ = np.einsum("nki,nkj->nij", J, J) + 1e-30 * np.eye(2)
@@ -217,6 +260,8 @@ def point_of_wrench_application(
     u = np.column_stack([x, y])
     loaded = np.abs(pz) > 1e-9 * np.maximum(np.linalg.norm(p, axis=1), 1e-12)
     u[~loaded] = 0.0
+    if surface.kind == "mesh":
+        return _mesh_pwa(surface, p, q, loaded, tolerance)
     if surface.kind != "flat":
         u[loaded] = _gauss_newton(surface, u[loaded], p[loaded], q[loaded])
     P, n = _surface_point(surface, u)
@@ -403,6 +448,31 @@ def analyse_trial(layout: Layout, trial: Trial, frame: str = "object") -> TrialA
     )
 
 
+def force_closure_conditions(layout: Layout, pwa: list[PWA], sample: int = 0) -> dict[str, Any]:
+    """The force-closure conditions of the paper's section on internal wrenches for one
+    sample: ``rank G = 6`` and a strictly internal wrench ``f_H`` (``G f_H = 0``) inside the
+    friction cones (eqs. 5a/5b), decided by :func:`~wrenchspace.quality.force_closure` on the
+    digits as contacts at their PWAs (object frame)."""
+    from .contacts.base import Contact
+    from .contacts.point import PointWithFriction
+    from .contacts.soft_point import SoftPoint
+    from .grasps import ContactGrasp
+    from .quality import force_closure
+
+    contacts = []
+    for d, w in zip(layout.digits, pwa, strict=True):
+        R = d.R @ w.R[sample]
+        pos = d.R @ w.point[sample] + d.p - layout.com
+        model = (
+            SoftPoint(d.mu, max(d.mu_tor, 1e-9), 1.0, edges=16)
+            if d.model == "soft"
+            else PointWithFriction(d.mu, 1.0, edges=16)
+        )
+        contacts.append(Contact(model, R, pos))
+    r = force_closure(ContactGrasp(tuple(contacts)))
+    return {"rank": r.rank, "force_closure": r.force_closure, "margin": r.margin}
+
+
 def compare_conditions(a: ArrayLike, b: ArrayLike) -> dict[str, float]:
     """Wilcoxon signed-rank test of paired per-trial (or per-subject) values (scipy)."""
     from scipy.stats import wilcoxon
@@ -420,6 +490,26 @@ def compare_conditions(a: ArrayLike, b: ArrayLike) -> dict[str, float]:
 
 
 # ------------------------------------------------------------------------ files
+
+
+def _surface_from_json(s: dict, root: Path) -> Surface:
+    kind = s.get("type", "flat")
+    mesh = None
+    if kind == "mesh":
+        import trimesh
+
+        f = root / str(s.get("file", ""))
+        if not f.is_file():
+            raise InvalidInputError(f"surface.file: no such mesh file: {str(f)!r}")
+        mesh = trimesh.load(f, force="mesh")
+        mesh.apply_scale(float(s.get("scale", 1.0)))
+    return Surface(
+        kind,
+        float(s.get("offset", 0.0)),
+        float(s.get("radius", 0.0)),
+        float(s.get("extent", 0.02)),
+        mesh,
+    )
 
 
 def read_layout(path: str | Path) -> Layout:
