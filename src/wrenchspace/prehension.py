@@ -395,6 +395,7 @@ class TrialAnalysis:
     in_cone: dict[str, NDArray]
     pwa_ok: dict[str, NDArray]
     frame: str
+    force_closure: dict[str, Any] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         """Trial means and the fraction of samples with valid PWAs and in-cone wrenches."""
@@ -407,6 +408,7 @@ class TrialAnalysis:
             "rank": int(np.min(self.rank)),
             "in_cone": {k: float(np.mean(v)) for k, v in self.in_cone.items()},
             "pwa_ok": {k: float(np.mean(v)) for k, v in self.pwa_ok.items()},
+            "force_closure_first_sample": self.force_closure,
         }
 
 
@@ -435,6 +437,7 @@ def analyse_trial(layout: Layout, trial: Trial, frame: str = "object") -> TrialA
         weight[:, :3] = g_lab
         weight[:, 3:] = np.cross(trial.handle_p, g_lab)
     ind = indices(G, f_C, weight)
+    fc = force_closure_conditions(layout, pwas, 0) if all(w.ok[0] for w in pwas) else {}
     return TrialAnalysis(
         trial.time,
         ind["caliber"],
@@ -445,6 +448,7 @@ def analyse_trial(layout: Layout, trial: Trial, frame: str = "object") -> TrialA
         cones,
         oks,
         frame,
+        fc,
     )
 
 
