@@ -250,6 +250,47 @@ def solve_qp(
     raise SolverError("QP failed: " + "; ".join(failures))
 
 
+def solve_qp_or_infeasible(problem: QPProblem, tolerances: Tolerances = tol) -> QPSolution | None:
+    """Solve an inequality-constrained QP whose infeasibility is an answer, not a failure
+    (e.g. "are these two point sets linearly separable?").
+
+    DAQP is called directly (its exit flag is what qpsolvers hides); an infeasibility it
+    reports is confirmed by Clarabel's primal-infeasibility certificate before it counts
+    (DAQP can misreport on badly conditioned problems), and Clarabel also answers when DAQP
+    does not. Returns ``None`` when the QP is certified infeasible.
+
+    Raises:
+        SolverError: neither back end answered.
+    """
+    import daqp
+
+    if problem.E.size or problem.cones:
+        raise InvalidInputError("problem: solve_qp_or_infeasible takes inequalities only")
+    start = time.perf_counter()
+    blower = np.full(len(problem.h), -1e30)
+    x, _, exitflag, _ = daqp.solve(
+        np.ascontiguousarray(problem.P, dtype=float),
+        np.ascontiguousarray(problem.q, dtype=float),
+        np.ascontiguousarray(problem.F, dtype=float),
+        np.ascontiguousarray(problem.h, dtype=float),
+        blower,
+        np.zeros(len(problem.h), dtype=np.int32),
+    )
+    elapsed = time.perf_counter() - start
+    scale = max(1.0, float(np.max(np.abs(problem.h)))) if problem.h.size else 1.0
+    if exitflag >= 1:
+        x = np.asarray(x, dtype=float)
+        violation = problem.violation(x)
+        if violation <= tolerances.feasibility * scale:
+            return QPSolution(x, "daqp", "optimal", elapsed, violation)
+    x, status = _clarabel_solve(problem, tolerances)
+    if status == "PrimalInfeasible":
+        return None
+    if x is not None and problem.violation(x) <= tolerances.feasibility * scale:
+        return QPSolution(x, "clarabel", status, time.perf_counter() - start, problem.violation(x))
+    raise SolverError(f"QP failed: daqp exit flag {exitflag}; clarabel: {status}")
+
+
 @dataclass(frozen=True, eq=False)
 class LPSolution:
     """An LP answer: ``status`` is ``"optimal"``, ``"infeasible"`` or ``"unbounded"``."""
