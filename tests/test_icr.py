@@ -1,0 +1,143 @@
+"""Independent contact regions: Algorithm 1 against brute force, conservativeness, growth
+and the baselines (Krug et al., prioritized ICR)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wrenchspace as ws
+from wrenchspace.icr import (
+    ContactGraph,
+    brute_force_valid,
+    ews_approximation,
+    grow_regions,
+    parallel_shift_regions,
+    prototype_gws,
+    remove_restrictive,
+)
+
+
+@pytest.fixture(scope="module")
+def graph():
+    import manifold3d
+    import trimesh
+
+    m = manifold3d.Manifold.cube([0.1, 0.06, 0.04], True).refine(8).to_mesh64()
+    mesh = trimesh.Trimesh(np.asarray(m.vert_properties)[:, :3], np.asarray(m.tri_verts))
+    return ContactGraph.from_object(ws.GraspableObject(mesh, 1.0))
+
+
+@pytest.fixture(scope="module")
+def prototype(graph):
+    rng = np.random.default_rng(3)
+    while True:
+        idx = rng.choice(len(graph.points), 7, replace=False)
+        try:
+            hull = prototype_gws(graph, idx)
+        except ws.InvalidInputError:
+            continue
+        return idx, 0.5 * float(np.min(-hull.equations[:, -1]))  # half the insphere
+
+
+def _sample_grasps_hold(graph, regions, rho, rng, n=300):
+    for _ in range(n):
+        combo = [int(rng.choice(r)) for r in regions]
+        try:
+            hull = prototype_gws(graph, combo)
+        except ws.InvalidInputError:
+            return False
+        if np.any(hull.equations[:, -1] + rho > 1e-12):
+            return False
+    return True
+
+
+def test_wrenches_are_scale_invariant(graph):
+    assert np.allclose(np.linalg.norm(graph.wrenches[:, :3], axis=1), 1.0)
+    assert np.max(np.linalg.norm(graph.wrenches[:, 3:], axis=1)) <= 1.0 + 1e-12
+
+
+def test_prototype_alone_is_valid_and_non_closure_is_refused(graph, prototype):
+    idx, rho = prototype
+    res = ews_approximation(graph, idx, [[i] for i in idx], rho)
+    assert res.valid
+    hull = prototype_gws(graph, idx)
+    # With single points each B_h is its facet simplex, and the max-margin hyperplane lies
+    # at the distance from the origin to that simplex: at least the facet plane's offset,
+    # equal when the origin's foot on the plane falls inside the facet.
+    facet_offsets = -hull.equations[:, -1]
+    assert np.all(res.offsets >= facet_offsets - 1e-9)
+    assert np.any(np.isclose(res.offsets, facet_offsets, rtol=1e-6))
+    with pytest.raises(ws.InvalidInputError, match=r"form closure|span"):
+        prototype_gws(graph, idx[:3])
+
+
+def test_grown_regions_are_conservative(graph, prototype):
+    idx, rho = prototype
+    regions, res, info = grow_regions(graph, idx, rho, depth=3)
+    assert res.valid and info["points"] > len(idx)
+    assert _sample_grasps_hold(graph, regions, rho, np.random.default_rng(0))
+
+
+def _grow_brute_force(graph, idx, rho, fixed, depth):
+    """Growth with the same breadth-first order, each candidate checked by brute force."""
+    from collections import deque
+
+    regions = [np.array(fixed.get(k, [int(idx[k])])) for k in range(len(idx))]
+    for k in range(len(idx)):
+        if k in fixed:
+            continue
+        queue, seen = deque([(int(idx[k]), 0)]), {int(idx[k])}
+        while queue:
+            v, d = queue.popleft()
+            if d >= depth:
+                continue
+            for u in graph.neighbours[v]:
+                u = int(u)
+                if u in seen:
+                    continue
+                seen.add(u)
+                trial = [*regions[:k], np.append(regions[k], u), *regions[k + 1 :]]
+                if brute_force_valid(graph, trial, rho):
+                    regions = trial
+                    queue.append((u, d + 1))
+    return regions
+
+
+def test_algorithm1_growth_equals_brute_force_with_fixed_contacts(graph, prototype):
+    # Table III's setting in small: five regions fixed at their contacts, two grown to depth
+    # 2; growing with Algorithm 1 and growing with the brute-force check give the same regions.
+    idx, rho = prototype
+    fixed = {k: [int(idx[k])] for k in range(2, 7)}
+    regions, _, _ = grow_regions(graph, idx, rho, fixed=fixed, depth=2)
+    brute = _grow_brute_force(graph, idx, rho, fixed, 2)
+    for a, b in zip(regions, brute, strict=True):
+        assert set(a.tolist()) == set(b.tolist())
+    assert brute_force_valid(graph, regions, rho)
+
+
+def test_parallel_shift_baseline_is_valid_and_smaller(graph, prototype):
+    idx, rho = prototype
+    shift = parallel_shift_regions(graph, idx, rho)
+    assert ews_approximation(graph, idx, shift, rho).valid
+    assert _sample_grasps_hold(graph, shift, rho, np.random.default_rng(1))
+    grown, _, _ = grow_regions(graph, idx, rho)
+    assert sum(len(r) for r in grown) > sum(len(r) for r in shift)
+
+
+def test_restrictive_points_are_removed(graph, prototype):
+    idx, rho = prototype
+    # Predefined regions by BFS to depth 3 around each contact (Fig. 1), usually too big.
+    regions = []
+    for v in idx:
+        seen, frontier = {int(v)}, [int(v)]
+        for _ in range(3):
+            frontier = [
+                int(u) for w in frontier for u in graph.neighbours[w] if int(u) not in seen
+            ]
+            seen.update(frontier)
+        regions.append(np.array(sorted(seen)))
+    kept, res, _ = remove_restrictive(graph, idx, regions, rho)
+    assert res.valid
+    assert all(int(v) in set(r.tolist()) for v, r in zip(idx, kept, strict=True))
+    assert _sample_grasps_hold(graph, kept, rho, np.random.default_rng(2))
