@@ -12,6 +12,7 @@ from wrenchspace.icr import (
     brute_force_valid,
     ews_approximation,
     grow_regions,
+    grow_regions_brute_force,
     parallel_shift_regions,
     prototype_gws,
     remove_restrictive,
@@ -79,38 +80,13 @@ def test_grown_regions_are_conservative(graph, prototype):
     assert _sample_grasps_hold(graph, regions, rho, np.random.default_rng(0))
 
 
-def _grow_brute_force(graph, idx, rho, fixed, depth):
-    """Growth with the same breadth-first order, each candidate checked by brute force."""
-    from collections import deque
-
-    regions = [np.array(fixed.get(k, [int(idx[k])])) for k in range(len(idx))]
-    for k in range(len(idx)):
-        if k in fixed:
-            continue
-        queue, seen = deque([(int(idx[k]), 0)]), {int(idx[k])}
-        while queue:
-            v, d = queue.popleft()
-            if d >= depth:
-                continue
-            for u in graph.neighbours[v]:
-                u = int(u)
-                if u in seen:
-                    continue
-                seen.add(u)
-                trial = [*regions[:k], np.append(regions[k], u), *regions[k + 1 :]]
-                if brute_force_valid(graph, trial, rho):
-                    regions = trial
-                    queue.append((u, d + 1))
-    return regions
-
-
 def test_algorithm1_growth_equals_brute_force_with_fixed_contacts(graph, prototype):
     # Table III's setting in small: five regions fixed at their contacts, two grown to depth
     # 2; growing with Algorithm 1 and growing with the brute-force check give the same regions.
     idx, rho = prototype
     fixed = {k: [int(idx[k])] for k in range(2, 7)}
     regions, _, _ = grow_regions(graph, idx, rho, fixed=fixed, depth=2)
-    brute = _grow_brute_force(graph, idx, rho, fixed, 2)
+    brute = grow_regions_brute_force(graph, idx, rho, fixed=fixed, depth=2)
     for a, b in zip(regions, brute, strict=True):
         assert set(a.tolist()) == set(b.tolist())
     assert brute_force_valid(graph, regions, rho)
@@ -141,3 +117,26 @@ def test_restrictive_points_are_removed(graph, prototype):
     assert res.valid
     assert all(int(v) in set(r.tolist()) for v, r in zip(idx, kept, strict=True))
     assert _sample_grasps_hold(graph, kept, rho, np.random.default_rng(2))
+
+
+def test_icr_cli(capsys, tmp_path):
+    import json
+
+    from wrenchspace import cli
+
+    code = cli.main(
+        [
+            "icr",
+            "--object",
+            "bracket",
+            "--random",
+            "0",
+            "--json",
+            "--plot",
+            str(tmp_path / "r.png"),
+        ]
+    )
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["valid"] and d["points"] >= 7 and len(d["regions"]) == 7
+    code = cli.main(["icr", "--object", "bracket", "--contacts", "0", "1", "--json"])
+    assert code == 2 and "form-closure" in capsys.readouterr().err

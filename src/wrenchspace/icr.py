@@ -50,8 +50,10 @@ __all__ = [
     "brute_force_valid",
     "ews_approximation",
     "grow_regions",
+    "grow_regions_brute_force",
     "parallel_shift_regions",
     "prototype_gws",
+    "random_prototype",
     "remove_restrictive",
 ]
 
@@ -329,6 +331,57 @@ def parallel_shift_regions(
                     queue.append((u, d + 1))
         regions.append(np.array(region, dtype=np.int64))
     return regions
+
+
+def grow_regions_brute_force(
+    graph: ContactGraph,
+    prototype: ArrayLike,
+    tws: ArrayLike | float,
+    *,
+    order: ArrayLike | None = None,
+    fixed: dict[int, ArrayLike] | None = None,
+    depth: int = 1,
+    limit: int = 200_000,
+) -> list[NDArray]:
+    """The brute-force baseline of the growth: the same breadth-first order as
+    :func:`grow_regions`, each candidate accepted when every combination's GWS contains the
+    TWS (:func:`brute_force_valid`). Exponential: small regions only."""
+    proto = np.asarray(prototype, dtype=np.int64)
+    N = len(proto)
+    order = list(range(N)) if order is None else [int(i) for i in order]
+    fixed = {} if fixed is None else {int(k): np.asarray(v, np.int64) for k, v in fixed.items()}
+    regions = [fixed.get(k, np.array([proto[k]], dtype=np.int64)) for k in range(N)]
+    for k in order:
+        if k in fixed:
+            continue
+        queue, seen = deque([(int(proto[k]), 0)]), {int(proto[k])}
+        while queue:
+            v, d = queue.popleft()
+            if d >= depth:
+                continue
+            for u in graph.neighbours[v]:
+                u = int(u)
+                if u in seen:
+                    continue
+                seen.add(u)
+                trial = [*regions[:k], np.append(regions[k], u), *regions[k + 1 :]]
+                if brute_force_valid(graph, trial, tws, limit):
+                    regions = trial
+                    queue.append((u, d + 1))
+    return regions
+
+
+def random_prototype(graph: ContactGraph, n: int = 7, rng=None, tries: int = 10_000) -> NDArray:
+    """``n`` random vertices whose frictionless contacts are in form closure."""
+    rng = np.random.default_rng(rng)
+    for _ in range(tries):
+        idx = rng.choice(len(graph.points), n, replace=False)
+        try:
+            prototype_gws(graph, idx)
+        except InvalidInputError:
+            continue
+        return idx
+    raise InvalidInputError(f"contacts: no {n}-contact form-closure grasp in {tries} draws")
 
 
 def brute_force_valid(
