@@ -1,0 +1,140 @@
+"""Independent contact regions on a parallelepiped: the paper's section VI (issue 9).
+
+Run:  python benchmarks/bench_icr.py  [--prototypes N] [--depth3 D]
+
+A 100 x 60 x 40 mm parallelepiped meshed with 1,736 vertices (manifold3d, each edge refined
+17 times); random 7-finger form-closure prototypes of frictionless contacts; the TWS a ball
+of half the radius of the largest insphere of each prototype's GWS. Prints:
+
+- Table I: for the regions of the parallel-shift method, the EWS of Algorithm 1 and the
+  shift method's own approximation against the brute-force EWS (the intersection of every
+  combination's GWS): relative volume error and ``b_min`` (largest insphere radius) error;
+- Table II: sequential growth with Algorithm 1 against the parallel-shift method: points
+  per grasp and seconds;
+- Table III: five contacts fixed, two regions grown to depth ``--depth3``: Algorithm 1
+  against brute force, equal regions and seconds.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import itertools  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
+
+import manifold3d  # noqa: E402
+import numpy as np  # noqa: E402
+import trimesh  # noqa: E402
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError  # noqa: E402
+
+import wrenchspace as ws  # noqa: E402
+from wrenchspace.icr import (  # noqa: E402
+    ContactGraph,
+    ews_approximation,
+    grow_regions,
+    grow_regions_brute_force,
+    parallel_shift_regions,
+    prototype_gws,
+    random_prototype,
+)
+
+
+def polytope(A: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """Volume and insphere radius about the origin of {w : A w <= b} (|A_i| = 1)."""
+    try:
+        hs = HalfspaceIntersection(np.hstack([A, -b[:, None]]), np.zeros(6))
+        vol = ConvexHull(hs.intersections).volume
+    except QhullError:
+        vol = float("nan")
+    return vol, float(np.min(b))
+
+
+def brute_ews(graph: ContactGraph, regions: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    rows = []
+    for combo in itertools.product(*regions):
+        eq = ConvexHull(graph.wrenches[list(combo)]).equations
+        rows.append(eq)
+    E = np.unique(np.round(np.vstack(rows), 12), axis=0)
+    return E[:, :6], -E[:, 6]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--prototypes", type=int, default=100)
+    parser.add_argument("--depth3", type=int, default=2)
+    args = parser.parse_args()
+    print(
+        f"Python {platform.python_version()}, numpy {np.__version__}, "
+        f"wrenchspace {ws.__version__}, {platform.machine()}, one BLAS thread\n"
+    )
+    m = manifold3d.Manifold.cube([0.1, 0.06, 0.04], True).refine(17).to_mesh64()
+    mesh = trimesh.Trimesh(np.asarray(m.vert_properties)[:, :3], np.asarray(m.tri_verts))
+    graph = ContactGraph.from_object(ws.GraspableObject(mesh, 1.0))
+    rng = np.random.default_rng(0)
+    t1, t2, t3 = [], [], []
+    for _ in range(args.prototypes):
+        proto = random_prototype(graph, 7, rng)
+        hull = prototype_gws(graph, proto)
+        rho = 0.5 * float(np.min(-hull.equations[:, -1]))
+        # Table II
+        start = time.perf_counter()
+        _, _, info = grow_regions(graph, proto, rho)
+        tq = time.perf_counter() - start
+        start = time.perf_counter()
+        shift = parallel_shift_regions(graph, proto, rho)
+        ts = time.perf_counter() - start
+        t2.append((info["points"], sum(len(r) for r in shift), tq, ts))
+        # Table I (the shift regions are small enough for brute force)
+        if np.prod([len(r) for r in shift]) <= 5000:
+            A, b = brute_ews(graph, shift)
+            vol_true, bmin_true = polytope(A, b)
+            app = ews_approximation(graph, proto, shift, rho)
+            vol_app, bmin_app = polytope(app.normals, app.offsets)
+            a = hull.equations[:, :6]
+            vol_shift, bmin_shift = polytope(a, np.full(len(a), rho))
+            t1.append(
+                (
+                    abs(vol_app - vol_true) / vol_true,
+                    abs(bmin_app - bmin_true),
+                    abs(vol_shift - vol_true) / vol_true,
+                    abs(bmin_shift - bmin_true),
+                )
+            )
+        # Table III
+        fixed = {k: [int(proto[k])] for k in range(2, 7)}
+        start = time.perf_counter()
+        rq, _, _ = grow_regions(graph, proto, rho, fixed=fixed, depth=args.depth3)
+        tq3 = time.perf_counter() - start
+        start = time.perf_counter()
+        rb = grow_regions_brute_force(graph, proto, rho, fixed=fixed, depth=args.depth3)
+        tb3 = time.perf_counter() - start
+        same = all(set(a.tolist()) == set(b.tolist()) for a, b in zip(rq, rb, strict=True))
+        t3.append((same, sum(len(r) for r in rq), tq3, tb3))
+    t1, t2, t3 = np.array(t1, float), np.array(t2, float), np.array(t3, float)
+    print(f"{len(graph.points)} vertices, {args.prototypes} prototypes\n")
+    print("Table I (parallel-shift regions; errors against the brute-force EWS, mean):\n")
+    print("| approximation | relative volume error | b_min error | cases |")
+    print("|---|---:|---:|---:|")
+    print(f"| Algorithm 1 | {np.nanmean(t1[:, 0]):.3g} | {np.mean(t1[:, 1]):.2e} | {len(t1)} |")
+    print(f"| parallel shift | {np.nanmean(t1[:, 2]):.3g} | {np.mean(t1[:, 3]):.2e} | {len(t1)} |")
+    print("\nTable II (sequential growth, mean per grasp):\n")
+    print("| method | points | seconds |")
+    print("|---|---:|---:|")
+    print(f"| Algorithm 1 | {t2[:, 0].mean():.1f} | {t2[:, 2].mean():.3f} |")
+    print(f"| parallel shift | {t2[:, 1].mean():.1f} | {t2[:, 3].mean():.4f} |")
+    print(f"\nTable III (five contacts fixed, two grown to depth {args.depth3}):\n")
+    print("| same regions as brute force | points | Algorithm 1 s | brute force s |")
+    print("|---:|---:|---:|---:|")
+    print(
+        f"| {100 * t3[:, 0].mean():.0f} % | {t3[:, 1].mean():.1f} | {t3[:, 2].mean():.3f} | "
+        f"{t3[:, 3].mean():.3f} |"
+    )
+
+
+if __name__ == "__main__":
+    main()
