@@ -648,6 +648,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     )
     dataset = read_dataset(args.dataset)
     n = len(dataset.grasps)
+    if args.results:
+        return _evaluate_stored(args, dataset)
     bar, task = _progress(f"evaluating {n} grasps", n, args.json)
     with bar:
         scores = predict(
@@ -916,6 +918,36 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
                 f"{np.round(1e3 * g.point, 1).tolist()} mm  approach "
                 f"{np.round(g.approach, 3).tolist()}"
             )
+    return 0
+
+
+def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
+    from .engine import read_results
+    from .evaluation import evaluate
+
+    params, results = read_results(args.results)
+    names = [m for m in params.get("models", []) if m in results]
+    missing = [r for m in names for r in range(len(dataset.grasps)) if r not in results[m]]
+    if not names or missing or params.get("grasps") != len(dataset.grasps):
+        raise InvalidInputError(
+            f"--results: {args.results!r} does not hold every grasp of this dataset "
+            "(run 'wrenchspace label' to completion first)"
+        )
+    scores = np.array([[results[m][i] for m in names] for i in range(len(dataset.grasps))])
+    metrics = evaluate(dataset.labels, scores, dataset.object_names, names, args.threshold)
+    out = {
+        "dataset": str(args.dataset),
+        "results": args.results,
+        "grasps": len(scores),
+        "settings": params,
+        "metrics": metrics,
+    }
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{len(scores)} grasps, stored predictions from {args.results}")
+    for name, m in metrics.items():
+        print(f"{name:<8} mAP {m['mAP']:.3f}  mAR {m['mAR']:.3f}  ROC AUC {m['roc_auc']:.3f}")
     return 0
 
 
@@ -1231,6 +1263,52 @@ def _cmd_icr(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_label(args: argparse.Namespace) -> int:
+    from .engine import label_dataset
+
+    models = _models(args.models)
+    bar, task = _progress(f"labelling {args.dataset}", 1, args.quiet or args.json)
+    with bar:
+        result = label_dataset(
+            args.dataset,
+            args.out,
+            models=models,
+            robust=args.robust,
+            sigma_r=args.sigma_r,
+            seed=args.seed,
+            reach_k=args.reach_k,
+            patch=args.patch,
+            engine=args.engine,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            chunk_size=args.chunk_size,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )
+    out = {
+        "out": str(result.folder),
+        "grasps": result.grasps,
+        "chunks": result.chunks,
+        "computed": result.computed,
+        "skipped": result.skipped,
+        "seconds": result.seconds,
+        "engine": result.engine,
+        "workers": result.workers,
+        "grasps_per_second": result.grasps
+        * result.computed
+        / max(result.chunks, 1)
+        / max(result.seconds, 1e-9),
+    }
+    if args.json:
+        print(json.dumps(out))
+    elif not args.quiet:
+        print(
+            f"labelled {result.grasps} grasps in {result.chunks} chunks ({result.computed} "
+            f"computed, {result.skipped} already done) with {result.engine} x "
+            f"{result.workers} in {result.seconds:.1f} s; results in {result.folder}"
+        )
+    return 0
+
+
 def _add_plan_parsers(sub: Any) -> None:
     from .bundled import bundled_names
 
@@ -1496,6 +1574,31 @@ def _add_plan_parsers(sub: Any) -> None:
     ic.add_argument("--json", action="store_true", help="print one JSON object")
     ic.set_defaults(func=_cmd_icr)
 
+    lb = sub.add_parser(
+        "label",
+        help="predict every grasp of a dataset in parallel, resumably (local pool or Dask)",
+        description="Predict the reliability of every grasp of a labelled dataset under the "
+        "models, in chunks on a local process pool (all cores) or on Dask distributed "
+        "(--engine dask: a LocalCluster, or --scheduler tcp://HOST:8786). Each finished chunk "
+        "is committed to RESULTS/results.sqlite; running the same command again resumes. "
+        "Results do not depend on the engine, the workers or the chunking.",
+    )
+    lb.add_argument("dataset", metavar="DATASET", help="dataset directory")
+    lb.add_argument("--out", required=True, metavar="RESULTS", help="results folder")
+    lb.add_argument("--models", default="6dfc", help="models, comma separated (6dfc)")
+    lb.add_argument("--robust", type=int, default=10, metavar="N", help="samples per grasp (10)")
+    lb.add_argument("--sigma-r", type=float, default=0.003, metavar="M", help="sigma_r, m")
+    lb.add_argument("--reach-k", type=int, default=10, metavar="K", help="REACH triangles (10)")
+    lb.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
+    lb.add_argument("--engine", choices=("local", "dask"), default="local", help="engine")
+    lb.add_argument("--workers", type=int, metavar="N", help="worker processes (all cores)")
+    lb.add_argument("--scheduler", metavar="ADDR", help="an existing Dask scheduler")
+    lb.add_argument("--chunk-size", type=int, default=100, metavar="N", help="grasps per chunk")
+    lb.add_argument("--seed", type=int, default=0, help="seed")
+    lb.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    lb.add_argument("--json", action="store_true", help="print one JSON object")
+    lb.set_defaults(func=_cmd_label)
+
     ev = sub.add_parser(
         "evaluate",
         help="score contact models against a labelled grasp dataset (AP, AR, ROC ...)",
@@ -1539,6 +1642,11 @@ def _add_plan_parsers(sub: Any) -> None:
         help="write one row per grasp with its reliability under each model",
     )
     ev.add_argument("--plot", metavar="FILE", help="save precision-recall and success curves")
+    ev.add_argument(
+        "--results",
+        metavar="RESULTS",
+        help="use the predictions stored by 'wrenchspace label' instead of computing",
+    )
     ev.add_argument("--cv", action="store_true", help="leave-one-object-out cross-validation")
     ev.add_argument(
         "--cv-mu", metavar="LIST", help="friction values to choose from, e.g. 0.3,0.5,0.8"
