@@ -1309,6 +1309,17 @@ def _cmd_label(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    from .report import write_report
+
+    path = write_report(args.results, args.out, args.threshold, args.worst)
+    if args.json:
+        print(json.dumps({"report": str(path)}))
+    else:
+        print(f"report written to {path}")
+    return 0
+
+
 def _add_plan_parsers(sub: Any) -> None:
     from .bundled import bundled_names
 
@@ -1598,6 +1609,20 @@ def _add_plan_parsers(sub: Any) -> None:
     lb.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     lb.add_argument("--json", action="store_true", help="print one JSON object")
     lb.set_defaults(func=_cmd_label)
+
+    rp = sub.add_parser(
+        "report",
+        help="a self-contained HTML report of a labelling run",
+        description="Write one HTML page (figures embedded) for a run stored by "
+        "'wrenchspace label': the per-model metrics, precision-recall and success curves, "
+        "per-object AP and AR, and pictures of the worst false positives and negatives.",
+    )
+    rp.add_argument("results", metavar="RESULTS", help="results folder of 'wrenchspace label'")
+    rp.add_argument("--out", default="report.html", metavar="FILE", help="the page (report.html)")
+    rp.add_argument("--threshold", type=float, default=0.5, help="decision threshold (0.5)")
+    rp.add_argument("--worst", type=int, default=3, help="worst cases shown per kind (3)")
+    rp.add_argument("--json", action="store_true", help="print one JSON object")
+    rp.set_defaults(func=_cmd_report)
 
     ev = sub.add_parser(
         "evaluate",

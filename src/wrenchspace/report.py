@@ -1,0 +1,156 @@
+"""A self-contained HTML report of a labelling run (``wrenchspace report``).
+
+From a results store (:mod:`wrenchspace.engine`) and its dataset: the per-model metrics table
+(mAP, mAR, ROC AUC, precision and recall at the threshold, accuracy, Spearman, the run's
+time per grasp), precision-recall and success-vs-attempt-rate curves, a per-object table of
+AP and AR, and the worst false positives and false negatives of each model with a picture of
+each grasp on its object. Figures are PNGs embedded as base64, so the page is one file.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = ["write_report"]
+
+
+def _png(fig: Any) -> str:
+    from .plotting import _pyplot
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    _pyplot().close(fig)
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def _table(header: list[str], rows: list[list[Any]], cls: str = "") -> str:
+    def cell(v: Any) -> str:
+        if isinstance(v, float):
+            return "&ndash;" if not np.isfinite(v) else f"{v:.3f}"
+        return html.escape(str(v))
+
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{cell(v)}</td>" for v in r) + "</tr>" for r in rows)
+    return f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+def write_report(
+    results: str | Path, out: str | Path, threshold: float = 0.5, worst: int = 3
+) -> Path:
+    """Write the report of the run stored in ``results`` to ``out`` (an ``.html`` file)."""
+    from .engine import read_results
+    from .evaluation import evaluate, read_dataset
+    from .plotting import _pyplot, evaluation_figure, plot_grasps
+
+    params, stored = read_results(results)
+    if not params or "dataset" not in params:
+        raise InvalidInputError(f"RESULTS: {str(results)!r} holds no finished run")
+    ds = read_dataset(params["dataset"])
+    names = [m for m in params["models"] if m in stored]
+    n = len(ds.grasps)
+    if not names or any(len(stored[m]) < n for m in names):
+        raise InvalidInputError(f"RESULTS: {str(results)!r} is not complete; run 'label' again")
+    scores = np.array([[stored[m][i] for m in names] for i in range(n)])
+    labels, objects = ds.labels, ds.object_names
+    metrics = evaluate(labels, scores, objects, names, threshold)
+    plt = _pyplot()
+    tmp = Path(out).with_suffix(".curves.png")
+    evaluation_figure(labels, scores, names, metrics, tmp)
+    curves = "data:image/png;base64," + base64.b64encode(tmp.read_bytes()).decode("ascii")
+    tmp.unlink()
+    rows = [
+        [
+            m,
+            metrics[m]["mAP"],
+            metrics[m]["mAR"],
+            metrics[m]["roc_auc"],
+            metrics[m]["precision"],
+            metrics[m]["recall"],
+            metrics[m]["accuracy"],
+            metrics[m]["spearman"],
+        ]
+        for m in names
+    ]
+    main = _table(
+        [
+            "model",
+            "mAP",
+            "mAR",
+            "ROC AUC",
+            f"precision@{threshold}",
+            f"recall@{threshold}",
+            "accuracy",
+            "Spearman",
+        ],
+        rows,
+        "metrics",
+    )
+    per_obj = _table(
+        ["object", "grasps", "successes"]
+        + [f"AP {m}" for m in names]
+        + [f"AR {m}" for m in names],
+        [
+            [o, int(np.sum(objects == o)), int(np.sum(labels[objects == o] >= 0.5))]
+            + [metrics[m]["AP"].get(o, float("nan")) for m in names]
+            + [metrics[m]["AR"].get(o, float("nan")) for m in names]
+            for o in sorted(ds.objects)
+        ],
+        "objects",
+    )
+    cases = []
+    y = labels >= 0.5
+    for j, m in enumerate(names):
+        q = scores[:, j]
+        for kind, sel, order in (
+            ("false positives", ~y & (q >= threshold), -q),
+            ("false negatives", y & (q < threshold), q),
+        ):
+            idx = np.flatnonzero(sel)
+            idx = idx[np.argsort(order[idx])][:worst]
+            imgs = []
+            for i in idx:
+                lg = ds.grasps[i]
+                fig = plt.figure(figsize=(3.2, 3.0))
+                ax = fig.add_subplot(projection="3d")
+                plot_grasps(ds.objects[lg.object].mesh, [lg.grasp], ds.gripper, ax=ax)
+                ax.set_title(
+                    f"{lg.object}, row {lg.row}: Q = {q[i]:.2f}, label {lg.label:g}", fontsize=7
+                )
+                imgs.append(f'<figure><img alt="grasp {lg.row}" src="{_png(fig)}"></figure>')
+            body = "".join(imgs) if imgs else "<p>none</p>"
+            cases.append(f"<h3>{html.escape(m)}: worst {kind}</h3><div class='cases'>{body}</div>")
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>wrenchspace report</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+th, td {{ border: 1px solid #bbb; padding: 4px 10px; text-align: right; }}
+th:first-child, td:first-child {{ text-align: left; }}
+thead {{ background: #eee; }}
+.cases {{ display: flex; flex-wrap: wrap; gap: 8px; }}
+figure {{ margin: 0; }}
+</style></head><body>
+<h1>wrenchspace report</h1>
+<p>Dataset <code>{html.escape(str(params["dataset"]))}</code>: {n} grasps on
+{len(ds.objects)} objects, {int(y.sum())} successes. Models {", ".join(names)}; {params["robust"]}
+Monte Carlo samples per grasp, sigma_r {params["sigma_r"]} m, seed {params["seed"]}.</p>
+<h2>Metrics</h2>{main}
+<img id="curves" alt="precision-recall and success curves" src="{curves}">
+<h2>Per object</h2>{per_obj}
+<h2>Worst cases</h2>{"".join(cases)}
+</body></html>
+"""
+    out = Path(out)
+    try:
+        out.write_text(page)
+    except OSError as exc:
+        raise InvalidInputError(f"--out: cannot write {str(out)!r} ({exc})") from None
+    return out
