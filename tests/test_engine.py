@@ -1,5 +1,6 @@
 """Dataset-scale runs: identical results across engines, workers and chunks; resuming
-after SIGKILL; refused parameter changes and foreign stores."""
+after SIGKILL; workers killed mid-run (local pool and Dask); refused parameter changes,
+damaged, edited and foreign stores; CSV and Parquet export; suction metrics."""
 
 from __future__ import annotations
 
@@ -44,7 +45,7 @@ def test_same_results_whatever_the_engine_workers_and_chunks(dataset, tmp_path):
     a = label_dataset(dataset, tmp_path / "a", workers=1, chunk_size=24, **KW)
     label_dataset(dataset, tmp_path / "b", workers=2, chunk_size=5, **KW)
     label_dataset(dataset, tmp_path / "c", engine="dask", workers=2, chunk_size=7, **KW)
-    assert a.grasps == 24 and a.computed == 1
+    assert a.grasps == 24 and a.computed == 24 and a.chunks == 1
     qa, qb, qc = _q(tmp_path / "a"), _q(tmp_path / "b"), _q(tmp_path / "c")
     assert qa == qb == qc
     assert (tmp_path / "a" / "predictions.csv").read_text().count("\n") == 25
@@ -89,9 +90,12 @@ def test_resume_after_sigkill(dataset, tmp_path):
     proc.wait()
     assert done >= 2
     kept = sqlite3.connect(db).execute("SELECT COUNT(*) FROM chunks").fetchone()[0]
-    resumed = label_dataset(dataset, out, workers=1, chunk_size=2, **KW)
-    assert resumed.skipped == kept and resumed.computed == resumed.chunks - kept
+    # resumed with another chunk size: only the missing grasps are computed
+    resumed = label_dataset(dataset, out, workers=1, chunk_size=3, **KW)
+    assert resumed.skipped == 2 * kept and resumed.computed == 24 - 2 * kept
     assert _q(out) == _q(ref)
+    again = label_dataset(dataset, out, workers=1, chunk_size=3, **KW)
+    assert again.computed == 0 and again.chunks == 0
 
 
 def test_changed_parameters_and_foreign_files_are_refused(dataset, tmp_path):
@@ -137,3 +141,136 @@ def test_label_and_evaluate_stored_cli(dataset, tmp_path, capsys):
     code = cli.main(["evaluate", str(dataset), "--results", str(tmp_path / "s"), "--json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and set(d["metrics"]) == {"point"}
+
+
+def test_damaged_edited_and_foreign_folders_are_refused(dataset, tmp_path):
+    good = tmp_path / "g"
+    label_dataset(dataset, good, workers=1, chunk_size=24, models=["point"], robust=1)
+    # a result deleted behind the store's back: results no longer match the chunks
+    db = sqlite3.connect(good / "results.sqlite")
+    with db:
+        db.execute("DELETE FROM results WHERE row = 3")
+    db.close()
+    with pytest.raises(ws.InvalidInputError, match="inconsistent: 23 results for 24"):
+        label_dataset(dataset, good, workers=1, chunk_size=24, models=["point"], robust=1)
+    # bytes overwritten inside the database file
+    bad = tmp_path / "b"
+    label_dataset(dataset, bad, workers=1, chunk_size=24, models=["point"], robust=1)
+    path = bad / "results.sqlite"
+    data = bytearray(path.read_bytes())
+    page = 4096
+    data[page : 3 * page] = b"\xa5" * (2 * page)
+    path.write_bytes(bytes(data))
+    with pytest.raises(ws.InvalidInputError, match="not a wrenchspace results store"):
+        read_results(bad)
+    # a folder of someone else's files, without a store
+    other = tmp_path / "o"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    with pytest.raises(ws.InvalidInputError, match=r"holds other files \(notes.txt\)"):
+        label_dataset(dataset, other, models=["point"], robust=1)
+
+
+def _kill_one_child_after_first_chunk(killed):
+    import multiprocessing
+
+    def progress(done, total):
+        if done > 0 and not killed:
+            children = multiprocessing.active_children()
+            assert children
+            os.kill(children[0].pid, signal.SIGKILL)
+            killed.append(children[0].pid)
+
+    return progress
+
+
+def test_local_worker_killed_mid_run_is_retried(dataset, tmp_path):
+    ref = label_dataset(dataset, tmp_path / "ref", workers=1, chunk_size=24, **KW)
+    killed: list[int] = []
+    res = label_dataset(
+        dataset,
+        tmp_path / "k",
+        workers=2,
+        chunk_size=2,
+        progress=_kill_one_child_after_first_chunk(killed),
+        **KW,
+    )
+    assert killed and res.computed == 24
+    assert _q(tmp_path / "k") == _q(ref.folder)
+
+
+def test_dask_worker_killed_mid_run_completes(dataset, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    ref = label_dataset(dataset, tmp_path / "ref", workers=1, chunk_size=24, **KW)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        killed: list[int] = []
+
+        def progress(done, total):
+            if done > 0 and not killed:
+                busy = [w for w, keys in client.processing().items() if keys]
+                pids = client.run(os.getpid)
+                victim = pids[busy[0]] if busy else next(iter(pids.values()))
+                os.kill(victim, signal.SIGKILL)
+                killed.append(victim)
+
+        res = label_dataset(
+            dataset,
+            tmp_path / "d",
+            engine="dask",
+            scheduler=cluster.scheduler_address,
+            chunk_size=2,
+            progress=progress,
+            **KW,
+        )
+    assert killed and res.computed == 24
+    assert _q(tmp_path / "d") == _q(ref.folder)
+
+
+def test_export_csv_and_parquet(dataset, tmp_path):
+    from wrenchspace.engine import export_results
+
+    label_dataset(dataset, tmp_path / "r", workers=1, chunk_size=24, **KW)
+    q = _q(tmp_path / "r")
+    csv_path = export_results(tmp_path / "r", tmp_path / "p.csv")
+    lines = csv_path.read_text().splitlines()
+    assert lines[0] == "row,object,label,q_point,q_6dfc" and len(lines) == 25
+    assert float(lines[5].split(",")[4]) == pytest.approx(q["6dfc"][4], abs=1e-6)
+    pq = pytest.importorskip("pyarrow.parquet")
+    table = pq.read_table(export_results(tmp_path / "r", tmp_path / "p.parquet"))
+    assert table.column_names == ["row", "object", "label", "q_point", "q_6dfc"]
+    assert table.column("q_6dfc").to_pylist() == q["6dfc"]
+    assert b"wrenchspace" in table.schema.metadata
+    with pytest.raises(ws.InvalidInputError, match=r"expected a .csv or .parquet file"):
+        export_results(tmp_path / "r", tmp_path / "p.xlsx")
+
+
+def test_suction_metrics_are_labelled_like_predict_suction(tmp_path):
+    from wrenchspace.evaluation import predict_suction, read_dataset
+
+    box = bundled("bracket")
+    rng = np.random.default_rng(3)
+    pts = box.mesh.sample(10, seed=3)  # points on the surface as suction targets
+    rows = [
+        LabelledGrasp(
+            "bracket",
+            ws.ParallelJawGrasp(p, [1.0, 0, 0]),
+            float(rng.random() < 0.5),
+            np.array([0, 0, -9.81]),
+        )
+        for p in pts
+    ]
+    root = write_dataset(tmp_path / "s", {"bracket": box}, rows)
+    models = ["pc3d", "wr", "rwr"]
+    a = label_dataset(root, tmp_path / "a", models=models, robust=5, workers=1, chunk_size=10)
+    label_dataset(root, tmp_path / "b", models=models, robust=5, workers=2, chunk_size=3)
+    direct = predict_suction(read_dataset(root), models, robust=5, rng=0)
+    assert a.computed == 10
+    for j, m in enumerate(models):
+        assert _q(tmp_path / "a")[m] == _q(tmp_path / "b")[m] == list(direct[:, j])
+    with pytest.raises(ws.InvalidInputError, match="models: expected distinct names"):
+        label_dataset(root, tmp_path / "c", models=["6dfc", "wr"])

@@ -369,7 +369,7 @@ def _check_counts(args: argparse.Namespace, *names: str) -> None:
     from . import _validate
 
     for name in names:
-        _validate.integer(f"--{name}", getattr(args, name), minimum=1)
+        _validate.integer(f"--{name.replace('_', '-')}", getattr(args, name), minimum=1)
 
 
 def _plan_text(plan: Any) -> str:
@@ -395,16 +395,33 @@ def _plan_text(plan: Any) -> str:
     return "\n".join(lines)
 
 
-def _progress(description: str, total: int, quiet: bool):
-    """A rich progress bar on stderr (nothing with ``quiet``), and its update function."""
+def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
+    """A rich progress bar on stderr (nothing with ``quiet``): count, rate in ``unit`` per
+    second, elapsed time and ETA."""
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        ProgressColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.text import Text
+
+    class Rate(ProgressColumn):
+        def render(self, task: Any) -> Text:
+            speed = task.finished_speed or task.speed
+            return Text(f"{speed:.1f} {unit}/s" if speed else f"- {unit}/s", style="cyan")
 
     bar = Progress(
         "[progress.description]{task.description}",
         BarColumn(),
         MofNCompleteColumn(),
+        Rate(),
         TimeElapsedColumn(),
+        "eta",
+        TimeRemainingColumn(),
         console=Console(stderr=True),
         disable=quiet,
         transient=False,
@@ -637,6 +654,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     _check_counts(args, "robust")
     if args.reach_k is not None and args.reach_k < 1:
         raise InvalidInputError(f"--reach-k: must be >= 1, got {args.reach_k}")
+    if args.results:
+        return _evaluate_stored(args, read_dataset(args.dataset))
     if args.gripper == "suction":
         return _evaluate_suction(args)
     models = _eval_models(args)
@@ -648,8 +667,6 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     )
     dataset = read_dataset(args.dataset)
     n = len(dataset.grasps)
-    if args.results:
-        return _evaluate_stored(args, dataset)
     bar, task = _progress(f"evaluating {n} grasps", n, args.json)
     with bar:
         scores = predict(
@@ -1265,9 +1282,11 @@ def _cmd_icr(args: argparse.Namespace) -> int:
 
 def _cmd_label(args: argparse.Namespace) -> int:
     from .engine import label_dataset
+    from .grippers import read_cup
 
-    models = _models(args.models)
-    bar, task = _progress(f"labelling {args.dataset}", 1, args.quiet or args.json)
+    _check_counts(args, "robust", "chunk_size")
+    models = [m.strip() for m in args.models.split(",") if m.strip()]
+    bar, task = _progress(f"labelling {args.dataset}", 1, args.quiet or args.json, "grasps")
     with bar:
         result = label_dataset(
             args.dataset,
@@ -1278,6 +1297,7 @@ def _cmd_label(args: argparse.Namespace) -> int:
             seed=args.seed,
             reach_k=args.reach_k,
             patch=args.patch,
+            cup=read_cup(args.cup) if args.cup else None,
             engine=args.engine,
             workers=args.workers,
             scheduler=args.scheduler,
@@ -1287,25 +1307,34 @@ def _cmd_label(args: argparse.Namespace) -> int:
     out = {
         "out": str(result.folder),
         "grasps": result.grasps,
-        "chunks": result.chunks,
         "computed": result.computed,
         "skipped": result.skipped,
+        "chunks": result.chunks,
         "seconds": result.seconds,
         "engine": result.engine,
         "workers": result.workers,
-        "grasps_per_second": result.grasps
-        * result.computed
-        / max(result.chunks, 1)
-        / max(result.seconds, 1e-9),
+        "grasps_per_second": result.grasps_per_second,
     }
     if args.json:
         print(json.dumps(out))
     elif not args.quiet:
         print(
-            f"labelled {result.grasps} grasps in {result.chunks} chunks ({result.computed} "
-            f"computed, {result.skipped} already done) with {result.engine} x "
-            f"{result.workers} in {result.seconds:.1f} s; results in {result.folder}"
+            f"labelled {result.grasps} grasps ({result.computed} computed in {result.chunks} "
+            f"chunks, {result.skipped} already done) with {result.engine} x "
+            f"{result.workers} in {result.seconds:.1f} s "
+            f"({result.grasps_per_second:.1f} grasps/s); results in {result.folder}"
         )
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .engine import export_results
+
+    path = export_results(args.results, args.file)
+    if args.json:
+        print(json.dumps({"export": str(path)}))
+    else:
+        print(f"predictions written to {path}")
     return 0
 
 
@@ -1596,8 +1625,16 @@ def _add_plan_parsers(sub: Any) -> None:
     )
     lb.add_argument("dataset", metavar="DATASET", help="dataset directory")
     lb.add_argument("--out", required=True, metavar="RESULTS", help="results folder")
-    lb.add_argument("--models", default="6dfc", help="models, comma separated (6dfc)")
-    lb.add_argument("--robust", type=int, default=10, metavar="N", help="samples per grasp (10)")
+    lb.add_argument(
+        "--models",
+        default="6dfc",
+        help="comma separated: parallel-jaw models point, reach, mfe, 6dfc, or suction "
+        "metrics pc3d, ss, wr, rwr (rows read as suction targets and approaches) (6dfc)",
+    )
+    lb.add_argument(
+        "--robust", type=int, default=10, metavar="N", help="samples per grasp (10; RWR too)"
+    )
+    lb.add_argument("--cup", metavar="FILE", help="suction cup JSON (suction metrics)")
     lb.add_argument("--sigma-r", type=float, default=0.003, metavar="M", help="sigma_r, m")
     lb.add_argument("--reach-k", type=int, default=10, metavar="K", help="REACH triangles (10)")
     lb.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
@@ -1609,6 +1646,18 @@ def _add_plan_parsers(sub: Any) -> None:
     lb.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     lb.add_argument("--json", action="store_true", help="print one JSON object")
     lb.set_defaults(func=_cmd_label)
+
+    ex = sub.add_parser(
+        "export",
+        help="write a labelling run's predictions as CSV or Parquet",
+        description="One row per grasp (row, object, label, q_<model> per model) of a run "
+        "stored by 'wrenchspace label', finished or not (grasps not yet done are nan or null). "
+        "The format follows the file's extension: .csv, or .parquet (extra 'parquet').",
+    )
+    ex.add_argument("results", metavar="RESULTS", help="results folder of 'wrenchspace label'")
+    ex.add_argument("file", metavar="FILE", help="predictions.csv or predictions.parquet")
+    ex.add_argument("--json", action="store_true", help="print one JSON object")
+    ex.set_defaults(func=_cmd_export)
 
     rp = sub.add_parser(
         "report",

@@ -2,22 +2,30 @@
 crashes.
 
 :func:`label_dataset` predicts the reliability of every grasp of a labelled dataset
-(:mod:`wrenchspace.evaluation`) under one or more models, in chunks of consecutive rows:
+(:mod:`wrenchspace.evaluation`) under one or more parallel-jaw models (``point``, ``reach``,
+``mfe``, ``6dfc``) or suction metrics (``pc3d``, ``ss``, ``wr``, ``rwr``), in chunks:
 
+- **Chunks** are ranges of one object's grasps (``chunk_size`` each), so a worker keeps
+  working on the object whose solid and caches it has built.
 - **Engines**: ``"local"``, a process pool over the machine's cores (each worker limited to
   one BLAS thread), or ``"dask"``, Dask distributed: a ``LocalCluster`` or an existing
-  scheduler by address. Workers read the dataset (meshes, gripper) once and keep it; a task
-  carries only its row range.
+  scheduler by address. Local workers read the dataset once and keep it; on Dask the
+  dataset (meshes, gripper) goes to every worker once, in a worker plugin, so a task
+  carries only its rows and the workers need no shared file system. At most two chunks
+  per worker are in flight, so memory does not grow with the dataset.
 - **Determinism**: every grasp's random stream comes from the run's seed and the grasp's
   row (:func:`~wrenchspace.evaluation.predict`), so results are the same whatever the
   engine, the number of workers and the chunk size.
 - **Results store**: an SQLite database in WAL mode, ``RESULTS/results.sqlite``. SQLite
   because one file holds the run's parameters, the finished chunks and the results, each
   chunk is committed in one transaction (a killed run loses at most the chunks in flight),
-  and readers (``evaluate --results``) can read while a run writes; Parquet files would need
-  a rename per chunk and a separate manifest. Re-running the same command resumes and skips
-  finished chunks; a resumed run with other parameters is refused; a file that is not a
-  wrenchspace results store is refused. A chunk whose worker dies is retried.
+  and readers (``evaluate --results``, ``report``) can read while a run writes; Parquet
+  files would need a rename per chunk and a separate manifest. Re-running the same command
+  resumes with the grasps not yet done (whatever the chunk size); a resumed run with other
+  parameters is refused; a file that is not a wrenchspace store, a damaged database, a
+  store whose results do not match its finished chunks, and a non-empty folder without a
+  store are refused. A chunk whose worker dies is retried. :func:`export_results` writes
+  CSV or Parquet.
 """
 
 from __future__ import annotations
@@ -26,7 +34,7 @@ import json
 import os
 import sqlite3
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,10 +44,23 @@ import numpy as np
 from . import __version__, _validate
 from .errors import InvalidInputError, WrenchSpaceError
 
-__all__ = ["ResultsStore", "label_dataset", "read_results"]
+__all__ = [
+    "LabelResult",
+    "ResultsStore",
+    "StoredRun",
+    "export_results",
+    "label_dataset",
+    "read_results",
+    "read_run",
+]
 
-_MAGIC = "wrenchspace-results-1"
+_MAGIC = "wrenchspace-results-2"
+_STORE = "results.sqlite"
+#: Files a results folder may hold besides the store.
+_OWN = {_STORE, _STORE + "-wal", _STORE + "-shm", "predictions.csv"}
 _WORKER_CACHE: dict[str, Any] = {}
+
+JAW_MODELS = ("point", "reach", "mfe", "6dfc")
 
 
 class ResultsStore:
@@ -47,25 +68,37 @@ class ResultsStore:
 
     def __init__(self, folder: str | Path) -> None:
         self.folder = Path(folder)
+        self.path = self.folder / _STORE
+        existed = self.path.exists()
+        if not existed and self.folder.is_dir():
+            foreign = sorted(p.name for p in self.folder.iterdir() if p.name not in _OWN)
+            if foreign:
+                raise InvalidInputError(
+                    f"--out: {str(self.folder)!r} holds other files ({', '.join(foreign[:3])}"
+                    f"{', ...' if len(foreign) > 3 else ''}) and no results store; "
+                    "use a new or empty folder"
+                )
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise InvalidInputError(f"--out: cannot create {str(self.folder)!r} ({exc})") from None
-        self.path = self.folder / "results.sqlite"
-        existed = self.path.exists()
         try:
             self.db = sqlite3.connect(self.path)
-            self.db.execute("PRAGMA journal_mode=WAL")
             if existed:
+                check = self.db.execute("PRAGMA quick_check").fetchone()[0]
+                if check != "ok":
+                    raise sqlite3.DatabaseError(f"damaged: {check}")
                 rows = dict(self.db.execute("SELECT key, value FROM run").fetchall())
                 if rows.get("magic") != _MAGIC:
                     raise sqlite3.DatabaseError("no wrenchspace marker")
-            else:
+            self.db.execute("PRAGMA journal_mode=WAL")
+            if not existed:
                 with self.db:
                     self.db.executescript(
                         """
                         CREATE TABLE run (key TEXT PRIMARY KEY, value TEXT);
-                        CREATE TABLE chunks (chunk INTEGER PRIMARY KEY, rows TEXT, seconds REAL);
+                        CREATE TABLE chunks (chunk INTEGER PRIMARY KEY, rows TEXT,
+                                             seconds REAL, timings TEXT);
                         CREATE TABLE results (row INTEGER, model TEXT, q REAL,
                                               PRIMARY KEY (row, model));
                         """
@@ -76,29 +109,55 @@ class ResultsStore:
                 f"--out: {str(self.path)!r} is not a wrenchspace results store ({exc})"
             ) from None
 
+    @property
+    def parameters(self) -> dict[str, Any]:
+        """The stored run parameters (empty before the first run)."""
+        row = self.db.execute("SELECT value FROM run WHERE key = 'params'").fetchone()
+        return json.loads(row[0]) if row else {}
+
     def check_parameters(self, params: dict[str, Any]) -> None:
         """Store the run's parameters, or check them against the stored ones."""
-        text = json.dumps(params, sort_keys=True)
-        row = self.db.execute("SELECT value FROM run WHERE key = 'params'").fetchone()
-        if row is None:
+        stored = self.parameters
+        if not stored:
             with self.db:
-                self.db.execute("INSERT INTO run VALUES ('params', ?)", (text,))
+                self.db.execute(
+                    "INSERT INTO run VALUES ('params', ?)", (json.dumps(params, sort_keys=True),)
+                )
                 self.db.execute("INSERT INTO run VALUES ('version', ?)", (__version__,))
             return
-        if row[0] != text:
-            stored = json.loads(row[0])
+        if stored != json.loads(json.dumps(params)):
             diff = sorted(k for k in set(stored) | set(params) if stored.get(k) != params.get(k))
             raise InvalidInputError(
                 f"--out: {str(self.path)!r} holds a run with other parameters "
                 f"({', '.join(diff)} differ); use another folder or the same parameters"
             )
 
-    def done(self) -> set[int]:
-        """The finished chunks."""
-        return {r[0] for r in self.db.execute("SELECT chunk FROM chunks")}
+    def done_rows(self) -> set[int]:
+        """The grasps (dataset indices) of the finished chunks; checks that the results
+        table holds exactly their results."""
+        rows: set[int] = set()
+        for (text,) in self.db.execute("SELECT rows FROM chunks"):
+            rows.update(json.loads(text))
+        models = len(self.parameters.get("models", []))
+        count = self.db.execute("SELECT COUNT(*) FROM results").fetchone()[0]
+        if count != len(rows) * models:
+            raise InvalidInputError(
+                f"--out: {str(self.path)!r} is inconsistent: {count} results for "
+                f"{len(rows)} finished grasps x {models} models (was it edited?)"
+            )
+        return rows
+
+    def next_chunk(self) -> int:
+        return int(self.db.execute("SELECT COALESCE(MAX(chunk) + 1, 0) FROM chunks").fetchone()[0])
 
     def commit(
-        self, chunk: int, rows: Sequence[int], names: Sequence[str], q: np.ndarray, seconds: float
+        self,
+        chunk: int,
+        rows: Sequence[int],
+        names: Sequence[str],
+        q: np.ndarray,
+        seconds: float,
+        timings: dict[str, float] | None = None,
     ) -> None:
         """Write one chunk's results and mark it finished, in one transaction."""
         with self.db:
@@ -111,8 +170,8 @@ class ResultsStore:
                 ],
             )
             self.db.execute(
-                "INSERT INTO chunks VALUES (?, ?, ?)",
-                (chunk, json.dumps(list(map(int, rows))), seconds),
+                "INSERT INTO chunks VALUES (?, ?, ?, ?)",
+                (chunk, json.dumps(list(map(int, rows))), seconds, json.dumps(timings or {})),
             )
 
     def results(self) -> dict[str, dict[int, float]]:
@@ -122,21 +181,113 @@ class ResultsStore:
             out.setdefault(model, {})[row] = q
         return out
 
+    def timings(self) -> dict[str, float]:
+        """Worker seconds summed over the finished chunks: ``"total"``, ``"patch"`` (shared
+        by the parallel-jaw models) and one entry per model; and ``"grasps"``."""
+        out = {"total": 0.0, "grasps": 0.0}
+        for rows, seconds, text in self.db.execute("SELECT rows, seconds, timings FROM chunks"):
+            out["total"] += seconds
+            out["grasps"] += len(json.loads(rows))
+            for k, v in json.loads(text or "{}").items():
+                out[k] = out.get(k, 0.0) + v
+        return out
+
     def close(self) -> None:
         self.db.close()
 
 
 def read_results(folder: str | Path) -> tuple[dict[str, Any], dict[str, dict[int, float]]]:
-    """The parameters and the results of a stored run."""
-    path = Path(folder) / "results.sqlite"
-    if not path.is_file():
-        raise InvalidInputError(f"--results: no results store in {str(folder)!r}")
-    store = ResultsStore(folder)
+    """The parameters and the results (model -> dataset index -> reliability) of a run."""
+    store = _open_existing(folder)
     try:
-        row = store.db.execute("SELECT value FROM run WHERE key = 'params'").fetchone()
-        return (json.loads(row[0]) if row else {}), store.results()
+        return store.parameters, store.results()
     finally:
         store.close()
+
+
+@dataclass(frozen=True)
+class StoredRun:
+    """Everything a results store holds (:func:`read_run`).
+
+    Attributes:
+        params: the run's parameters.
+        results: model -> dataset index -> reliability.
+        timings: worker seconds (:meth:`ResultsStore.timings`).
+        version: the wrenchspace version that started the run.
+    """
+
+    params: dict[str, Any]
+    results: dict[str, dict[int, float]]
+    timings: dict[str, float]
+    version: str
+
+
+def read_run(folder: str | Path) -> StoredRun:
+    """The parameters, results, timings and code version of a stored run."""
+    store = _open_existing(folder)
+    try:
+        row = store.db.execute("SELECT value FROM run WHERE key = 'version'").fetchone()
+        return StoredRun(
+            store.parameters, store.results(), store.timings(), row[0] if row else "unknown"
+        )
+    finally:
+        store.close()
+
+
+def _open_existing(folder: str | Path) -> ResultsStore:
+    if not (Path(folder) / _STORE).is_file():
+        raise InvalidInputError(f"RESULTS: no results store in {str(folder)!r}")
+    return ResultsStore(folder)
+
+
+def export_results(folder: str | Path, path: str | Path) -> Path:
+    """Write a stored run's predictions, one row per grasp (``row, object, label`` and
+    ``q_<model>`` per model), as CSV or, for a ``.parquet`` path, Parquet (needs pyarrow:
+    extra ``parquet``). Grasps not yet labelled have ``nan`` (CSV) or null (Parquet) values."""
+    from .evaluation import read_dataset
+
+    path = Path(path)
+    fmt = path.suffix.lower()
+    if fmt not in (".csv", ".parquet"):
+        raise InvalidInputError(f"export: expected a .csv or .parquet file, got {str(path)!r}")
+    params, stored = read_results(folder)
+    if "dataset" not in params:
+        raise InvalidInputError(f"RESULTS: {str(folder)!r} holds no run")
+    ds = read_dataset(params["dataset"])
+    names = params["models"]
+    q = np.full((len(ds.grasps), len(names)), np.nan)
+    for j, m in enumerate(names):
+        for i, v in stored.get(m, {}).items():
+            q[i, j] = v
+    try:
+        if fmt == ".csv":
+            from .evaluation import write_predictions
+
+            write_predictions(path, ds, names, q)
+            return path
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            from .errors import MissingDependencyError
+
+            raise MissingDependencyError(
+                "Parquet export needs pyarrow: pip install 'wrenchspace[parquet]'"
+            ) from None
+        columns = {
+            "row": pa.array([g.row for g in ds.grasps], pa.int64()),
+            "object": pa.array([g.object for g in ds.grasps], pa.string()),
+            "label": pa.array(ds.labels, pa.float64()),
+        }
+        for j, m in enumerate(names):
+            columns[f"q_{m}"] = pa.array(q[:, j], pa.float64(), mask=np.isnan(q[:, j]))
+        table = pa.table(columns).replace_schema_metadata(
+            {"wrenchspace": json.dumps({"version": __version__, "params": params})}
+        )
+        pq.write_table(table, path)
+    except OSError as exc:
+        raise InvalidInputError(f"export: cannot write {str(path)!r} ({exc})") from None
+    return path
 
 
 # ---------------------------------------------------------------------- workers
@@ -151,54 +302,96 @@ def _limit_threads() -> None:
         pass
 
 
-def _load(root: str) -> Any:
-    """The dataset, read once per worker process."""
+def _load(source: str) -> Any:
+    """The dataset: read once per worker process from its path (or put in the cache by the
+    Dask worker plugin)."""
     from .evaluation import read_dataset
 
-    ds = _WORKER_CACHE.get(root)
+    ds = _WORKER_CACHE.get(source)
     if ds is None:
-        ds = _WORKER_CACHE[root] = read_dataset(root)
+        ds = _WORKER_CACHE[source] = read_dataset(source)
     return ds
 
 
 def _run_chunk(
-    root: str, rows: list[int], params: dict[str, Any]
-) -> tuple[list[int], np.ndarray, float]:
-    """Predict one chunk of rows (runs in a worker)."""
-    from .contacts.area import Reach, area_model
-    from .evaluation import Dataset, predict
-    from .robust import Uncertainty
+    source: str, rows: list[int], params: dict[str, Any]
+) -> tuple[list[int], np.ndarray, float, dict[str, float]]:
+    """Predict one chunk of rows (runs in a worker): rows, ``(len(rows), n_models)``
+    reliabilities, seconds, and seconds per part."""
+    from .evaluation import Dataset, predict, predict_suction
 
     _limit_threads()
     start = time.perf_counter()
-    ds = _load(root)
+    ds = _load(source)
     sub = Dataset(ds.root, ds.gripper, ds.objects, [ds.grasps[i] for i in rows])
-    models = [
-        Reach(k=params["reach_k"]) if m == "reach" else area_model(m) for m in params["models"]
-    ]
-    q = predict(
-        sub,
-        models,
-        robust=params["robust"],
-        uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
-        rng=params["seed"],
-        patch_method=params["patch"],
-    )
-    return rows, q, time.perf_counter() - start
+    timings: dict[str, float] = {}
+    if params["gripper"] == "suction":
+        from .grippers import SuctionCup
+
+        q = predict_suction(
+            sub,
+            params["models"],
+            SuctionCup(**params["cup"]),
+            robust=params["robust"],
+            rng=params["seed"],
+        )
+    else:
+        from .contacts.area import Reach, area_model
+        from .robust import Uncertainty
+
+        models = [
+            Reach(k=params["reach_k"]) if m == "reach" else area_model(m) for m in params["models"]
+        ]
+        q = predict(
+            sub,
+            models,
+            robust=params["robust"],
+            uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
+            rng=params["seed"],
+            patch_method=params["patch"],
+            timings=timings,
+        )
+    return rows, q, time.perf_counter() - start, timings
 
 
 @dataclass(frozen=True)
 class LabelResult:
-    """Summary of a labelling run."""
+    """Summary of a labelling run.
+
+    Attributes:
+        folder: the results folder.
+        grasps: grasps in the dataset.
+        computed: grasps computed by this run.
+        skipped: grasps already in the store (resumed).
+        chunks: chunks computed by this run.
+        seconds: wall-clock seconds of this run.
+        engine, workers: where it ran.
+    """
 
     folder: Path
     grasps: int
-    chunks: int
     computed: int
     skipped: int
+    chunks: int
     seconds: float
     engine: str
     workers: int
+
+    @property
+    def grasps_per_second(self) -> float:
+        return self.computed / max(self.seconds, 1e-9)
+
+
+def _chunks(ds: Any, todo: Sequence[int], size: int, first: int) -> dict[int, list[int]]:
+    """Ranges of at most ``size`` grasps of one object each, numbered from ``first``."""
+    by_object: dict[str, list[int]] = {}
+    for i in todo:
+        by_object.setdefault(ds.grasps[i].object, []).append(i)
+    out: dict[int, list[int]] = {}
+    for rows in by_object.values():
+        for a in range(0, len(rows), size):
+            out[first + len(out)] = rows[a : a + size]
+    return out
 
 
 def label_dataset(
@@ -211,6 +404,7 @@ def label_dataset(
     seed: int = 0,
     reach_k: int = 10,
     patch: str = "csg",
+    cup: Any = None,
     engine: str = "local",
     workers: int | None = None,
     scheduler: str | None = None,
@@ -221,58 +415,82 @@ def label_dataset(
     """Label a dataset (see the module docstring); results go to ``out/results.sqlite``
     and, at the end, ``out/predictions.csv``.
 
+    Args:
+        models: parallel-jaw models (``point``, ``reach``, ``mfe``, ``6dfc``) or suction
+            metrics (``pc3d``, ``ss``, ``wr``, ``rwr``; rows read as suction grasps, see
+            :func:`~wrenchspace.evaluation.predict_suction`), not both.
+        robust: Monte Carlo samples per grasp (RWR samples for suction).
+        cup: the :class:`~wrenchspace.grippers.SuctionCup` (suction only; default
+            :data:`~wrenchspace.grippers.BELLOWS_20MM`).
+        progress: called with (grasps done, grasps in the dataset) as chunks finish.
+        retries: how many times a chunk whose worker died is retried.
+
     Raises:
-        InvalidInputError: a bad dataset, parameters that differ from a stored run, or a
-            results file that is not a wrenchspace store.
+        InvalidInputError: a bad dataset or parameter, parameters that differ from a stored
+            run, or a results folder that is not a wrenchspace store.
         WrenchSpaceError: a chunk failed ``retries`` times.
     """
     from .evaluation import read_dataset, write_predictions
+    from .grippers import BELLOWS_20MM
+    from .suction import METRICS
 
     _validate.choice("engine", engine, ("local", "dask"))
+    _validate.choice("patch", patch, ("csg", "clip"))
     robust = _validate.integer("robust", robust, minimum=1)
     chunk_size = _validate.integer("chunk_size", chunk_size, minimum=1)
+    retries = _validate.integer("retries", retries, minimum=0)
+    models = list(models)
+    suction = bool(models) and all(m in METRICS for m in models)
+    known = METRICS if suction else JAW_MODELS
+    if not models or any(m not in known for m in models) or len(set(models)) < len(models):
+        raise InvalidInputError(
+            f"models: expected distinct names from {', '.join(JAW_MODELS)} (parallel jaws) "
+            f"or from {', '.join(METRICS)} (suction), got {models}"
+        )
+    if workers is not None:
+        workers = _validate.integer("workers", workers, minimum=1)
     root = str(Path(dataset).resolve())
     ds = read_dataset(root)  # validates the dataset before any work
     n = len(ds.grasps)
-    params = {
+    params: dict[str, Any] = {
         "dataset": root,
         "grasps": n,
-        "models": list(models),
+        "gripper": "suction" if suction else "jaws",
+        "models": models,
         "robust": robust,
-        "sigma_r": float(sigma_r),
         "seed": int(seed),
-        "reach_k": int(reach_k),
-        "patch": patch,
     }
+    if suction:
+        params["cup"] = (BELLOWS_20MM if cup is None else cup).to_dict()
+    else:
+        params.update(sigma_r=float(sigma_r), reach_k=int(reach_k), patch=patch)
     store = ResultsStore(out)
     start = time.perf_counter()
     try:
         store.check_parameters(params)
-        chunks = {
-            k: list(range(a, min(a + chunk_size, n)))
-            for k, a in enumerate(range(0, n, chunk_size))
-        }
-        done = store.done()
-        todo = {k: r for k, r in chunks.items() if k not in done}
-        finished = len(chunks) - len(todo)
+        done = store.done_rows()
+        todo = _chunks(ds, [i for i in range(n) if i not in done], chunk_size, store.next_chunk())
+        finished = len(done)
         if progress is not None:
-            progress(finished, len(chunks))
+            progress(finished, n)
         workers = workers or os.cpu_count() or 1
         runner = _run_local if engine == "local" else _run_dask
-        for k, rows, q, seconds in runner(root, todo, params, workers, scheduler, retries):
-            store.commit(k, rows, list(models), q, seconds)
-            finished += 1
+        for k, rows, q, seconds, timings in runner(
+            root, ds, todo, params, workers, scheduler, retries
+        ):
+            store.commit(k, rows, models, q, seconds, timings)
+            finished += len(rows)
             if progress is not None:
-                progress(finished, len(chunks))
+                progress(finished, n)
         results = store.results()
         scores = np.array([[results[m][i] for m in models] for i in range(n)])
-        write_predictions(Path(out) / "predictions.csv", ds, list(models), scores)
+        write_predictions(Path(out) / "predictions.csv", ds, models, scores)
         return LabelResult(
             Path(out),
             n,
-            len(chunks),
+            n - len(done),
+            len(done),
             len(todo),
-            len(chunks) - len(todo),
             time.perf_counter() - start,
             engine,
             workers,
@@ -281,39 +499,79 @@ def label_dataset(
         store.close()
 
 
-def _run_local(root, todo, params, workers, scheduler, retries):
-    """Chunks on a local process pool; a pool broken by a dead worker is rebuilt and the
-    unfinished chunks resubmitted (up to ``retries`` times each)."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+def _run_local(
+    root: str,
+    ds: Any,
+    todo: dict[int, list[int]],
+    params: dict[str, Any],
+    workers: int,
+    scheduler: str | None,
+    retries: int,
+) -> Iterator[tuple[int, list[int], np.ndarray, float, dict[str, float]]]:
+    """Chunks on a local process pool, at most two per worker in flight; a pool broken by a
+    dead worker is rebuilt and its unfinished chunks resubmitted (``retries`` times each)."""
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    pending = dict(todo)
-    attempts = {k: 0 for k in pending}
-    while pending:
+    queue = list(todo)  # chunk ids, in order
+    attempts = dict.fromkeys(queue, 0)
+    while queue:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {
-                pool.submit(_run_chunk, root, rows, params): k for k, rows in pending.items()
-            }
+            running: dict[Any, int] = {}
             try:
-                for fut in as_completed(futures):
-                    k = futures[fut]
-                    rows, q, seconds = fut.result()
-                    del pending[k]
-                    yield k, rows, q, seconds
+                while queue or running:
+                    while queue and len(running) < 2 * workers:
+                        k = queue.pop(0)
+                        running[pool.submit(_run_chunk, root, todo[k], params)] = k
+                    finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                    for fut in finished:
+                        rows, q, seconds, timings = fut.result()  # may raise BrokenProcessPool
+                        k = running.pop(fut)
+                        yield k, rows, q, seconds, timings
             except BrokenProcessPool:
-                for k in pending:
+                lost = sorted(running.values())
+                for k in lost:
                     attempts[k] += 1
                     if attempts[k] > retries:
                         raise WrenchSpaceError(
-                            f"chunk {k}: its worker died {attempts[k]} times"
+                            f"chunk {k} (rows {todo[k][0]}-{todo[k][-1]}): its worker died "
+                            f"{attempts[k]} times"
                         ) from None
+                queue = lost + queue
 
 
-def _run_dask(root, todo, params, workers, scheduler, retries):
-    """Chunks on Dask distributed (a LocalCluster, or the scheduler at ``scheduler``);
-    Dask retries a task whose worker dies."""
+def _dataset_plugin(root: str, ds: Any) -> Any:
+    """A Dask worker plugin that puts the dataset in the worker's cache under ``root``."""
+    from distributed import WorkerPlugin
+
+    class DatasetPlugin(WorkerPlugin):
+        name = f"wrenchspace-dataset-{root}"
+
+        def __init__(self, key: str, dataset: Any) -> None:
+            self.key, self.dataset = key, dataset
+
+        def setup(self, worker: Any) -> None:
+            _WORKER_CACHE[self.key] = self.dataset
+
+    return DatasetPlugin(root, ds)
+
+
+def _run_dask(
+    root: str,
+    ds: Any,
+    todo: dict[int, list[int]],
+    params: dict[str, Any],
+    workers: int,
+    scheduler: str | None,
+    retries: int,
+) -> Iterator[tuple[int, list[int], np.ndarray, float, dict[str, float]]]:
+    """Chunks on Dask distributed (a LocalCluster, or the scheduler at ``scheduler``), at
+    most two per worker thread in flight. The dataset travels once to every worker, in a
+    worker plugin, which the scheduler also gives to workers that join or restart later.
+    Dask reruns a task whose worker died (up to its ``allowed-failures``)."""
     try:
         from distributed import Client, LocalCluster, as_completed
+        from distributed.scheduler import KilledWorker
     except ImportError:
         from .errors import MissingDependencyError
 
@@ -321,21 +579,41 @@ def _run_dask(root, todo, params, workers, scheduler, retries):
             "the dask engine needs Dask: pip install 'wrenchspace[distributed]'"
         ) from None
     cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-        client = Client(cluster)
     try:
-        futures = {
-            client.submit(_run_chunk, root, rows, params, retries=retries, pure=False): k
-            for k, rows in todo.items()
-        }
-        for fut in as_completed(list(futures)):
-            rows, q, seconds = fut.result()
-            yield futures[fut], rows, q, seconds
+        if scheduler:
+            client = Client(scheduler, timeout=30)
+        else:
+            cluster = LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            client = Client(cluster)
+    except (OSError, TimeoutError) as exc:
+        raise InvalidInputError(f"--scheduler: cannot connect to {scheduler!r} ({exc})") from None
+    try:
+        slots = 2 * max(sum(client.nthreads().values()), 1)
+        client.register_plugin(_dataset_plugin(root, ds))
+        queue = list(todo)
+        running = as_completed(loop=client.loop)  # this client's loop, not the default one
+        keys: dict[str, int] = {}
+
+        def submit() -> None:
+            k = queue.pop(0)
+            fut = client.submit(_run_chunk, root, todo[k], params, retries=retries, pure=False)
+            keys[fut.key] = k
+            running.add(fut)
+
+        for _ in range(min(slots, len(queue))):
+            submit()
+        for fut in running:
+            k = keys.pop(fut.key)
+            try:
+                rows, q, seconds, timings = fut.result()
+            except KilledWorker as exc:
+                raise WrenchSpaceError(f"chunk {k}: its workers kept dying ({exc})") from None
+            fut.release()
+            yield k, rows, q, seconds, timings
+            if queue:
+                submit()
     finally:
         client.close()
         if cluster is not None:

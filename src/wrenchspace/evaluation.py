@@ -310,12 +310,15 @@ def predict(
     rng=0,
     patch_method: str = "csg",
     progress: Callable[[int, int], None] | None = None,
+    timings: dict[str, float] | None = None,
 ) -> NDArray:
     """``(n_grasps, n_models)`` predicted reliabilities of every grasp under every model.
 
     Each grasp's Monte Carlo samples are seeded from ``rng`` and the grasp's row, so the
     prediction of a grasp does not depend on which other grasps are evaluated. ``mu`` and
     ``gripper`` override the dataset's (for cross-validation); row values still win.
+    ``timings``, if given, accumulates seconds: ``"patch"`` (shared by the models) and one
+    entry per model name (its contacts and QPs).
     """
     from .robust import DEFAULT_UNCERTAINTY, reliability
 
@@ -341,6 +344,10 @@ def predict(
             patch_method=patch_method,
         )
         out[i] = r.q[:, 0]
+        if timings is not None:
+            timings["patch"] = timings.get("patch", 0.0) + r.timings["patch"]
+            for name, s in r.model_seconds.items():
+                timings[name] = timings.get(name, 0.0) + s
         if progress is not None:
             progress(i + 1, len(dataset.grasps))
     return out

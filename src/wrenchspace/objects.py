@@ -109,6 +109,12 @@ class GraspableObject:
             mass = _validate.real("density", density, minimum=0.0, strict=True) * m.volume
         return cls(m, mass, m.center_mass if com is None else com, mu, name)
 
+    def __getstate__(self) -> dict[str, Any]:
+        # The manifold3d solid does not pickle; it is rebuilt on first use (worker processes).
+        state = dict(self.__dict__)
+        state.pop("manifold", None)
+        return state
+
     @cached_property
     def manifold(self) -> Any:
         """The mesh as a ``manifold3d.Manifold`` (built once), for CSG."""

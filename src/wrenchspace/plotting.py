@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .errors import InvalidInputError, MissingDependencyError
 from .limit_surface import LimitSurface
@@ -230,6 +230,44 @@ def plot_grasps(
         xlim=(centre[0] - half, centre[0] + half),
         ylim=(centre[1] - half, centre[1] + half),
         zlim=(max(centre[2] - half, lo[2]), centre[2] + half),
+        xlabel="x (m)",
+        ylabel="y (m)",
+        zlabel="z (m)",
+    )
+    return ax
+
+
+def plot_suction(
+    mesh: Any, point: ArrayLike, approach: ArrayLike, cup: Any, ax: Any = None
+) -> Any:
+    """Draw the object, a suction target (the cup's ring of radius ``cup.radius`` at
+    ``point``, normal to ``approach``) and the approach line, one cup height long."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from .geometry import contact_frame
+
+    plt = _pyplot()
+    if ax is None:
+        ax = plt.figure().add_subplot(projection="3d")
+    tri = np.asarray(mesh.triangles)
+    ax.add_collection3d(
+        Poly3DCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.1, alpha=0.5)
+    )
+    p = np.asarray(point, dtype=float)
+    a = np.asarray(approach, dtype=float)
+    a = a / np.linalg.norm(a)
+    R, _ = contact_frame(p, a)
+    t = np.linspace(0.0, 2 * np.pi, 49)
+    ring = p + cup.radius * (np.cos(t)[:, None] * R[:, 0] + np.sin(t)[:, None] * R[:, 1])
+    ax.plot(*ring.T, color="tab:red", linewidth=1.5)
+    ax.plot(*zip(p - 2 * cup.height * a, p, strict=True), color="tab:red", linewidth=1.0)
+    P = np.vstack([tri.reshape(-1, 3), ring])
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo))
+    ax.set(
+        xlim=(centre[0] - half, centre[0] + half),
+        ylim=(centre[1] - half, centre[1] + half),
+        zlim=(centre[2] - half, centre[2] + half),
         xlabel="x (m)",
         ylabel="y (m)",
         zlabel="z (m)",

@@ -46,11 +46,12 @@ def write_report(
     results: str | Path, out: str | Path, threshold: float = 0.5, worst: int = 3
 ) -> Path:
     """Write the report of the run stored in ``results`` to ``out`` (an ``.html`` file)."""
-    from .engine import read_results
+    from .engine import read_run
     from .evaluation import evaluate, read_dataset
-    from .plotting import _pyplot, evaluation_figure, plot_grasps
+    from .plotting import _pyplot, evaluation_figure, plot_grasps, plot_suction
 
-    params, stored = read_results(results)
+    run = read_run(results)
+    params, stored, version = run.params, run.results, run.version
     if not params or "dataset" not in params:
         raise InvalidInputError(f"RESULTS: {str(results)!r} holds no finished run")
     ds = read_dataset(params["dataset"])
@@ -59,7 +60,21 @@ def write_report(
     if not names or any(len(stored[m]) < n for m in names):
         raise InvalidInputError(f"RESULTS: {str(results)!r} is not complete; run 'label' again")
     scores = np.array([[stored[m][i] for m in names] for i in range(n)])
+    timings = run.timings
+    per_grasp = 1e3 / max(timings["grasps"], 1.0)  # seconds summed -> ms per grasp
     labels, objects = ds.labels, ds.object_names
+    suction = params.get("gripper") == "suction"
+    if suction:
+        from .grippers import SuctionCup
+        from .suction import nearest_surface_normal
+
+        cup = SuctionCup(**params["cup"])
+        settings = f"suction cup {html.escape(cup.name)}, {params['robust']} RWR samples"
+    else:
+        settings = (
+            f"parallel jaws, {params['robust']} Monte Carlo samples per grasp, "
+            f"sigma_r {params['sigma_r']} m, {params['patch']} patches"
+        )
     metrics = evaluate(labels, scores, objects, names, threshold)
     plt = _pyplot()
     tmp = Path(out).with_suffix(".curves.png")
@@ -76,6 +91,7 @@ def write_report(
             metrics[m]["recall"],
             metrics[m]["accuracy"],
             metrics[m]["spearman"],
+            timings[m] * per_grasp if m in timings else float("nan"),
         ]
         for m in names
     ]
@@ -89,9 +105,16 @@ def write_report(
             f"recall@{threshold}",
             "accuracy",
             "Spearman",
+            "ms / grasp",
         ],
         rows,
         "metrics",
+    )
+    shared = f"Worker time {timings['total'] * per_grasp:.1f} ms per grasp in all" + (
+        f", of which {timings['patch'] * per_grasp:.1f} ms on the contact patches that the "
+        "models share (the table's times are each model's contacts and QPs)."
+        if "patch" in timings
+        else "."
     )
     per_obj = _table(
         ["object", "grasps", "successes"]
@@ -120,7 +143,16 @@ def write_report(
                 lg = ds.grasps[i]
                 fig = plt.figure(figsize=(3.2, 3.0))
                 ax = fig.add_subplot(projection="3d")
-                plot_grasps(ds.objects[lg.object].mesh, [lg.grasp], ds.gripper, ax=ax)
+                obj = ds.objects[lg.object]
+                if suction:
+                    approach = (
+                        lg.approach
+                        if lg.approach is not None
+                        else nearest_surface_normal(obj, lg.grasp.center)[1]
+                    )
+                    plot_suction(obj.mesh, lg.grasp.center, approach, cup, ax=ax)
+                else:
+                    plot_grasps(obj.mesh, [lg.grasp], ds.gripper, ax=ax)
                 ax.set_title(
                     f"{lg.object}, row {lg.row}: Q = {q[i]:.2f}, label {lg.label:g}", fontsize=7
                 )
@@ -134,15 +166,18 @@ body {{ font-family: sans-serif; margin: 2em; color: #222; }}
 table {{ border-collapse: collapse; margin: 1em 0; }}
 th, td {{ border: 1px solid #bbb; padding: 4px 10px; text-align: right; }}
 th:first-child, td:first-child {{ text-align: left; }}
-thead {{ background: #eee; }}
+thead {{ background: #dde8f3; }}
 .cases {{ display: flex; flex-wrap: wrap; gap: 8px; }}
 figure {{ margin: 0; }}
+img {{ max-width: 100%; height: auto; }}
 </style></head><body>
 <h1>wrenchspace report</h1>
 <p>Dataset <code>{html.escape(str(params["dataset"]))}</code>: {n} grasps on
-{len(ds.objects)} objects, {int(y.sum())} successes. Models {", ".join(names)}; {params["robust"]}
-Monte Carlo samples per grasp, sigma_r {params["sigma_r"]} m, seed {params["seed"]}.</p>
+{len(ds.objects)} objects, {int(y.sum())} successes. Models {", ".join(names)}; {settings};
+seed {params["seed"]}; wrenchspace {html.escape(version)}.</p>
 <h2>Metrics</h2>{main}
+<p>{shared} Precision and recall at reliability {threshold}; mAP and mAR are the means of the
+per-object average precision and recall (the 6DFC paper's Table I).</p>
 <img id="curves" alt="precision-recall and success curves" src="{curves}">
 <h2>Per object</h2>{per_obj}
 <h2>Worst cases</h2>{"".join(cases)}

@@ -174,6 +174,8 @@ class Reliability:
         n: number of samples.
         models: the models' names.
         timings: seconds spent on ``patch``, ``model`` and ``solve``.
+        model_seconds: seconds spent on each model (its contacts and its QPs, not the
+            patches the models share).
     """
 
     q: NDArray
@@ -184,6 +186,7 @@ class Reliability:
     n: int
     models: tuple[str, ...]
     timings: dict[str, float] = field(default_factory=dict)
+    model_seconds: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready values."""
@@ -246,6 +249,7 @@ def reliability(
     held = np.zeros((len(models), len(g), n), dtype=bool)
     misses = 0
     t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
+    per_model = np.zeros(len(models))
     shared = None
     cache: dict[tuple, ContactGrasp] = {}
     for i, s in enumerate(samples):
@@ -281,7 +285,9 @@ def reliability(
             for j, gj in enumerate(g):
                 w = weight_wrench(s.mass, s.com, obj.com, s.R_obj.T @ gj)
                 held[k, j, i] = wrench_resistance(cg, w).resists
-            t["solve"] += time.perf_counter() - t2
+            t3 = time.perf_counter()
+            t["solve"] += t3 - t2
+            per_model[k] += t3 - t1
     q = held.mean(axis=2)
     lows, highs = np.vectorize(lambda c: wilson_interval(int(c), n))(held.sum(axis=2))
     return Reliability(
@@ -293,4 +299,5 @@ def reliability(
         n=n,
         models=tuple(m.name for m in models),
         timings=t,
+        model_seconds={m.name: float(s) for m, s in zip(models, per_model, strict=True)},
     )

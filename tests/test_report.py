@@ -1,0 +1,161 @@
+"""The HTML report of a labelling run: its content, that it is one self-contained file, and
+that it renders in a real browser (headless Chromium) with the tables and figures shown."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import wrenchspace as ws
+from wrenchspace.bundled import bundled
+from wrenchspace.engine import label_dataset
+from wrenchspace.evaluation import LabelledGrasp, write_dataset
+from wrenchspace.report import write_report
+from wrenchspace.sampling import antipodal_grasps
+
+# The report's table-header background and matplotlib's second colour (the 6dfc curve).
+HEADER = (221, 232, 243)
+ORANGE = (255, 127, 14)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("report")
+    rng = np.random.default_rng(0)
+    objects = {n: bundled(n) for n in ("vase", "mug")}
+    rows = [
+        LabelledGrasp(n, g, float(rng.random() < 0.5), np.array([0, 0, -9.81]))
+        for n, o in objects.items()
+        for g in antipodal_grasps(o, ws.YUMI, 10, rng=1)
+    ]
+    ds = write_dataset(tmp / "ds", objects, rows)
+    label_dataset(ds, tmp / "res", models=["point", "6dfc"], robust=2, workers=1)
+    return write_report(tmp / "res", tmp / "report.html", worst=2)
+
+
+def test_report_content_is_self_contained(report):
+    page = report.read_text()
+    assert page.startswith("<!DOCTYPE html>")
+    assert re.findall(r"<td>(point|6dfc)</td>", page) == ["point", "6dfc"]
+    for header in ("mAP", "mAR", "ROC AUC", "ms / grasp", "AP 6dfc", "AR point"):
+        assert f"<th>{header}</th>" in page
+    assert "<td>mug</td>" in page and "<td>vase</td>" in page
+    # every image is embedded; nothing is fetched from elsewhere
+    srcs = re.findall(r'src="([^"]*)"', page)
+    assert len(srcs) >= 2 and all(s.startswith("data:image/png;base64,") for s in srcs)
+    assert "http://" not in page and "https://" not in page
+    assert page.count("worst false positives") == 2 and page.count("worst false negatives") == 2
+
+
+def test_incomplete_or_missing_runs_are_refused(tmp_path):
+    with pytest.raises(ws.InvalidInputError, match="no results store"):
+        write_report(tmp_path, tmp_path / "r.html")
+
+
+def _browser() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def _screenshot(browser: str, page, png, tmp_path) -> np.ndarray:
+    import matplotlib.image as mpimg
+
+    subprocess.run(
+        [
+            browser,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--force-device-scale-factor=1",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--window-size=1200,1400",
+            f"--screenshot={png}",
+            page.as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    return np.round(mpimg.imread(png)[..., :3] * 255).astype(int)
+
+
+def _pixels(img: np.ndarray, colour: tuple[int, int, int], tol: int) -> int:
+    return int(np.sum(np.max(np.abs(img - np.array(colour)), axis=2) <= tol))
+
+
+def test_report_renders_in_headless_chromium(report, tmp_path):
+    browser = _browser()
+    if browser is None:
+        if os.environ.get("WRENCHSPACE_REQUIRE_BROWSER"):
+            pytest.fail("WRENCHSPACE_REQUIRE_BROWSER is set but no Chromium was found")
+        pytest.skip("no Chromium (the CI script installs Debian's chromium)")
+    shot = _screenshot(browser, report, tmp_path / "page.png", tmp_path)
+    assert shot.shape == (1400, 1200, 3)
+    # the metrics and per-object tables: header rows in their background colour (two
+    # header rows of ~600 x 30 px each at least)
+    assert _pixels(shot, HEADER, 0) > 10_000
+    # the embedded curves: the orange 6dfc curves of the PR and success-vs-attempt plots
+    assert _pixels(shot, ORANGE, 20) > 500
+    # control: the same page with its images removed shows the tables and no curves, so
+    # the check above sees the figures and not something else on the page
+    bare = tmp_path / "bare.html"
+    bare.write_text(re.sub(r'src="data:image/png;base64,[^"]*"', 'src=""', report.read_text()))
+    control = _screenshot(browser, bare, tmp_path / "bare.png", tmp_path)
+    assert _pixels(control, HEADER, 0) > 10_000
+    assert _pixels(control, ORANGE, 20) == 0
+
+
+def test_cli_report_export_and_errors(report, tmp_path, capsys):
+    import json
+
+    from wrenchspace import cli
+
+    results = report.parent / "res"
+    code = cli.main(["report", str(results), "--out", str(tmp_path / "r.html"), "--json"])
+    assert code == 0 and json.loads(capsys.readouterr().out)["report"].endswith("r.html")
+    assert (tmp_path / "r.html").read_text().count("<table") == 2
+    code = cli.main(["export", str(results), str(tmp_path / "p.csv")])
+    assert code == 0 and (tmp_path / "p.csv").read_text().count("\n") == 21
+    code = cli.main(["export", str(results), str(tmp_path / "p.txt")])
+    err = capsys.readouterr().err
+    assert code == 2 and "expected a .csv or .parquet file" in err and "Traceback" not in err
+    code = cli.main(
+        [
+            "label",
+            str(report.parent / "ds"),
+            "--out",
+            str(tmp_path / "x"),
+            "--models",
+            "6dfc,bogus",
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 2 and "models: expected distinct names" in err
+
+
+def test_suction_report_draws_the_cup(tmp_path):
+    box = bundled("bracket")
+    rng = np.random.default_rng(5)
+    rows = [
+        LabelledGrasp(
+            "bracket",
+            ws.ParallelJawGrasp(p, [1.0, 0, 0]),
+            float(rng.random() < 0.5),
+            np.array([0, 0, -9.81]),
+        )
+        for p in box.mesh.sample(8, seed=5)
+    ]
+    ds = write_dataset(tmp_path / "s", {"bracket": box}, rows)
+    label_dataset(ds, tmp_path / "res", models=["pc3d", "wr"], robust=1, workers=1)
+    page = write_report(tmp_path / "res", tmp_path / "s.html", worst=1).read_text()
+    assert "suction cup" in page and re.findall(r"<td>(pc3d|wr)</td>", page) == ["pc3d", "wr"]
+    assert "Monte Carlo" not in page
