@@ -1,10 +1,11 @@
 """Throughput of dataset labelling (issue 10): 1 and 2 local workers and a 2-worker Dask
-LocalCluster.
+LocalCluster, started by the run (``--engine dask``) or already running (``--scheduler``).
 
-Run:  python benchmarks/bench_engine.py  [--grasps N] [--robust N]
+Run:  python benchmarks/bench_engine.py  [--grasps N] [--robust N] [--chunk N]
 
-Antipodal grasps on the bundled objects, robust 6DFC (N_r samples each), chunks of 50;
-grasps per second for each engine, and the peak resident memory of the main process.
+Antipodal grasps on the bundled objects, robust 6DFC (N_r samples each); grasps per second
+for each engine (wall clock of the whole ``label_dataset`` call: pool or cluster start-up,
+store and CSV included), and the peak resident memory of the main process.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grasps", type=int, default=2000)
     parser.add_argument("--robust", type=int, default=10)
+    parser.add_argument("--chunk", type=int, default=50)
     args = parser.parse_args()
     print(
         f"Python {platform.python_version()}, numpy {np.__version__}, "
@@ -40,23 +42,55 @@ def main() -> None:
     for n, o in objects.items():
         for g in antipodal_grasps(o, ws.YUMI, args.grasps // len(objects), rng=rng):
             rows.append(LabelledGrasp(n, g, 1.0, np.array([0, 0, -9.81])))
-    print("| engine | workers | grasps | seconds | grasps per second |")
-    print("|---|---:|---:|---:|---:|")
+    print(f"{len(rows)} grasps, robust 6DFC with {args.robust} samples, chunks of {args.chunk}\n")
+    print("| engine | workers | grasps | seconds | grasps per second | vs local, same workers |")
+    print("|---|---:|---:|---:|---:|---:|")
+    rate = {}
     with tempfile.TemporaryDirectory() as tmp:
         ds = write_dataset(Path(tmp) / "ds", objects, rows)
-        for engine, workers in (("local", 1), ("local", 2), ("dask", 2)):
+        runs = (
+            ("local", 1, None),
+            ("local", 2, None),
+            ("dask", 2, None),
+            ("dask", 2, "existing"),
+        )
+        for engine, workers, scheduler in runs:
+            cluster = None
+            if scheduler:
+                import dask
+                from distributed import LocalCluster
+
+                from wrenchspace.engine import LOCAL_CLUSTER_CONFIG
+
+                t0 = time.perf_counter()
+                with dask.config.set(LOCAL_CLUSTER_CONFIG):  # as an existing cluster should be
+                    cluster = LocalCluster(
+                        n_workers=workers, threads_per_worker=1, dashboard_address=None
+                    )
+                print(f"(LocalCluster start-up: {time.perf_counter() - t0:.1f} s, not timed)")
+                scheduler = cluster.scheduler_address
             start = time.perf_counter()
             label_dataset(
                 ds,
-                Path(tmp) / f"{engine}{workers}",
+                Path(tmp) / f"{engine}{workers}{bool(scheduler)}",
                 models=["6dfc"],
                 robust=args.robust,
                 engine=engine,
                 workers=workers,
-                chunk_size=50,
+                scheduler=scheduler,
+                chunk_size=args.chunk,
             )
             dt = time.perf_counter() - start
-            print(f"| {engine} | {workers} | {len(rows)} | {dt:.1f} | {len(rows) / dt:.1f} |")
+            if cluster is not None:
+                cluster.close()
+            name = engine + (" (existing cluster)" if scheduler else "")
+            rate[name, workers] = len(rows) / dt
+            ratio = rate[name, workers] / rate["local", workers]
+            print(
+                f"| {name} | {workers} | {len(rows)} | {dt:.1f} | {len(rows) / dt:.1f} "
+                f"| {ratio:.2f} |"
+            )
+    print(f"\n2 local workers / 1: {rate['local', 2] / rate['local', 1]:.2f}x")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\npeak resident memory of the main process: {peak:.0f} MB")
 

@@ -4,6 +4,7 @@ damaged, edited and foreign stores; CSV and Parquet export; suction metrics."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import sqlite3
@@ -274,3 +275,55 @@ def test_suction_metrics_are_labelled_like_predict_suction(tmp_path):
         assert _q(tmp_path / "a")[m] == _q(tmp_path / "b")[m] == list(direct[:, j])
     with pytest.raises(ws.InvalidInputError, match="models: expected distinct names"):
         label_dataset(root, tmp_path / "c", models=["6dfc", "wr"])
+
+
+PLAN_KW = {"models": ["point", "6dfc"], "candidates": 16, "robust": 2, "poses": 2, "top": 2}
+
+
+def test_plan_objects_same_on_every_engine_and_equal_to_plan_grasps(tmp_path):
+    import zlib
+
+    from wrenchspace.engine import plan_objects, read_plans
+    from wrenchspace.planning import plan_grasps
+    from wrenchspace.robust import Uncertainty
+
+    objects = [bundled("vase"), bundled("bracket")]
+    a = plan_objects(objects, tmp_path / "a", workers=1, seed=4, **PLAN_KW)
+    b = plan_objects(objects[::-1], tmp_path / "b", workers=2, seed=4, **PLAN_KW)
+    c = plan_objects(objects, tmp_path / "c", engine="dask", workers=2, seed=4, **PLAN_KW)
+    assert list(a.plans) == ["vase", "bracket"] and a.computed == 2
+    assert a.plans == c.plans and a.plans == {k: b.plans[k] for k in a.plans}
+    direct = plan_grasps(
+        objects[1],
+        ws.YUMI,
+        ["point", "6dfc"],
+        candidates=16,
+        robust=2,
+        poses=2,
+        top=2,
+        uncertainty=Uncertainty(sigma_r=0.003),
+        rng=[4, zlib.crc32(b"bracket")],
+    )
+    assert a.plans["bracket"] == json.loads(json.dumps(direct.to_dict()))
+    assert any(p["grasps"]["6dfc"] for p in a.plans["vase"]["poses"])
+    again = plan_objects(objects, tmp_path / "a", workers=1, seed=4, **PLAN_KW)
+    assert again.computed == 0 and again.skipped == 2 and again.plans == a.plans
+    assert read_plans(tmp_path / "a") == a.plans
+    with pytest.raises(ws.InvalidInputError, match="seed differ"):
+        plan_objects(objects, tmp_path / "a", workers=1, seed=5, **PLAN_KW)
+    with pytest.raises(ws.InvalidInputError, match="repeated: vase"):
+        plan_objects([objects[0], objects[0]], tmp_path / "d", **PLAN_KW)
+
+
+def test_plan_cli_several_objects(tmp_path, capsys):
+    from wrenchspace import cli
+
+    args = ["plan", "--object", "vase,mug", "--candidates", "8", "--robust", "1", "--poses", "1"]
+    code = cli.main([*args, "--out", str(tmp_path / "p"), "--workers", "2", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and list(d["plans"]) == ["vase", "mug"] and d["computed"] == 2
+    code = cli.main(args)
+    err = capsys.readouterr().err
+    assert code == 2 and "--out: several objects need a results folder" in err
+    code = cli.main(["plan", "--object", "vase,teapot", "--out", str(tmp_path / "q")])
+    assert code == 2 and "--object: expected names from" in capsys.readouterr().err

@@ -372,24 +372,25 @@ def _check_counts(args: argparse.Namespace, *names: str) -> None:
         _validate.integer(f"--{name.replace('_', '-')}", getattr(args, name), minimum=1)
 
 
-def _plan_text(plan: Any) -> str:
+def _plan_text(plan: dict[str, Any]) -> str:
+    """A plan (:meth:`~wrenchspace.planning.Plan.to_dict`) as text."""
     lines = [
-        f"{plan.object}: {len(plan.candidates)} antipodal candidates, "
-        f"{plan.settings['robust']} samples each"
+        f"{plan['object']}: {plan['candidates']} antipodal candidates, "
+        f"{plan['settings']['robust']} samples each"
     ]
-    for pose in plan.poses:
+    for pose in plan["poses"]:
         lines.append(
-            f"  pose {pose.index} (probability {pose.probability:.3f}, "
-            f"{pose.candidates} candidates clear of the table)"
+            f"  pose {pose['index']} (probability {pose['probability']:.3f}, "
+            f"{pose['candidates']} candidates clear of the table)"
         )
-        for model, grasps in pose.grasps.items():
+        for model, grasps in pose["grasps"].items():
             if not grasps:
                 lines.append(f"    {model}: no grasp holds")
             for rank, x in enumerate(grasps, 1):
-                c = np.round(1e3 * x.grasp.center, 1).tolist()
-                a = np.round(x.grasp.axis, 3).tolist()
+                c = np.round(1e3 * np.asarray(x["center"]), 1).tolist()
+                a = np.round(np.asarray(x["axis"]), 3).tolist()
                 lines.append(
-                    f"    {model} #{rank}: Q = {x.q:.2f} [{x.low:.2f}, {x.high:.2f}]  "
+                    f"    {model} #{rank}: Q = {x['q']:.2f} [{x['low']:.2f}, {x['high']:.2f}]  "
                     f"centre {c} mm  axis {a}"
                 )
     return "\n".join(lines)
@@ -430,27 +431,40 @@ def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
     return bar, task
 
 
-def _cmd_plan(args: argparse.Namespace) -> int:
-    from .bundled import bundled
-    from .grippers import YUMI, read_gripper
+def _plan_inputs(args: argparse.Namespace) -> list[Any]:
+    """The objects of ``plan``: bundled names (``--object A,B`` or ``all``) and mesh files."""
+    from .bundled import bundled, bundled_names
     from .objects import DEFAULT_MU, load_object
+
+    names = [n.strip() for n in (args.object or "").split(",") if n.strip()]
+    if names == ["all"]:
+        names = bundled_names()
+    bad = [n for n in names if n not in bundled_names()]
+    if bad:
+        raise InvalidInputError(
+            f"--object: expected names from {', '.join(bundled_names())} (or 'all'), "
+            f"got {', '.join(map(repr, bad))}"
+        )
+    if not names and not args.mesh:
+        raise InvalidInputError("MESH/--object: give mesh files or --object NAME[,NAME...]")
+    mu = DEFAULT_MU if args.mu is None else args.mu
+    return [bundled(n) for n in names] + [
+        load_object(m, scale=args.scale, mass=args.mass, mu=mu) for m in args.mesh
+    ]
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from .grippers import YUMI, read_gripper
     from .planning import plan_grasps
     from .robust import Uncertainty
 
-    if bool(args.mesh) == bool(args.object):
-        raise InvalidInputError("MESH/--object: give a mesh file or --object NAME, not both")
     _check_counts(args, "top", "poses", "robust", "candidates")
+    objects = _plan_inputs(args)
+    if len(objects) > 1 or args.out:
+        return _plan_batch(args, objects)
+    obj = objects[0]
     if args.gripper == "suction":
-        return _plan_suction(args, _load_mesh_object(args))
-    if args.mesh:
-        obj = load_object(
-            args.mesh,
-            scale=args.scale,
-            mass=args.mass,
-            mu=DEFAULT_MU if args.mu is None else args.mu,
-        )
-    else:
-        obj = bundled(args.object)
+        return _plan_suction(args, obj)
     gripper = read_gripper(args.gripper) if args.gripper else YUMI
     models = _models(args.model)
     uncertainty = Uncertainty(sigma_r=args.sigma_r)
@@ -477,9 +491,65 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(out))
     else:
-        print(_plan_text(plan))
+        print(_plan_text(plan.to_dict()))
         if args.plot:
             print(f"  figure: {out['plot']}")
+    return 0
+
+
+def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
+    """``plan`` on several objects: the engine, its store, one plan per object."""
+    from .engine import plan_objects
+    from .grippers import read_gripper
+
+    if not args.out:
+        raise InvalidInputError("--out: several objects need a results folder (--out RESULTS)")
+    if args.gripper == "suction":
+        raise InvalidInputError("--gripper suction: plans one object at a time, without --out")
+    if args.plot:
+        raise InvalidInputError("--plot: draws one object's plan, without --out")
+    quiet = args.quiet or args.json
+    bar, task = _progress(f"planning {len(objects)} objects", len(objects), quiet, "objects")
+    with bar:
+        run = plan_objects(
+            objects,
+            args.out,
+            gripper=read_gripper(args.gripper) if args.gripper else None,
+            models=_models(args.model),
+            poses=args.poses,
+            top=args.top,
+            candidates=args.candidates,
+            robust=args.robust,
+            sigma_r=args.sigma_r,
+            seed=args.seed,
+            patch=args.patch,
+            engine=args.engine,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "out": str(run.folder),
+                    "computed": run.computed,
+                    "skipped": run.skipped,
+                    "seconds": run.seconds,
+                    "engine": run.engine,
+                    "workers": run.workers,
+                    "plans": run.plans,
+                }
+            )
+        )
+    elif not args.quiet:
+        for plan in run.plans.values():
+            print(_plan_text(plan))
+        print(
+            f"planned {len(run.plans)} objects ({run.computed} computed, {run.skipped} already "
+            f"done) with {run.engine} x {run.workers} in {run.seconds:.1f} s; plans in "
+            f"{run.folder}"
+        )
     return 0
 
 
@@ -1359,12 +1429,11 @@ def _add_plan_parsers(sub: Any) -> None:
         "reliability (grasp pose perturbed by --sigma-r) in each of its most probable "
         "stable poses, suppress near-duplicates and print the best (6DFC paper, sec. V-C).",
     )
-    pl.add_argument("mesh", nargs="?", metavar="MESH", help="object mesh file")
+    pl.add_argument("mesh", nargs="*", metavar="MESH", help="object mesh file(s)")
     pl.add_argument(
         "--object",
-        choices=bundled_names(),
-        metavar="NAME",
-        help=f"a bundled object instead: {', '.join(bundled_names())}",
+        metavar="NAME[,NAME]",
+        help=f"bundled object(s): {', '.join(bundled_names())}, or all",
     )
     pl.add_argument(
         "--model",
@@ -1408,6 +1477,16 @@ def _add_plan_parsers(sub: Any) -> None:
     pl.add_argument("--seed", type=int, default=0, help="seed (sampling, perturbations, ties)")
     pl.add_argument("--plot", metavar="FILE", help="save the top grasps per pose as a figure")
     pl.add_argument("--json", action="store_true", help="print one JSON object")
+    pl.add_argument(
+        "--out",
+        metavar="RESULTS",
+        help="plan through the engine into a results folder (needed for several objects; "
+        "resumable)",
+    )
+    pl.add_argument("--engine", choices=("local", "dask"), default="local", help="with --out")
+    pl.add_argument("--workers", type=int, metavar="N", help="worker processes (all cores)")
+    pl.add_argument("--scheduler", metavar="ADDR", help="an existing Dask scheduler")
+    pl.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     pl.set_defaults(func=_cmd_plan)
 
     d = sub.add_parser(

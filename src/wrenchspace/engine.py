@@ -3,7 +3,9 @@ crashes.
 
 :func:`label_dataset` predicts the reliability of every grasp of a labelled dataset
 (:mod:`wrenchspace.evaluation`) under one or more parallel-jaw models (``point``, ``reach``,
-``mfe``, ``6dfc``) or suction metrics (``pc3d``, ``ss``, ``wr``, ``rwr``), in chunks:
+``mfe``, ``6dfc``) or suction metrics (``pc3d``, ``ss``, ``wr``, ``rwr``), in chunks;
+:func:`plan_objects` plans grasps on many objects (:func:`~wrenchspace.planning.plan_grasps`),
+one object a chunk. Both run on the same engines and store:
 
 - **Chunks** are ranges of one object's grasps (``chunk_size`` each), so a worker keeps
   working on the object whose solid and caches it has built.
@@ -14,8 +16,9 @@ crashes.
   carries only its rows and the workers need no shared file system. At most two chunks
   per worker are in flight, so memory does not grow with the dataset.
 - **Determinism**: every grasp's random stream comes from the run's seed and the grasp's
-  row (:func:`~wrenchspace.evaluation.predict`), so results are the same whatever the
-  engine, the number of workers and the chunk size.
+  row (:func:`~wrenchspace.evaluation.predict`), and every plan's from the seed and the
+  object's name, so results are the same whatever the engine, the number of workers and the
+  chunk size.
 - **Results store**: an SQLite database in WAL mode, ``RESULTS/results.sqlite``. SQLite
   because one file holds the run's parameters, the finished chunks and the results, each
   chunk is committed in one transaction (a killed run loses at most the chunks in flight),
@@ -46,10 +49,13 @@ from .errors import InvalidInputError, WrenchSpaceError
 
 __all__ = [
     "LabelResult",
+    "PlanRun",
     "ResultsStore",
     "StoredRun",
     "export_results",
     "label_dataset",
+    "plan_objects",
+    "read_plans",
     "read_results",
     "read_run",
 ]
@@ -101,6 +107,7 @@ class ResultsStore:
                                              seconds REAL, timings TEXT);
                         CREATE TABLE results (row INTEGER, model TEXT, q REAL,
                                               PRIMARY KEY (row, model));
+                        CREATE TABLE plans (item INTEGER PRIMARY KEY, object TEXT, plan TEXT);
                         """
                     )
                     self.db.execute("INSERT INTO run VALUES ('magic', ?)", (_MAGIC,))
@@ -138,7 +145,16 @@ class ResultsStore:
         rows: set[int] = set()
         for (text,) in self.db.execute("SELECT rows FROM chunks"):
             rows.update(json.loads(text))
-        models = len(self.parameters.get("models", []))
+        params = self.parameters
+        if params.get("kind") == "plan":
+            count = self.db.execute("SELECT COUNT(*) FROM plans").fetchone()[0]
+            if count != len(rows):
+                raise InvalidInputError(
+                    f"--out: {str(self.path)!r} is inconsistent: {count} plans for "
+                    f"{len(rows)} finished objects (was it edited?)"
+                )
+            return rows
+        models = len(params.get("models", []))
         count = self.db.execute("SELECT COUNT(*) FROM results").fetchone()[0]
         if count != len(rows) * models:
             raise InvalidInputError(
@@ -173,6 +189,24 @@ class ResultsStore:
                 "INSERT INTO chunks VALUES (?, ?, ?, ?)",
                 (chunk, json.dumps(list(map(int, rows))), seconds, json.dumps(timings or {})),
             )
+
+    def commit_plan(self, chunk: int, item: int, name: str, plan: dict, seconds: float) -> None:
+        """Write one object's plan and mark its chunk finished, in one transaction."""
+        with self.db:
+            self.db.execute(
+                "INSERT OR REPLACE INTO plans VALUES (?, ?, ?)", (item, name, json.dumps(plan))
+            )
+            self.db.execute(
+                "INSERT INTO chunks VALUES (?, ?, ?, ?)",
+                (chunk, json.dumps([item]), seconds, "{}"),
+            )
+
+    def plans(self) -> dict[str, dict[str, Any]]:
+        """object name -> its plan (:meth:`~wrenchspace.planning.Plan.to_dict`)."""
+        return {
+            name: json.loads(text)
+            for name, text in self.db.execute("SELECT object, plan FROM plans ORDER BY item")
+        }
 
     def results(self) -> dict[str, dict[int, float]]:
         """model -> row -> reliability."""
@@ -453,6 +487,7 @@ def label_dataset(
     ds = read_dataset(root)  # validates the dataset before any work
     n = len(ds.grasps)
     params: dict[str, Any] = {
+        "kind": "label",
         "dataset": root,
         "grasps": n,
         "gripper": "suction" if suction else "jaws",
@@ -474,9 +509,11 @@ def label_dataset(
         if progress is not None:
             progress(finished, n)
         workers = workers or os.cpu_count() or 1
+        tasks = {k: (root, rows, params) for k, rows in todo.items()}
+        plugin = (lambda: _dataset_plugin(root, ds)) if engine == "dask" else None
         runner = _run_local if engine == "local" else _run_dask
-        for k, rows, q, seconds, timings in runner(
-            root, ds, todo, params, workers, scheduler, retries
+        for k, (rows, q, seconds, timings) in runner(
+            _run_chunk, tasks, workers, scheduler, retries, plugin
         ):
             store.commit(k, rows, models, q, seconds, timings)
             finished += len(rows)
@@ -500,20 +537,20 @@ def label_dataset(
 
 
 def _run_local(
-    root: str,
-    ds: Any,
-    todo: dict[int, list[int]],
-    params: dict[str, Any],
+    fn: Callable[..., Any],
+    tasks: dict[int, tuple],
     workers: int,
     scheduler: str | None,
     retries: int,
-) -> Iterator[tuple[int, list[int], np.ndarray, float, dict[str, float]]]:
-    """Chunks on a local process pool, at most two per worker in flight; a pool broken by a
-    dead worker is rebuilt and its unfinished chunks resubmitted (``retries`` times each)."""
+    plugin: Callable[[], Any] | None = None,
+) -> Iterator[tuple[int, Any]]:
+    """``fn(*tasks[k])`` for every chunk ``k`` on a local process pool, at most two per
+    worker in flight, yielding ``(k, result)`` as they finish; a pool broken by a dead worker
+    is rebuilt and its unfinished chunks resubmitted (``retries`` times each)."""
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    queue = list(todo)  # chunk ids, in order
+    queue = list(tasks)  # chunk ids, in order
     attempts = dict.fromkeys(queue, 0)
     while queue:
         with ProcessPoolExecutor(max_workers=workers) as pool:
@@ -522,22 +559,35 @@ def _run_local(
                 while queue or running:
                     while queue and len(running) < 2 * workers:
                         k = queue.pop(0)
-                        running[pool.submit(_run_chunk, root, todo[k], params)] = k
+                        running[pool.submit(fn, *tasks[k])] = k
                     finished, _ = wait(running, return_when=FIRST_COMPLETED)
                     for fut in finished:
-                        rows, q, seconds, timings = fut.result()  # may raise BrokenProcessPool
-                        k = running.pop(fut)
-                        yield k, rows, q, seconds, timings
+                        result = fut.result()  # may raise BrokenProcessPool
+                        yield running.pop(fut), result
             except BrokenProcessPool:
                 lost = sorted(running.values())
                 for k in lost:
                     attempts[k] += 1
                     if attempts[k] > retries:
                         raise WrenchSpaceError(
-                            f"chunk {k} (rows {todo[k][0]}-{todo[k][-1]}): its worker died "
-                            f"{attempts[k]} times"
+                            f"chunk {k}: its worker died {attempts[k]} times"
                         ) from None
                 queue = lost + queue
+
+
+#: Dask settings of the LocalCluster that ``engine="dask"`` starts (give them to the workers
+#: of an existing cluster too). Dask's default ``MALLOC_TRIM_THRESHOLD_=65536`` for worker
+#: processes turns off glibc's adaptive mmap threshold, and its statistical profiler samples
+#: the task thread every 10 ms; with both, the many small arrays of the contact models and
+#: QPs made 6DFC labelling ~20 % slower than on the local pool (benchmarks/README.md). The
+#: slower ticks and monitors take a few more per cent of wake-ups off the compute thread.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 def _dataset_plugin(root: str, ds: Any) -> Any:
@@ -557,18 +607,18 @@ def _dataset_plugin(root: str, ds: Any) -> Any:
 
 
 def _run_dask(
-    root: str,
-    ds: Any,
-    todo: dict[int, list[int]],
-    params: dict[str, Any],
+    fn: Callable[..., Any],
+    tasks: dict[int, tuple],
     workers: int,
     scheduler: str | None,
     retries: int,
-) -> Iterator[tuple[int, list[int], np.ndarray, float, dict[str, float]]]:
-    """Chunks on Dask distributed (a LocalCluster, or the scheduler at ``scheduler``), at
-    most two per worker thread in flight. The dataset travels once to every worker, in a
-    worker plugin, which the scheduler also gives to workers that join or restart later.
-    Dask reruns a task whose worker died (up to its ``allowed-failures``)."""
+    plugin: Callable[[], Any] | None = None,
+) -> Iterator[tuple[int, Any]]:
+    """``fn(*tasks[k])`` for every chunk ``k`` on Dask distributed (a LocalCluster, or the
+    scheduler at ``scheduler``), at most two per worker thread in flight, yielding
+    ``(k, result)`` as they finish. ``plugin()`` is a worker plugin registered first (the
+    scheduler gives it to workers that join or restart later too). Dask reruns a task whose
+    worker died (up to its ``allowed-failures``)."""
     try:
         from distributed import Client, LocalCluster, as_completed
         from distributed.scheduler import KilledWorker
@@ -583,22 +633,29 @@ def _run_dask(
         if scheduler:
             client = Client(scheduler, timeout=30)
         else:
-            cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-            )
+            import dask
+
+            with dask.config.set(LOCAL_CLUSTER_CONFIG):
+                cluster = LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                )
             client = Client(cluster)
     except (OSError, TimeoutError) as exc:
         raise InvalidInputError(f"--scheduler: cannot connect to {scheduler!r} ({exc})") from None
     try:
         slots = 2 * max(sum(client.nthreads().values()), 1)
-        client.register_plugin(_dataset_plugin(root, ds))
-        queue = list(todo)
+        if plugin is not None:
+            client.register_plugin(plugin())
+        queue = list(tasks)
         running = as_completed(loop=client.loop)  # this client's loop, not the default one
         keys: dict[str, int] = {}
 
         def submit() -> None:
             k = queue.pop(0)
-            fut = client.submit(_run_chunk, root, todo[k], params, retries=retries, pure=False)
+            fut = client.submit(fn, *tasks[k], retries=retries, pure=False)
             keys[fut.key] = k
             running.add(fut)
 
@@ -607,14 +664,186 @@ def _run_dask(
         for fut in running:
             k = keys.pop(fut.key)
             try:
-                rows, q, seconds, timings = fut.result()
+                result = fut.result()
             except KilledWorker as exc:
                 raise WrenchSpaceError(f"chunk {k}: its workers kept dying ({exc})") from None
             fut.release()
-            yield k, rows, q, seconds, timings
+            yield k, result
             if queue:
                 submit()
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+# ---------------------------------------------------------------------- planning
+
+
+def _plan_chunk(obj: Any, gripper: Any, params: dict[str, Any]) -> tuple[dict, float]:
+    """Plan one object (runs in a worker): its plan as a dict, and seconds."""
+    import zlib
+
+    from .planning import plan_grasps
+    from .robust import Uncertainty
+
+    _limit_threads()
+    start = time.perf_counter()
+    plan = plan_grasps(
+        obj,
+        gripper,
+        list(params["models"]),
+        poses=params["poses"],
+        top=params["top"],
+        candidates=params["candidates"],
+        robust=params["robust"],
+        uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
+        rng=[params["seed"], zlib.crc32(obj.name.encode())],
+        patch_method=params["patch"],
+    )
+    return plan.to_dict(), time.perf_counter() - start
+
+
+@dataclass(frozen=True)
+class PlanRun:
+    """Answer of :func:`plan_objects`.
+
+    Attributes:
+        folder: the results folder.
+        plans: object name -> its plan (:meth:`~wrenchspace.planning.Plan.to_dict`), in the
+            order the objects were given.
+        computed: objects planned by this run.
+        skipped: objects already in the store (resumed).
+        seconds: wall-clock seconds of this run.
+        engine, workers: where it ran.
+    """
+
+    folder: Path
+    plans: dict[str, dict[str, Any]]
+    computed: int
+    skipped: int
+    seconds: float
+    engine: str
+    workers: int
+
+
+def _mesh_digest(obj: Any) -> str:
+    import hashlib
+
+    h = hashlib.sha1(np.ascontiguousarray(obj.mesh.vertices, dtype=float).tobytes())
+    h.update(np.ascontiguousarray(obj.mesh.faces, dtype=np.int64).tobytes())
+    h.update(np.array([obj.mass, *obj.com, obj.mu]).tobytes())
+    return h.hexdigest()[:16]
+
+
+def plan_objects(
+    objects: Sequence[Any],
+    out: str | Path,
+    *,
+    gripper: Any = None,
+    models: Sequence[str] = ("6dfc",),
+    poses: int = 3,
+    top: int = 3,
+    candidates: int = 200,
+    robust: int = 10,
+    sigma_r: float = 0.003,
+    seed: int = 0,
+    patch: str = "csg",
+    engine: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    retries: int = 2,
+) -> PlanRun:
+    """Plan parallel-jaw grasps on many objects (:func:`~wrenchspace.planning.plan_grasps`
+    with the same settings for each), one object a chunk, on the engines and in the store
+    of :func:`label_dataset`; plans go to ``out/results.sqlite`` (read them back with
+    :func:`read_plans`). Each object's plan is seeded by ``seed`` and the object's name, so
+    it is the same whatever the engine, the workers and the other objects.
+
+    Args:
+        objects: :class:`~wrenchspace.objects.GraspableObject` instances with distinct
+            names.
+        gripper: the :class:`~wrenchspace.grippers.ParallelJawGripper` (default YuMi-like).
+        progress: called with (objects done, objects) as plans finish.
+
+    Raises:
+        InvalidInputError: bad settings, duplicate names, a store holding another run.
+    """
+    from .grippers import YUMI
+    from .objects import GraspableObject
+
+    _validate.choice("engine", engine, ("local", "dask"))
+    _validate.choice("patch", patch, ("csg", "clip"))
+    for name, value in (("poses", poses), ("top", top), ("candidates", candidates)):
+        _validate.integer(name, value, minimum=1)
+    robust = _validate.integer("robust", robust, minimum=1)
+    retries = _validate.integer("retries", retries, minimum=0)
+    models = list(models)
+    if not models or any(m not in JAW_MODELS for m in models) or len(set(models)) < len(models):
+        raise InvalidInputError(
+            f"models: expected distinct names from {', '.join(JAW_MODELS)}, got {models}"
+        )
+    objects = list(objects)
+    if not objects or not all(isinstance(o, GraspableObject) for o in objects):
+        raise InvalidInputError("objects: expected one or more GraspableObject instances")
+    names = [o.name for o in objects]
+    if len(set(names)) < len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise InvalidInputError(f"objects: names must be distinct; repeated: {', '.join(dup)}")
+    if workers is not None:
+        workers = _validate.integer("workers", workers, minimum=1)
+    gripper = YUMI if gripper is None else gripper
+    params: dict[str, Any] = {
+        "kind": "plan",
+        "objects": [[o.name, _mesh_digest(o)] for o in objects],
+        "gripper": gripper.to_dict(),
+        "models": models,
+        "poses": int(poses),
+        "top": int(top),
+        "candidates": int(candidates),
+        "robust": robust,
+        "sigma_r": float(sigma_r),
+        "seed": int(seed),
+        "patch": patch,
+    }
+    store = ResultsStore(out)
+    start = time.perf_counter()
+    try:
+        store.check_parameters(params)
+        done = store.done_rows()
+        first = store.next_chunk()
+        todo = [i for i in range(len(objects)) if i not in done]
+        chunks = {first + j: i for j, i in enumerate(todo)}
+        finished = len(done)
+        if progress is not None:
+            progress(finished, len(objects))
+        workers = workers or os.cpu_count() or 1
+        tasks = {k: (objects[i], gripper, params) for k, i in chunks.items()}
+        runner = _run_local if engine == "local" else _run_dask
+        for k, (plan, seconds) in runner(_plan_chunk, tasks, workers, scheduler, retries):
+            store.commit_plan(k, chunks[k], names[chunks[k]], plan, seconds)
+            finished += 1
+            if progress is not None:
+                progress(finished, len(objects))
+        plans = store.plans()
+        return PlanRun(
+            Path(out),
+            plans,
+            len(todo),
+            len(done),
+            time.perf_counter() - start,
+            engine,
+            workers,
+        )
+    finally:
+        store.close()
+
+
+def read_plans(folder: str | Path) -> dict[str, dict[str, Any]]:
+    """The plans of a stored :func:`plan_objects` run, object name -> plan."""
+    store = _open_existing(folder)
+    try:
+        return store.plans()
+    finally:
+        store.close()
