@@ -327,3 +327,38 @@ def test_plan_cli_several_objects(tmp_path, capsys):
     assert code == 2 and "--out: several objects need a results folder" in err
     code = cli.main(["plan", "--object", "vase,teapot", "--out", str(tmp_path / "q")])
     assert code == 2 and "--object: expected names from" in capsys.readouterr().err
+
+
+def test_scan_runs_and_chunk_ranges(tmp_path):
+    """Chunks are ranges of consecutive rows on one object, skipping finished rows; the
+    dataset is checked in one streaming pass (expected values written out by hand)."""
+    from wrenchspace.engine import _ranges
+    from wrenchspace.evaluation import read_dataset, scan_dataset
+
+    vase, mug = bundled("vase"), bundled("mug")
+    gv = antipodal_grasps(vase, ws.YUMI, 4, rng=0)
+    gm = antipodal_grasps(mug, ws.YUMI, 2, rng=0)
+    g = np.array([0, 0, -9.81])
+    order = [("vase", gv[0]), ("vase", gv[1]), ("vase", gv[2]), ("mug", gm[0]), ("mug", gm[1])]
+    order.append(("vase", gv[3]))
+    rows = [LabelledGrasp(n, x, 1.0, g) for n, x in order]
+    root = write_dataset(tmp_path / "d", {"vase": vase, "mug": mug}, rows)
+    index = scan_dataset(root)
+    assert index.n == 6 and index.runs == [("vase", 0, 3), ("mug", 3, 5), ("vase", 5, 6)]
+    streamed = list(index.grasps())
+    read = read_dataset(root).grasps
+    assert [x.row for x in streamed] == [x.row for x in read] == [1, 2, 3, 4, 5, 6]
+    assert all(
+        np.allclose(a.grasp.center, b.grasp.center) for a, b in zip(streamed, read, strict=True)
+    )
+    done = np.array([False, True, False, False, False, False])
+    assert list(_ranges(index.runs, done, 2)) == [(0, 1), (2, 3), (3, 5), (5, 6)]
+    assert list(_ranges(index.runs, np.zeros(6, bool), 2)) == [(0, 2), (2, 3), (3, 5), (5, 6)]
+    a = label_dataset(root, tmp_path / "a", models=["point"], robust=2, workers=1, chunk_size=1)
+    b = label_dataset(root, tmp_path / "b", models=["point"], robust=2, workers=2, chunk_size=4)
+    assert a.chunks == 6 and b.chunks == 3
+    assert _q(tmp_path / "a") == _q(tmp_path / "b")
+    bad = (tmp_path / "d" / "grasps.csv").read_text().replace(",1.0,", ",1.5,", 1)
+    (tmp_path / "d" / "grasps.csv").write_text(bad)
+    with pytest.raises(ws.InvalidInputError, match=r"row 1: label: must be in \[0, 1\]"):
+        label_dataset(root, tmp_path / "c", models=["point"], robust=1)

@@ -7,14 +7,15 @@ crashes.
 :func:`plan_objects` plans grasps on many objects (:func:`~wrenchspace.planning.plan_grasps`),
 one object a chunk. Both run on the same engines and store:
 
-- **Chunks** are ranges of one object's grasps (``chunk_size`` each), so a worker keeps
-  working on the object whose solid and caches it has built.
+- **Streaming**: the dataset is checked row by row without keeping its grasps
+  (:func:`~wrenchspace.evaluation.scan_dataset`); chunks are ranges of consecutive rows on
+  one object (``chunk_size`` each), read from the CSV as they are submitted, and at most two
+  chunks per worker are in flight, so memory does not grow with the dataset.
 - **Engines**: ``"local"``, a process pool over the machine's cores (each worker limited to
   one BLAS thread), or ``"dask"``, Dask distributed: a ``LocalCluster`` or an existing
-  scheduler by address. Local workers read the dataset once and keep it; on Dask the
-  dataset (meshes, gripper) goes to every worker once, in a worker plugin, so a task
-  carries only its rows and the workers need no shared file system. At most two chunks
-  per worker are in flight, so memory does not grow with the dataset.
+  scheduler by address. The objects (meshes) and the gripper go to every worker once (the
+  local pool's initializer, a Dask worker plugin); a task carries only its grasps, so the
+  workers need no shared file system.
 - **Determinism**: every grasp's random stream comes from the run's seed and the grasp's
   row (:func:`~wrenchspace.evaluation.predict`), and every plan's from the seed and the
   object's name, so results are the same whatever the engine, the number of workers and the
@@ -33,11 +34,12 @@ one object a chunk. Both run on the same engines and store:
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import sqlite3
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -60,7 +62,7 @@ __all__ = [
     "read_run",
 ]
 
-_MAGIC = "wrenchspace-results-2"
+_MAGIC = "wrenchspace-results-3"
 _STORE = "results.sqlite"
 #: Files a results folder may hold besides the store.
 _OWN = {_STORE, _STORE + "-wal", _STORE + "-shm", "predictions.csv"}
@@ -103,8 +105,8 @@ class ResultsStore:
                     self.db.executescript(
                         """
                         CREATE TABLE run (key TEXT PRIMARY KEY, value TEXT);
-                        CREATE TABLE chunks (chunk INTEGER PRIMARY KEY, rows TEXT,
-                                             seconds REAL, timings TEXT);
+                        CREATE TABLE chunks (chunk INTEGER PRIMARY KEY, start INTEGER,
+                                             stop INTEGER, seconds REAL, timings TEXT);
                         CREATE TABLE results (row INTEGER, model TEXT, q REAL,
                                               PRIMARY KEY (row, model));
                         CREATE TABLE plans (item INTEGER PRIMARY KEY, object TEXT, plan TEXT);
@@ -139,29 +141,28 @@ class ResultsStore:
                 f"({', '.join(diff)} differ); use another folder or the same parameters"
             )
 
-    def done_rows(self) -> set[int]:
-        """The grasps (dataset indices) of the finished chunks; checks that the results
-        table holds exactly their results."""
-        rows: set[int] = set()
-        for (text,) in self.db.execute("SELECT rows FROM chunks"):
-            rows.update(json.loads(text))
+    def done_mask(self, n: int) -> np.ndarray:
+        """``(n,)`` which rows (items) the finished chunks hold; checks that the results
+        (or plans) table holds exactly their results."""
+        done = np.zeros(n, dtype=bool)
+        total = 0
+        for start, stop in self.db.execute("SELECT start, stop FROM chunks"):
+            done[start:stop] = True
+            total += stop - start
         params = self.parameters
         if params.get("kind") == "plan":
             count = self.db.execute("SELECT COUNT(*) FROM plans").fetchone()[0]
-            if count != len(rows):
-                raise InvalidInputError(
-                    f"--out: {str(self.path)!r} is inconsistent: {count} plans for "
-                    f"{len(rows)} finished objects (was it edited?)"
-                )
-            return rows
-        models = len(params.get("models", []))
-        count = self.db.execute("SELECT COUNT(*) FROM results").fetchone()[0]
-        if count != len(rows) * models:
+            expected, what = total, f"{count} plans for {total} finished objects"
+        else:
+            models = len(params.get("models", []))
+            count = self.db.execute("SELECT COUNT(*) FROM results").fetchone()[0]
+            expected = total * models
+            what = f"{count} results for {total} finished grasps x {models} models"
+        if count != expected or int(done.sum()) != total:
             raise InvalidInputError(
-                f"--out: {str(self.path)!r} is inconsistent: {count} results for "
-                f"{len(rows)} finished grasps x {models} models (was it edited?)"
+                f"--out: {str(self.path)!r} is inconsistent: {what} (was it edited?)"
             )
-        return rows
+        return done
 
     def next_chunk(self) -> int:
         return int(self.db.execute("SELECT COALESCE(MAX(chunk) + 1, 0) FROM chunks").fetchone()[0])
@@ -169,25 +170,26 @@ class ResultsStore:
     def commit(
         self,
         chunk: int,
-        rows: Sequence[int],
+        start: int,
         names: Sequence[str],
         q: np.ndarray,
         seconds: float,
         timings: dict[str, float] | None = None,
     ) -> None:
-        """Write one chunk's results and mark it finished, in one transaction."""
+        """Write one chunk's results (rows ``start ...``, ``q`` one row each) and mark it
+        finished, in one transaction."""
         with self.db:
             self.db.executemany(
                 "INSERT OR REPLACE INTO results VALUES (?, ?, ?)",
                 [
-                    (int(r), m, float(q[i, j]))
-                    for i, r in enumerate(rows)
+                    (start + i, m, float(q[i, j]))
+                    for i in range(len(q))
                     for j, m in enumerate(names)
                 ],
             )
             self.db.execute(
-                "INSERT INTO chunks VALUES (?, ?, ?, ?)",
-                (chunk, json.dumps(list(map(int, rows))), seconds, json.dumps(timings or {})),
+                "INSERT INTO chunks VALUES (?, ?, ?, ?, ?)",
+                (chunk, start, start + len(q), seconds, json.dumps(timings or {})),
             )
 
     def commit_plan(self, chunk: int, item: int, name: str, plan: dict, seconds: float) -> None:
@@ -197,8 +199,7 @@ class ResultsStore:
                 "INSERT OR REPLACE INTO plans VALUES (?, ?, ?)", (item, name, json.dumps(plan))
             )
             self.db.execute(
-                "INSERT INTO chunks VALUES (?, ?, ?, ?)",
-                (chunk, json.dumps([item]), seconds, "{}"),
+                "INSERT INTO chunks VALUES (?, ?, ?, ?, ?)", (chunk, item, item + 1, seconds, "{}")
             )
 
     def plans(self) -> dict[str, dict[str, Any]]:
@@ -215,13 +216,29 @@ class ResultsStore:
             out.setdefault(model, {})[row] = q
         return out
 
+    def iter_results(self, names: Sequence[str]) -> Iterator[tuple[int, list[float]]]:
+        """``(row, [q per model])`` in row order, for the rows with results."""
+        index = {m: j for j, m in enumerate(names)}
+        cursor = self.db.execute("SELECT row, model, q FROM results ORDER BY row")
+        row, values = -1, [float("nan")] * len(names)
+        for r, m, q in cursor:
+            if r != row:
+                if row >= 0:
+                    yield row, values
+                row, values = r, [float("nan")] * len(names)
+            if m in index:
+                values[index[m]] = q
+        if row >= 0:
+            yield row, values
+
     def timings(self) -> dict[str, float]:
         """Worker seconds summed over the finished chunks: ``"total"``, ``"patch"`` (shared
         by the parallel-jaw models) and one entry per model; and ``"grasps"``."""
         out = {"total": 0.0, "grasps": 0.0}
-        for rows, seconds, text in self.db.execute("SELECT rows, seconds, timings FROM chunks"):
+        query = "SELECT stop - start, seconds, timings FROM chunks"
+        for count, seconds, text in self.db.execute(query):
             out["total"] += seconds
-            out["grasps"] += len(json.loads(rows))
+            out["grasps"] += count
             for k, v in json.loads(text or "{}").items():
                 out[k] = out.get(k, 0.0) + v
         return out
@@ -274,53 +291,95 @@ def _open_existing(folder: str | Path) -> ResultsStore:
     return ResultsStore(folder)
 
 
+def _prediction_rows(
+    store: ResultsStore, index: Any, names: Sequence[str]
+) -> Iterator[tuple[Any, list[float]]]:
+    """``(grasp, [q per model])`` for every grasp of the dataset, in order (``nan`` where
+    there is no result yet), streamed from the CSV and the store together."""
+    results = store.iter_results(names)
+    pending = next(results, None)
+    for i, lg in enumerate(index.grasps()):
+        if pending is not None and pending[0] == i:
+            yield lg, pending[1]
+            pending = next(results, None)
+        else:
+            yield lg, [float("nan")] * len(names)
+
+
+def _write_csv(path: Path, rows: Iterator[tuple[Any, list[float]]], names: Sequence[str]):
+    import csv
+
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["row", "object", "label", *(f"q_{n}" for n in names)])
+        for lg, q in rows:
+            w.writerow([lg.row, lg.object, lg.label, *(f"{v:.6g}" for v in q)])
+
+
+def _write_parquet(
+    path: Path,
+    rows: Iterator[tuple[Any, list[float]]],
+    names: Sequence[str],
+    meta: dict[str, Any],
+    batch: int = 100_000,
+) -> None:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        from .errors import MissingDependencyError
+
+        raise MissingDependencyError(
+            "Parquet export needs pyarrow: pip install 'wrenchspace[parquet]'"
+        ) from None
+    fields = [("row", pa.int64()), ("object", pa.string()), ("label", pa.float64())]
+    schema = pa.schema(fields + [(f"q_{m}", pa.float64()) for m in names]).with_metadata(
+        {"wrenchspace": json.dumps(meta)}
+    )
+    with pq.ParquetWriter(path, schema) as writer:
+        while True:
+            part = list(itertools.islice(rows, batch))
+            if not part:
+                break
+            q = np.array([v for _, v in part], dtype=float).reshape(len(part), len(names))
+            columns = [
+                pa.array([lg.row for lg, _ in part], pa.int64()),
+                pa.array([lg.object for lg, _ in part], pa.string()),
+                pa.array([lg.label for lg, _ in part], pa.float64()),
+            ] + [
+                pa.array(q[:, j], pa.float64(), mask=np.isnan(q[:, j])) for j in range(len(names))
+            ]
+            writer.write_table(pa.Table.from_arrays(columns, schema=schema))
+
+
 def export_results(folder: str | Path, path: str | Path) -> Path:
-    """Write a stored run's predictions, one row per grasp (``row, object, label`` and
-    ``q_<model>`` per model), as CSV or, for a ``.parquet`` path, Parquet (needs pyarrow:
-    extra ``parquet``). Grasps not yet labelled have ``nan`` (CSV) or null (Parquet) values."""
-    from .evaluation import read_dataset
+    """Write a stored labelling run's predictions, one row per grasp (``row, object,
+    label`` and ``q_<model>`` per model), as CSV or, for a ``.parquet`` path, Parquet
+    (needs pyarrow: extra ``parquet``), streamed. Grasps not yet labelled have ``nan`` (CSV)
+    or null (Parquet) values."""
+    from .evaluation import scan_dataset
 
     path = Path(path)
     fmt = path.suffix.lower()
     if fmt not in (".csv", ".parquet"):
         raise InvalidInputError(f"export: expected a .csv or .parquet file, got {str(path)!r}")
-    params, stored = read_results(folder)
-    if "dataset" not in params:
-        raise InvalidInputError(f"RESULTS: {str(folder)!r} holds no run")
-    ds = read_dataset(params["dataset"])
-    names = params["models"]
-    q = np.full((len(ds.grasps), len(names)), np.nan)
-    for j, m in enumerate(names):
-        for i, v in stored.get(m, {}).items():
-            q[i, j] = v
+    store = _open_existing(folder)
     try:
-        if fmt == ".csv":
-            from .evaluation import write_predictions
-
-            write_predictions(path, ds, names, q)
-            return path
+        params = store.parameters
+        if params.get("kind") != "label":
+            raise InvalidInputError(f"RESULTS: {str(folder)!r} holds no labelling run")
+        names = params["models"]
+        index = scan_dataset(params["dataset"])
+        rows = _prediction_rows(store, index, names)
         try:
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-        except ImportError:
-            from .errors import MissingDependencyError
-
-            raise MissingDependencyError(
-                "Parquet export needs pyarrow: pip install 'wrenchspace[parquet]'"
-            ) from None
-        columns = {
-            "row": pa.array([g.row for g in ds.grasps], pa.int64()),
-            "object": pa.array([g.object for g in ds.grasps], pa.string()),
-            "label": pa.array(ds.labels, pa.float64()),
-        }
-        for j, m in enumerate(names):
-            columns[f"q_{m}"] = pa.array(q[:, j], pa.float64(), mask=np.isnan(q[:, j]))
-        table = pa.table(columns).replace_schema_metadata(
-            {"wrenchspace": json.dumps({"version": __version__, "params": params})}
-        )
-        pq.write_table(table, path)
-    except OSError as exc:
-        raise InvalidInputError(f"export: cannot write {str(path)!r} ({exc})") from None
+            if fmt == ".csv":
+                _write_csv(path, rows, names)
+            else:
+                _write_parquet(path, rows, names, {"version": __version__, "params": params})
+        except OSError as exc:
+            raise InvalidInputError(f"export: cannot write {str(path)!r} ({exc})") from None
+    finally:
+        store.close()
     return path
 
 
@@ -336,28 +395,25 @@ def _limit_threads() -> None:
         pass
 
 
-def _load(source: str) -> Any:
-    """The dataset: read once per worker process from its path (or put in the cache by the
-    Dask worker plugin)."""
-    from .evaluation import read_dataset
-
-    ds = _WORKER_CACHE.get(source)
-    if ds is None:
-        ds = _WORKER_CACHE[source] = read_dataset(source)
-    return ds
+def _init_worker(key: str, shared: Any) -> None:
+    """Keep a run's shared data (gripper and objects) in the worker process."""
+    _WORKER_CACHE[key] = shared
 
 
 def _run_chunk(
-    source: str, rows: list[int], params: dict[str, Any]
-) -> tuple[list[int], np.ndarray, float, dict[str, float]]:
-    """Predict one chunk of rows (runs in a worker): rows, ``(len(rows), n_models)``
+    key: str, start: int, grasps: list[Any], params: dict[str, Any]
+) -> tuple[int, np.ndarray, float, dict[str, float]]:
+    """Predict one chunk (runs in a worker): its first row, ``(len(grasps), n_models)``
     reliabilities, seconds, and seconds per part."""
     from .evaluation import Dataset, predict, predict_suction
 
     _limit_threads()
-    start = time.perf_counter()
-    ds = _load(source)
-    sub = Dataset(ds.root, ds.gripper, ds.objects, [ds.grasps[i] for i in rows])
+    begin = time.perf_counter()
+    try:
+        root, gripper, objects = _WORKER_CACHE[key]
+    except KeyError:
+        raise WrenchSpaceError(f"worker has no data for run {key!r}") from None
+    sub = Dataset(root, gripper, objects, grasps)
     timings: dict[str, float] = {}
     if params["gripper"] == "suction":
         from .grippers import SuctionCup
@@ -385,7 +441,7 @@ def _run_chunk(
             patch_method=params["patch"],
             timings=timings,
         )
-    return rows, q, time.perf_counter() - start, timings
+    return start, q, time.perf_counter() - begin, timings
 
 
 @dataclass(frozen=True)
@@ -416,16 +472,30 @@ class LabelResult:
         return self.computed / max(self.seconds, 1e-9)
 
 
-def _chunks(ds: Any, todo: Sequence[int], size: int, first: int) -> dict[int, list[int]]:
-    """Ranges of at most ``size`` grasps of one object each, numbered from ``first``."""
-    by_object: dict[str, list[int]] = {}
-    for i in todo:
-        by_object.setdefault(ds.grasps[i].object, []).append(i)
-    out: dict[int, list[int]] = {}
-    for rows in by_object.values():
-        for a in range(0, len(rows), size):
-            out[first + len(out)] = rows[a : a + size]
-    return out
+def _ranges(runs: Sequence[tuple[str, int, int]], done: np.ndarray, size: int):
+    """``(start, stop)`` ranges of at most ``size`` rows not yet done, each within one run of
+    rows on one object, in file order."""
+    for _, a, b in runs:
+        todo = np.flatnonzero(~done[a:b]) + a
+        if len(todo) == 0:
+            continue
+        breaks = np.flatnonzero(np.diff(todo) != 1) + 1
+        for seg in np.split(todo, breaks):
+            for i in range(0, len(seg), size):
+                yield int(seg[i]), int(seg[min(i + size, len(seg)) - 1]) + 1
+
+
+def _label_tasks(
+    index: Any, ranges: Iterable[tuple[int, int]], first: int, key: str, params: dict
+) -> Iterator[tuple[int, tuple]]:
+    """The chunks' tasks, their grasps read from the CSV in one pass as they are needed."""
+    grasps = index.grasps()
+    pos = 0
+    for k, (a, b) in enumerate(ranges, first):
+        if a > pos:
+            next(itertools.islice(grasps, a - pos - 1, None), None)  # skip finished rows
+        yield k, (key, a, list(itertools.islice(grasps, b - a)), params)
+        pos = b
 
 
 def label_dataset(
@@ -464,7 +534,7 @@ def label_dataset(
             run, or a results folder that is not a wrenchspace store.
         WrenchSpaceError: a chunk failed ``retries`` times.
     """
-    from .evaluation import read_dataset, write_predictions
+    from .evaluation import scan_dataset
     from .grippers import BELLOWS_20MM
     from .suction import METRICS
 
@@ -484,8 +554,8 @@ def label_dataset(
     if workers is not None:
         workers = _validate.integer("workers", workers, minimum=1)
     root = str(Path(dataset).resolve())
-    ds = read_dataset(root)  # validates the dataset before any work
-    n = len(ds.grasps)
+    index = scan_dataset(root)  # checks every row before any work, keeping none
+    n = index.n
     params: dict[str, Any] = {
         "kind": "label",
         "dataset": root,
@@ -503,31 +573,36 @@ def label_dataset(
     start = time.perf_counter()
     try:
         store.check_parameters(params)
-        done = store.done_rows()
-        todo = _chunks(ds, [i for i in range(n) if i not in done], chunk_size, store.next_chunk())
-        finished = len(done)
+        done = store.done_mask(n)
+        skipped = int(done.sum())
+        ranges = list(_ranges(index.runs, done, chunk_size))
+        finished = skipped
         if progress is not None:
             progress(finished, n)
         workers = workers or os.cpu_count() or 1
-        tasks = {k: (root, rows, params) for k, rows in todo.items()}
-        plugin = (lambda: _dataset_plugin(root, ds)) if engine == "dask" else None
+        key = f"{root}#{os.getpid()}-{time.time_ns()}"
+        tasks = _label_tasks(index, ranges, store.next_chunk(), key, params)
+        shared = (key, (index.root, index.gripper, index.objects))
         runner = _run_local if engine == "local" else _run_dask
-        for k, (rows, q, seconds, timings) in runner(
-            _run_chunk, tasks, workers, scheduler, retries, plugin
+        for k, (first_row, q, seconds, timings) in runner(
+            _run_chunk, tasks, workers, scheduler, retries, shared
         ):
-            store.commit(k, rows, models, q, seconds, timings)
-            finished += len(rows)
+            store.commit(k, first_row, models, q, seconds, timings)
+            finished += len(q)
             if progress is not None:
                 progress(finished, n)
-        results = store.results()
-        scores = np.array([[results[m][i] for m in models] for i in range(n)])
-        write_predictions(Path(out) / "predictions.csv", ds, models, scores)
+        try:
+            _write_csv(
+                Path(out) / "predictions.csv", _prediction_rows(store, index, models), models
+            )
+        except OSError as exc:
+            raise InvalidInputError(f"--out: cannot write predictions.csv ({exc})") from None
         return LabelResult(
             Path(out),
             n,
-            n - len(done),
-            len(done),
-            len(todo),
+            n - skipped,
+            skipped,
+            len(ranges),
             time.perf_counter() - start,
             engine,
             workers,
@@ -538,41 +613,53 @@ def label_dataset(
 
 def _run_local(
     fn: Callable[..., Any],
-    tasks: dict[int, tuple],
+    tasks: Iterable[tuple[int, tuple]],
     workers: int,
     scheduler: str | None,
     retries: int,
-    plugin: Callable[[], Any] | None = None,
+    shared: tuple[str, Any] | None = None,
 ) -> Iterator[tuple[int, Any]]:
-    """``fn(*tasks[k])`` for every chunk ``k`` on a local process pool, at most two per
-    worker in flight, yielding ``(k, result)`` as they finish; a pool broken by a dead worker
-    is rebuilt and its unfinished chunks resubmitted (``retries`` times each)."""
+    """``fn(*args)`` for every ``(k, args)`` of ``tasks`` (consumed lazily) on a local
+    process pool, at most two per worker in flight, yielding ``(k, result)`` as they finish.
+    ``shared = (key, data)`` goes to each worker process once, at its start. A pool broken by
+    a dead worker is rebuilt and its unfinished chunks resubmitted (``retries`` times each).
+    """
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    queue = list(tasks)  # chunk ids, in order
-    attempts = dict.fromkeys(queue, 0)
-    while queue:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            running: dict[Any, int] = {}
+    source = iter(tasks)
+    retry: list[tuple[int, tuple]] = []
+    attempts: dict[int, int] = {}
+    init = {"initializer": _init_worker, "initargs": shared} if shared else {}
+    exhausted = False
+    while True:
+        with ProcessPoolExecutor(max_workers=workers, **init) as pool:
+            running: dict[Any, tuple[int, tuple]] = {}
             try:
-                while queue or running:
-                    while queue and len(running) < 2 * workers:
-                        k = queue.pop(0)
-                        running[pool.submit(fn, *tasks[k])] = k
+                while True:
+                    while len(running) < 2 * workers:
+                        task = retry.pop(0) if retry else None
+                        if task is None and not exhausted:
+                            task = next(source, None)
+                            exhausted = task is None
+                        if task is None:
+                            break
+                        running[pool.submit(fn, *task[1])] = task
+                    if not running:
+                        return
                     finished, _ = wait(running, return_when=FIRST_COMPLETED)
                     for fut in finished:
                         result = fut.result()  # may raise BrokenProcessPool
-                        yield running.pop(fut), result
+                        yield running.pop(fut)[0], result
             except BrokenProcessPool:
-                lost = sorted(running.values())
-                for k in lost:
-                    attempts[k] += 1
+                lost = sorted(running.values(), key=lambda t: t[0])
+                for k, _ in lost:
+                    attempts[k] = attempts.get(k, 0) + 1
                     if attempts[k] > retries:
                         raise WrenchSpaceError(
                             f"chunk {k}: its worker died {attempts[k]} times"
                         ) from None
-                queue = lost + queue
+                retry = lost + retry
 
 
 #: Dask settings of the LocalCluster that ``engine="dask"`` starts (give them to the workers
@@ -590,35 +677,44 @@ LOCAL_CLUSTER_CONFIG = {
 }
 
 
-def _dataset_plugin(root: str, ds: Any) -> Any:
-    """A Dask worker plugin that puts the dataset in the worker's cache under ``root``."""
+def _shared_plugin(key: str, data: Any) -> Any:
+    """A Dask worker plugin that keeps a run's shared data in the worker's cache (set up on
+    every worker, including those that join or restart later; removed at the end)."""
     from distributed import WorkerPlugin
 
-    class DatasetPlugin(WorkerPlugin):
-        name = f"wrenchspace-dataset-{root}"
+    class SharedData(WorkerPlugin):
+        name = f"wrenchspace-{key}"
 
-        def __init__(self, key: str, dataset: Any) -> None:
-            self.key, self.dataset = key, dataset
+        def __init__(self) -> None:
+            self.key, self.data = key, data
 
+        # The class travels by value (cloudpickle), so it reaches the cache via the module.
         def setup(self, worker: Any) -> None:
-            _WORKER_CACHE[self.key] = self.dataset
+            from wrenchspace import engine
 
-    return DatasetPlugin(root, ds)
+            engine._WORKER_CACHE[self.key] = self.data
+
+        def teardown(self, worker: Any) -> None:
+            from wrenchspace import engine
+
+            engine._WORKER_CACHE.pop(self.key, None)
+
+    return SharedData()
 
 
 def _run_dask(
     fn: Callable[..., Any],
-    tasks: dict[int, tuple],
+    tasks: Iterable[tuple[int, tuple]],
     workers: int,
     scheduler: str | None,
     retries: int,
-    plugin: Callable[[], Any] | None = None,
+    shared: tuple[str, Any] | None = None,
 ) -> Iterator[tuple[int, Any]]:
-    """``fn(*tasks[k])`` for every chunk ``k`` on Dask distributed (a LocalCluster, or the
-    scheduler at ``scheduler``), at most two per worker thread in flight, yielding
-    ``(k, result)`` as they finish. ``plugin()`` is a worker plugin registered first (the
-    scheduler gives it to workers that join or restart later too). Dask reruns a task whose
-    worker died (up to its ``allowed-failures``)."""
+    """``fn(*args)`` for every ``(k, args)`` of ``tasks`` (consumed lazily) on Dask
+    distributed (a LocalCluster, or the scheduler at ``scheduler``), at most two per worker
+    thread in flight, yielding ``(k, result)`` as they finish. ``shared = (key, data)`` goes
+    to every worker once, in a worker plugin. Dask reruns a task whose worker died (up to
+    its ``allowed-failures``)."""
     try:
         from distributed import Client, LocalCluster, as_completed
         from distributed.scheduler import KilledWorker
@@ -647,20 +743,26 @@ def _run_dask(
         raise InvalidInputError(f"--scheduler: cannot connect to {scheduler!r} ({exc})") from None
     try:
         slots = 2 * max(sum(client.nthreads().values()), 1)
-        if plugin is not None:
-            client.register_plugin(plugin())
-        queue = list(tasks)
+        plugin = None
+        if shared is not None:
+            plugin = _shared_plugin(*shared)
+            client.register_plugin(plugin)
+        source = iter(tasks)
         running = as_completed(loop=client.loop)  # this client's loop, not the default one
         keys: dict[str, int] = {}
 
-        def submit() -> None:
-            k = queue.pop(0)
-            fut = client.submit(fn, *tasks[k], retries=retries, pure=False)
-            keys[fut.key] = k
+        def submit() -> bool:
+            task = next(source, None)
+            if task is None:
+                return False
+            fut = client.submit(fn, *task[1], retries=retries, pure=False)
+            keys[fut.key] = task[0]
             running.add(fut)
+            return True
 
-        for _ in range(min(slots, len(queue))):
-            submit()
+        for _ in range(slots):
+            if not submit():
+                break
         for fut in running:
             k = keys.pop(fut.key)
             try:
@@ -669,8 +771,9 @@ def _run_dask(
                 raise WrenchSpaceError(f"chunk {k}: its workers kept dying ({exc})") from None
             fut.release()
             yield k, result
-            if queue:
-                submit()
+            submit()
+        if plugin is not None:
+            client.unregister_worker_plugin(plugin.name)
     finally:
         client.close()
         if cluster is not None:
@@ -811,15 +914,15 @@ def plan_objects(
     start = time.perf_counter()
     try:
         store.check_parameters(params)
-        done = store.done_rows()
+        done = store.done_mask(len(objects))
         first = store.next_chunk()
-        todo = [i for i in range(len(objects)) if i not in done]
+        todo = [i for i in range(len(objects)) if not done[i]]
         chunks = {first + j: i for j, i in enumerate(todo)}
-        finished = len(done)
+        finished = int(done.sum())
         if progress is not None:
             progress(finished, len(objects))
         workers = workers or os.cpu_count() or 1
-        tasks = {k: (objects[i], gripper, params) for k, i in chunks.items()}
+        tasks = ((k, (objects[i], gripper, params)) for k, i in chunks.items())
         runner = _run_local if engine == "local" else _run_dask
         for k, (plan, seconds) in runner(_plan_chunk, tasks, workers, scheduler, retries):
             store.commit_plan(k, chunks[k], names[chunks[k]], plan, seconds)
@@ -831,7 +934,7 @@ def plan_objects(
             Path(out),
             plans,
             len(todo),
-            len(done),
+            finished - len(todo),
             time.perf_counter() - start,
             engine,
             workers,

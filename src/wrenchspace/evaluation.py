@@ -45,7 +45,8 @@ from __future__ import annotations
 import csv
 import itertools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -61,6 +62,7 @@ from .objects import DEFAULT_MU, GraspableObject, load_object
 __all__ = [
     "AR_THRESHOLDS",
     "Dataset",
+    "DatasetIndex",
     "LabelledGrasp",
     "average_recall",
     "cross_validate",
@@ -68,6 +70,7 @@ __all__ = [
     "predict",
     "predict_suction",
     "read_dataset",
+    "scan_dataset",
     "write_dataset",
     "write_predictions",
 ]
@@ -185,18 +188,13 @@ def _find_mesh(root: Path, name: str) -> Path:
     )
 
 
-def read_dataset(path: str | Path) -> Dataset:
-    """Read a dataset directory (format in the module docstring).
-
-    Raises:
-        InvalidInputError: a missing file or column, an unknown object, a bad value (the
-            message names the row and the column), or a mesh that does not load.
-    """
-    root = Path(path)
+@contextmanager
+def _csv_rows(root: Path) -> Iterator[tuple[Path, Iterator[tuple[int, dict[str, str]]]]]:
+    """The CSV's path and its rows ``(number, row)``, numbered from 1, after the column
+    checks; read as they are consumed."""
     csv_path = root / "grasps.csv"
     if not csv_path.is_file():
         raise InvalidInputError(f"DATASET: no grasps.csv in {str(root)!r}")
-    gripper = read_gripper(root / "gripper.json") if (root / "gripper.json").is_file() else YUMI
     with csv_path.open(newline="") as f:
         reader = csv.DictReader(f)
         columns = [c.strip() for c in (reader.fieldnames or [])]
@@ -209,20 +207,59 @@ def read_dataset(path: str | Path) -> Dataset:
                 f"{csv_path}: unknown column(s) {', '.join(unknown)}; known: "
                 f"{', '.join(REQUIRED + OPTIONAL)}"
             )
-        rows = [{k.strip(): v for k, v in r.items() if k is not None} for r in reader]
-    if not rows:
-        raise InvalidInputError(f"{csv_path}: no grasps")
-    scales: dict[str, float] = {}
-    for i, r in enumerate(rows, 1):
-        name = (r.get("object") or "").strip()
-        if not name:
-            raise InvalidInputError(f"{csv_path} row {i}: object: missing value")
-        s = _number(r, "scale", f"{csv_path} row {i}", 1.0)
-        if scales.setdefault(name, s) != s:
-            raise InvalidInputError(
-                f"{csv_path} row {i}: scale: object {name!r} has scale {scales[name]} in an "
-                f"earlier row, {s} here"
-            )
+        yield (
+            csv_path,
+            (
+                (i, {k.strip(): v for k, v in r.items() if k is not None})
+                for i, r in enumerate(reader, 1)
+            ),
+        )
+
+
+def _row_scale(r: dict[str, str], where: str, scales: dict[str, float]) -> str:
+    """Check a row's object and scale against the earlier rows'; its object's name."""
+    name = (r.get("object") or "").strip()
+    if not name:
+        raise InvalidInputError(f"{where}: object: missing value")
+    s = _number(r, "scale", where, 1.0)
+    if scales.setdefault(name, s) != s:
+        raise InvalidInputError(
+            f"{where}: scale: object {name!r} has scale {scales[name]} in an earlier row, {s} here"
+        )
+    return name
+
+
+def _parse_row(r: dict[str, str], i: int, where: str, scale: float) -> LabelledGrasp:
+    """One CSV row as a labelled grasp (the message of a bad value names row and column)."""
+    name = r["object"].strip()
+    try:
+        center = _vector(r, "center", where) * scale
+        g = _vector(r, "gravity", where, np.array([0.0, 0.0, -1.0]))
+        if not np.linalg.norm(g) > 0:
+            raise InvalidInputError(f"{where}: gravity_x/y/z: must not be zero")
+        label = _number(r, "label", where)
+        if not 0.0 <= label <= 1.0:
+            raise InvalidInputError(f"{where}: label: must be in [0, 1], got {label}")
+        approach = _vector(r, "approach", where)
+        grasp = ParallelJawGrasp(center, _vector(r, "axis", where), approach)
+        return LabelledGrasp(
+            object=name,
+            grasp=grasp,
+            label=label,
+            gravity=STANDARD_GRAVITY * g / np.linalg.norm(g),
+            force=_number(r, "force", where, None),
+            mu=_number(r, "mu", where, None),
+            mass=_number(r, "mass", where, None),
+            com=_vector(r, "com", where),
+            row=i,
+            approach=approach,
+        )
+    except InvalidInputError as exc:
+        msg = str(exc)
+        raise InvalidInputError(msg if msg.startswith(where) else f"{where}: {msg}") from None
+
+
+def _load_objects(root: Path, scales: dict[str, float]) -> dict[str, GraspableObject]:
     objects = {}
     for name, scale in scales.items():
         mesh = _find_mesh(root, name)
@@ -230,39 +267,87 @@ def read_dataset(path: str | Path) -> Dataset:
             objects[name] = load_object(mesh, scale=scale, mu=DEFAULT_MU)
         except WrenchSpaceError as exc:
             raise InvalidInputError(f"{mesh}: {exc}") from None
-    grasps = []
-    for i, r in enumerate(rows, 1):
-        where = f"{csv_path} row {i}"
-        name = r["object"].strip()
-        scale = scales[name]
-        try:
-            center = _vector(r, "center", where) * scale
-            g = _vector(r, "gravity", where, np.array([0.0, 0.0, -1.0]))
-            if not np.linalg.norm(g) > 0:
-                raise InvalidInputError(f"{where}: gravity_x/y/z: must not be zero")
-            label = _number(r, "label", where)
-            if not 0.0 <= label <= 1.0:
-                raise InvalidInputError(f"{where}: label: must be in [0, 1], got {label}")
-            approach = _vector(r, "approach", where)
-            grasp = ParallelJawGrasp(center, _vector(r, "axis", where), approach)
-            grasps.append(
-                LabelledGrasp(
-                    object=name,
-                    grasp=grasp,
-                    label=label,
-                    gravity=STANDARD_GRAVITY * g / np.linalg.norm(g),
-                    force=_number(r, "force", where, None),
-                    mu=_number(r, "mu", where, None),
-                    mass=_number(r, "mass", where, None),
-                    com=_vector(r, "com", where),
-                    row=i,
-                    approach=approach,
-                )
-            )
-        except InvalidInputError as exc:
-            msg = str(exc)
-            raise InvalidInputError(msg if msg.startswith(where) else f"{where}: {msg}") from None
+    return objects
+
+
+def _gripper(root: Path) -> ParallelJawGripper:
+    return read_gripper(root / "gripper.json") if (root / "gripper.json").is_file() else YUMI
+
+
+def read_dataset(path: str | Path) -> Dataset:
+    """Read a dataset directory (format in the module docstring).
+
+    Raises:
+        InvalidInputError: a missing file or column, an unknown object, a bad value (the
+            message names the row and the column), or a mesh that does not load.
+    """
+    root = Path(path)
+    gripper = _gripper(root)
+    with _csv_rows(root) as (csv_path, reader):
+        rows = list(reader)
+    if not rows:
+        raise InvalidInputError(f"{csv_path}: no grasps")
+    scales: dict[str, float] = {}
+    for i, r in rows:
+        _row_scale(r, f"{csv_path} row {i}", scales)
+    objects = _load_objects(root, scales)
+    grasps = [
+        _parse_row(r, i, f"{csv_path} row {i}", scales[r["object"].strip()]) for i, r in rows
+    ]
     return Dataset(root, gripper, objects, grasps)
+
+
+@dataclass(frozen=True, eq=False)
+class DatasetIndex:
+    """A dataset read without keeping its grasps (:func:`scan_dataset`), for runs over
+    datasets larger than memory.
+
+    Attributes:
+        root: the directory.
+        gripper: its gripper.
+        objects: name -> object (meshes loaded).
+        scales: name -> the mesh scale of its rows.
+        n: number of grasps.
+        runs: ``(object, start, stop)`` for each run of consecutive rows on one object
+            (0-based, ``stop`` excluded), in file order.
+    """
+
+    root: Path
+    gripper: ParallelJawGripper
+    objects: dict[str, GraspableObject]
+    scales: dict[str, float]
+    n: int
+    runs: list[tuple[str, int, int]]
+
+    def grasps(self, start: int = 0) -> Iterator[LabelledGrasp]:
+        """The grasps from index ``start`` on, parsed as they are read."""
+        with _csv_rows(self.root) as (csv_path, reader):
+            for i, r in itertools.islice(reader, start, None):
+                yield _parse_row(r, i, f"{csv_path} row {i}", self.scales[r["object"].strip()])
+
+
+def scan_dataset(path: str | Path) -> DatasetIndex:
+    """Check every row of a dataset (as :func:`read_dataset`) in one streaming pass, load
+    its objects and gripper, and index its runs of rows per object; memory does not grow
+    with the number of grasps."""
+    root = Path(path)
+    gripper = _gripper(root)
+    scales: dict[str, float] = {}
+    runs: list[tuple[str, int, int]] = []
+    n = 0
+    with _csv_rows(root) as (csv_path, reader):
+        for i, r in reader:
+            where = f"{csv_path} row {i}"
+            name = _row_scale(r, where, scales)
+            _parse_row(r, i, where, scales[name])
+            if runs and runs[-1][0] == name:
+                runs[-1] = (name, runs[-1][1], i)
+            else:
+                runs.append((name, i - 1, i))
+            n = i
+    if n == 0:
+        raise InvalidInputError(f"{csv_path}: no grasps")
+    return DatasetIndex(root, gripper, _load_objects(root, scales), scales, n, runs)
 
 
 def write_dataset(
