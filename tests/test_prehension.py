@@ -174,6 +174,9 @@ def test_trial_vectorised_and_compare(rng):
     assert all(v.all() for v in res.pwa_ok.values())
     c = compare_conditions(rng.normal(1, 0.1, 8), rng.normal(1.3, 0.1, 8))
     assert c["p_value"] < 0.05 and c["n"] == 8
+    # identical conditions: no evidence of a difference (scipy's variance would be 0)
+    same = compare_conditions([1.0, 2.0, 3.0], [1.0, 2.0, 3.0])
+    assert same["p_value"] == 1.0 and same["median_difference"] == 0.0
 
 
 def _write_trial(path, digits, n, rng, squeeze=3.0):

@@ -484,6 +484,8 @@ def compare_conditions(a: ArrayLike, b: ArrayLike) -> dict[str, float]:
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.shape != b.shape or len(a) < 2:
         raise InvalidInputError("compare: expected two paired sets of at least 2 values")
+    if np.all(a == b):  # no difference at all: the normal approximation's variance is 0
+        return {"statistic": 0.0, "p_value": 1.0, "n": len(a), "median_difference": 0.0}
     res = wilcoxon(a, b)
     return {
         "statistic": float(res.statistic),
