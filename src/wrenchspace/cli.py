@@ -397,8 +397,9 @@ def _plan_text(plan: dict[str, Any]) -> str:
 
 
 def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
-    """A rich progress bar on stderr (nothing with ``quiet``): count, rate in ``unit`` per
-    second, elapsed time and ETA."""
+    """A rich progress bar on stderr (nothing with ``quiet``): count, mean rate in ``unit``
+    per second since the bar started (work done before it, e.g. resumed, is not counted),
+    elapsed time and the ETA at that rate."""
     from rich.console import Console
     from rich.progress import (
         BarColumn,
@@ -406,14 +407,25 @@ def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
         Progress,
         ProgressColumn,
         TimeElapsedColumn,
-        TimeRemainingColumn,
     )
     from rich.text import Text
 
+    def rate(task: Any) -> float | None:
+        done = task.completed - task.fields.get("initial", 0)
+        return done / task.elapsed if task.elapsed and done > 0 else None
+
     class Rate(ProgressColumn):
         def render(self, task: Any) -> Text:
-            speed = task.finished_speed or task.speed
-            return Text(f"{speed:.1f} {unit}/s" if speed else f"- {unit}/s", style="cyan")
+            r = rate(task)
+            return Text(f"{r:.1f} {unit}/s" if r else f"- {unit}/s", style="cyan")
+
+    class Eta(ProgressColumn):
+        def render(self, task: Any) -> Text:
+            r = rate(task)
+            if task.total is None or not r:
+                return Text("eta -:--:--", style="cyan")
+            left = int(max(task.total - task.completed, 0) / r)
+            return Text(f"eta {left // 3600}:{left // 60 % 60:02d}:{left % 60:02d}", style="cyan")
 
     bar = Progress(
         "[progress.description]{task.description}",
@@ -421,13 +433,12 @@ def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
         MofNCompleteColumn(),
         Rate(),
         TimeElapsedColumn(),
-        "eta",
-        TimeRemainingColumn(),
+        Eta(),
         console=Console(stderr=True),
         disable=quiet,
         transient=False,
     )
-    task = bar.add_task(description, total=total)
+    task = bar.add_task(description, total=total, initial=0)
     return bar, task
 
 
@@ -451,6 +462,28 @@ def _plan_inputs(args: argparse.Namespace) -> list[Any]:
     return [bundled(n) for n in names] + [
         load_object(m, scale=args.scale, mass=args.mass, mu=mu) for m in args.mesh
     ]
+
+
+class _LazyBar:
+    """A progress bar (:func:`_progress`) that appears at the first update, so that errors
+    found before any work are not printed under an empty bar."""
+
+    def __init__(self, description: str, quiet: bool, unit: str) -> None:
+        self.args, self.bar, self.task = (description, 1, quiet, unit), None, None
+
+    def update(self, done: int, total: int) -> None:
+        if self.bar is None:
+            self.bar, self.task = _progress(*self.args)
+            self.bar.update(self.task, completed=done, total=total, initial=done)
+            self.bar.start()
+        self.bar.update(self.task, completed=done, total=total)
+
+    def __enter__(self) -> _LazyBar:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.stop()
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -509,8 +542,7 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
     if args.plot:
         raise InvalidInputError("--plot: draws one object's plan, without --out")
     quiet = args.quiet or args.json
-    bar, task = _progress(f"planning {len(objects)} objects", len(objects), quiet, "objects")
-    with bar:
+    with _LazyBar(f"planning {len(objects)} objects", quiet, "objects") as bar:
         run = plan_objects(
             objects,
             args.out,
@@ -526,7 +558,7 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
             engine=args.engine,
             workers=args.workers,
             scheduler=args.scheduler,
-            progress=lambda done, total: bar.update(task, completed=done, total=total),
+            progress=bar.update,
         )
     if args.json:
         print(
@@ -1356,8 +1388,7 @@ def _cmd_label(args: argparse.Namespace) -> int:
 
     _check_counts(args, "robust", "chunk_size")
     models = [m.strip() for m in args.models.split(",") if m.strip()]
-    bar, task = _progress(f"labelling {args.dataset}", 1, args.quiet or args.json, "grasps")
-    with bar:
+    with _LazyBar(f"labelling {args.dataset}", args.quiet or args.json, "grasps") as bar:
         result = label_dataset(
             args.dataset,
             args.out,
@@ -1372,7 +1403,7 @@ def _cmd_label(args: argparse.Namespace) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             chunk_size=args.chunk_size,
-            progress=lambda done, total: bar.update(task, completed=done, total=total),
+            progress=bar.update,
         )
     out = {
         "out": str(result.folder),
