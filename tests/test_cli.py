@@ -265,9 +265,10 @@ def test_plan_bundled_object_json_and_plot(capsys, tmp_path):
 
 
 def test_plan_mesh_text(capsys, ball_mm):
+    # on a 20 mm ball few candidates keep the jaws above the table: sample enough
     code, out, _ = run(
         capsys, "plan", str(ball_mm), "--scale", "0.001", "--mass", "0.1", "--candidates",
-        "20", "--robust", "2", "--poses", "1",
+        "60", "--robust", "2", "--poses", "1",
     )  # fmt: skip
     assert code == 0
     assert "pose 0" in out and "6dfc #1: Q = " in out

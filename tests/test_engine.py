@@ -322,6 +322,10 @@ def test_plan_cli_several_objects(tmp_path, capsys):
     code = cli.main([*args, "--out", str(tmp_path / "p"), "--workers", "2", "--json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and list(d["plans"]) == ["vase", "mug"] and d["computed"] == 2
+    one = ["plan", "--object", "mug", "--candidates", "8", "--robust", "1", "--poses", "1"]
+    assert cli.main([*one, "--json"]) == 0
+    single = json.loads(capsys.readouterr().out)
+    assert single == d["plans"]["mug"]  # the same seed gives the same plan, engine or not
     code = cli.main(args)
     err = capsys.readouterr().err
     assert code == 2 and "--out: several objects need a results folder" in err

@@ -488,7 +488,7 @@ class _LazyBar:
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     from .grippers import YUMI, read_gripper
-    from .planning import plan_grasps
+    from .planning import object_seed, plan_grasps
     from .robust import Uncertainty
 
     _check_counts(args, "top", "poses", "robust", "candidates")
@@ -512,7 +512,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             candidates=args.candidates,
             robust=args.robust,
             uncertainty=uncertainty,
-            rng=args.seed,
+            rng=object_seed(args.seed, obj.name),
             patch_method=args.patch,
             progress=lambda done, total: bar.update(task, completed=done, total=total),
         )

@@ -785,9 +785,7 @@ def _run_dask(
 
 def _plan_chunk(obj: Any, gripper: Any, params: dict[str, Any]) -> tuple[dict, float]:
     """Plan one object (runs in a worker): its plan as a dict, and seconds."""
-    import zlib
-
-    from .planning import plan_grasps
+    from .planning import object_seed, plan_grasps
     from .robust import Uncertainty
 
     _limit_threads()
@@ -801,7 +799,7 @@ def _plan_chunk(obj: Any, gripper: Any, params: dict[str, Any]) -> tuple[dict, f
         candidates=params["candidates"],
         robust=params["robust"],
         uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
-        rng=[params["seed"], zlib.crc32(obj.name.encode())],
+        rng=object_seed(params["seed"], obj.name),
         patch_method=params["patch"],
     )
     return plan.to_dict(), time.perf_counter() - start

@@ -137,6 +137,15 @@ class Plan:
         }
 
 
+def object_seed(seed: int, name: str) -> list[int]:
+    """The seed of an object's plan in the CLI and :func:`~wrenchspace.engine.plan_objects`:
+    the run's seed and a checksum of the object's name (CRC-32), so that a plan depends on
+    neither the engine nor the other objects planned with it."""
+    import zlib
+
+    return [int(seed), zlib.crc32(name.encode())]
+
+
 def plan_grasps(
     obj: GraspableObject,
     gripper: ParallelJawGripper,
