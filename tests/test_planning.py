@@ -169,3 +169,26 @@ def test_contacts_are_reused_when_only_the_weight_varies():
         for s in _samples(obj, g, u, 30, np.random.default_rng(0))
     ]
     np.testing.assert_array_equal(held, r.held[0, 0])
+
+
+def test_stable_poses_of_a_faceted_cylinder_merge_into_families():
+    # A 48-sided prism (adjacent sides 7.5 degrees apart) rests on an end or on its side;
+    # the side family's probability is the sum over the 48 side faces (counted unmerged).
+    prism = ws.GraspableObject.from_mesh(
+        trimesh.creation.cylinder(radius=0.02, height=0.09, sections=48), mass=0.1
+    )
+    T0, p0 = prism.stable_poses(merge_angle=0.0)
+    down0 = -T0[:, 2, :3]
+    side = np.abs(down0[:, 2]) < 0.1
+    assert len(p0) == 50 and side.sum() == 48
+    T, p = prism.stable_poses()
+    down = -T[:, 2, :3]
+    assert len(p) == 3 and p.sum() == pytest.approx(1.0)
+    lying = np.abs(down[:, 2]) < 0.1
+    assert lying.sum() == 1
+    assert p[lying][0] == pytest.approx(p0[side].sum(), abs=1e-12)
+    assert p[0] == p.max() and np.abs(down[0, 2]) < 0.1  # most probable: on its side
+    # the families' transforms still put the prism on the table
+    for t in T:
+        z = prism.mesh.vertices @ t[2, :3] + t[2, 3]
+        assert z.min() == pytest.approx(0.0, abs=1e-9)

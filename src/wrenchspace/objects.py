@@ -150,7 +150,10 @@ class GraspableObject:
         return float(np.max(np.linalg.norm(self.mesh.vertices - self.com, axis=1)))
 
     def stable_poses(
-        self, max_poses: int | None = None, min_probability: float = 0.0
+        self,
+        max_poses: int | None = None,
+        min_probability: float = 0.0,
+        merge_angle: float = float(np.radians(10.0)),
     ) -> tuple[NDArray, NDArray]:
         """The object's stable resting poses on a table, most probable first.
 
@@ -159,18 +162,36 @@ class GraspableObject:
         of the solid angle that drains into it (no sampling, so it is deterministic).
         Hulls of more than 2,000 faces are simplified first.
 
+        Faceted curved surfaces give families of near-identical poses (a 48-sided bottle
+        lies on any of its 48 sides, each of probability 2 %, while it lies on its side
+        with probability 95 %). Poses whose directions of gravity in the object frame are
+        within ``merge_angle`` (radians) of another pose of the family are merged (single
+        linkage): the family's probability is the sum of its members', and its transform
+        is that of its most probable member. ``merge_angle=0`` keeps every hull face.
+
         Returns:
             ``(transforms, probabilities)``: ``(k, 4, 4)`` transforms that place the object
             on the table ``z = 0`` and their probabilities.
         """
         import trimesh
+        from scipy.sparse.csgraph import connected_components
 
+        merge_angle = _validate.real("merge_angle", merge_angle, minimum=0.0)
         hull = self.mesh.convex_hull
         if len(hull.faces) > 2000:
             hull = hull.simplify_quadric_decimation(face_count=2000)
         T, prob = trimesh.poses.compute_stable_poses(hull, center_mass=self.com)
         order = np.argsort(-prob, kind="stable")
         T, prob = T[order], prob[order]
+        if merge_angle > 0 and len(T) > 1:
+            down = -T[:, 2, :3]  # gravity (0, 0, -1) in the object frame: -R^T e_z
+            near = down @ down.T >= np.cos(merge_angle)
+            _, family = connected_components(near, directed=False)
+            total = np.bincount(family, weights=prob)
+            _, first = np.unique(family, return_index=True)  # most probable member (sorted)
+            T, prob = T[first], total[family[first]]
+            order = np.argsort(-prob, kind="stable")
+            T, prob = T[order], prob[order]
         keep = prob >= min_probability
         T, prob = T[keep], prob[keep]
         if max_poses is not None:
