@@ -362,7 +362,12 @@ def test_scan_runs_and_chunk_ranges(tmp_path):
     b = label_dataset(root, tmp_path / "b", models=["point"], robust=2, workers=2, chunk_size=4)
     assert a.chunks == 6 and b.chunks == 3
     assert _q(tmp_path / "a") == _q(tmp_path / "b")
-    bad = (tmp_path / "d" / "grasps.csv").read_text().replace(",1.0,", ",1.5,", 1)
+    # an edited dataset is not resumed into the old results
+    edited = (tmp_path / "d" / "grasps.csv").read_text().replace(",1.0,", ",0.0,", 1)
+    (tmp_path / "d" / "grasps.csv").write_text(edited)
+    with pytest.raises(ws.InvalidInputError, match="checksum differ"):
+        label_dataset(root, tmp_path / "a", models=["point"], robust=2, workers=1, chunk_size=1)
+    bad = (tmp_path / "d" / "grasps.csv").read_text().replace(",0.0,", ",1.5,", 1)
     (tmp_path / "d" / "grasps.csv").write_text(bad)
     with pytest.raises(ws.InvalidInputError, match=r"row 1: label: must be in \[0, 1\]"):
         label_dataset(root, tmp_path / "c", models=["point"], robust=1)

@@ -26,10 +26,10 @@ one object a chunk. Both run on the same engines and store:
   and readers (``evaluate --results``, ``report``) can read while a run writes; Parquet
   files would need a rename per chunk and a separate manifest. Re-running the same command
   resumes with the grasps not yet done (whatever the chunk size); a resumed run with other
-  parameters is refused; a file that is not a wrenchspace store, a damaged database, a
-  store whose results do not match its finished chunks, and a non-empty folder without a
-  store are refused. A chunk whose worker dies is retried. :func:`export_results` writes
-  CSV or Parquet.
+  parameters, or on an edited dataset (a checksum is stored), is refused; so are a file
+  that is not a wrenchspace store, a damaged database, a store whose results do not match
+  its finished chunks, and a non-empty folder without a store. A chunk whose worker dies is
+  retried. :func:`export_results` writes CSV or Parquet.
 """
 
 from __future__ import annotations
@@ -472,6 +472,21 @@ class LabelResult:
         return self.computed / max(self.seconds, 1e-9)
 
 
+def _dataset_checksum(index: Any) -> str:
+    """SHA-1 of the dataset's contents (grasps.csv, the gripper and the loaded objects), so
+    that a run is not resumed on a dataset that was edited in between."""
+    import hashlib
+
+    h = hashlib.sha1()
+    with (Path(index.root) / "grasps.csv").open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    h.update(json.dumps(index.gripper.to_dict(), sort_keys=True).encode())
+    for name in sorted(index.objects):
+        h.update(f"{name}:{_mesh_digest(index.objects[name])}".encode())
+    return h.hexdigest()
+
+
 def _ranges(runs: Sequence[tuple[str, int, int]], done: np.ndarray, size: int):
     """``(start, stop)`` ranges of at most ``size`` rows not yet done, each within one run of
     rows on one object, in file order."""
@@ -565,6 +580,7 @@ def label_dataset(
         "robust": robust,
         "seed": int(seed),
     }
+    params["checksum"] = _dataset_checksum(index)
     if suction:
         params["cup"] = (BELLOWS_20MM if cup is None else cup).to_dict()
     else:
