@@ -251,28 +251,35 @@ def test_export_csv_and_parquet(dataset, tmp_path):
 
 
 def test_suction_metrics_are_labelled_like_predict_suction(tmp_path):
+    import trimesh
+
     from wrenchspace.evaluation import predict_suction, read_dataset
 
-    box = bundled("bracket")
+    # suction targets on a 60 x 50 x 40 mm box, approaching along the inward face normal
+    box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.06, 0.05, 0.04]), mass=0.2)
+    pts, faces = trimesh.sample.sample_surface(box.mesh, 12, seed=3)
+    inward = -box.mesh.face_normals[faces]
     rng = np.random.default_rng(3)
-    pts = box.mesh.sample(10, seed=3)  # points on the surface as suction targets
     rows = [
         LabelledGrasp(
-            "bracket",
-            ws.ParallelJawGrasp(p, [1.0, 0, 0]),
+            "box",
+            ws.ParallelJawGrasp(p, np.cross(n, [0.6, 0.8, 0.0]) + np.cross(n, [0, 0, 1.0]), n),
             float(rng.random() < 0.5),
             np.array([0, 0, -9.81]),
         )
-        for p in pts
+        for p, n in zip(pts, inward, strict=True)
     ]
-    root = write_dataset(tmp_path / "s", {"bracket": box}, rows)
+    root = write_dataset(tmp_path / "s", {"box": box}, rows)
     models = ["pc3d", "wr", "rwr"]
-    a = label_dataset(root, tmp_path / "a", models=models, robust=5, workers=1, chunk_size=10)
-    label_dataset(root, tmp_path / "b", models=models, robust=5, workers=2, chunk_size=3)
+    a = label_dataset(root, tmp_path / "a", models=models, robust=5, workers=1, chunk_size=12)
+    label_dataset(root, tmp_path / "b", models=models, robust=5, workers=2, chunk_size=5)
     direct = predict_suction(read_dataset(root), models, robust=5, rng=0)
-    assert a.computed == 10
+    assert a.computed == 12
+    qa = _q(tmp_path / "a")
     for j, m in enumerate(models):
-        assert _q(tmp_path / "a")[m] == _q(tmp_path / "b")[m] == list(direct[:, j])
+        assert qa[m] == _q(tmp_path / "b")[m] == list(direct[:, j])
+    # targets away from the box's edges seal and hold, those near an edge do not
+    assert 0 < sum(v > 0 for v in qa["wr"]) < 12
     with pytest.raises(ws.InvalidInputError, match="models: expected distinct names"):
         label_dataset(root, tmp_path / "c", models=["6dfc", "wr"])
 
