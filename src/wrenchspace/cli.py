@@ -1745,14 +1745,47 @@ def _add_plan_parsers(sub: Any) -> None:
         "--robust", type=int, default=10, metavar="N", help="samples per grasp (10; RWR too)"
     )
     lb.add_argument("--cup", metavar="FILE", help="suction cup JSON (suction metrics)")
-    lb.add_argument("--sigma-r", type=float, default=0.003, metavar="M", help="sigma_r, m")
-    lb.add_argument("--reach-k", type=int, default=10, metavar="K", help="REACH triangles (10)")
-    lb.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
-    lb.add_argument("--engine", choices=("local", "dask"), default="local", help="engine")
-    lb.add_argument("--workers", type=int, metavar="N", help="worker processes (all cores)")
-    lb.add_argument("--scheduler", metavar="ADDR", help="an existing Dask scheduler")
-    lb.add_argument("--chunk-size", type=int, default=100, metavar="N", help="grasps per chunk")
-    lb.add_argument("--seed", type=int, default=0, help="seed")
+    lb.add_argument(
+        "--sigma-r",
+        type=float,
+        default=0.003,
+        metavar="M",
+        help="grasp position uncertainty per axis, metres (0.003)",
+    )
+    lb.add_argument(
+        "--reach-k", type=int, default=10, metavar="K", help="REACH: triangles kept per patch (10)"
+    )
+    lb.add_argument(
+        "--patch",
+        choices=("csg", "clip"),
+        default="csg",
+        help="contact patches by manifold3d CSG or by clipping in numpy (csg)",
+    )
+    lb.add_argument(
+        "--engine",
+        choices=("local", "dask"),
+        default="local",
+        help="local process pool, or Dask distributed (extra 'distributed') (local)",
+    )
+    lb.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes, local or LocalCluster (all cores)",
+    )
+    lb.add_argument(
+        "--scheduler", metavar="ADDR", help="an existing Dask scheduler, e.g. tcp://HOST:8786"
+    )
+    lb.add_argument(
+        "--chunk-size",
+        type=int,
+        default=100,
+        metavar="N",
+        help="grasps per chunk, committed together (100)",
+    )
+    lb.add_argument(
+        "--seed", type=int, default=0, help="seed; each grasp's samples come from it and its row"
+    )
     lb.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     lb.add_argument("--json", action="store_true", help="print one JSON object")
     lb.set_defaults(func=_cmd_label)
