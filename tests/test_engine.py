@@ -138,7 +138,8 @@ def test_label_and_evaluate_stored_cli(dataset, tmp_path, capsys):
         ]
     )
     d = json.loads(capsys.readouterr().out)
-    assert code == 0 and d["grasps"] == 24
+    # automatic chunks: at least four per worker, so 24 grasps on 1 worker make 4 of 6
+    assert code == 0 and d["grasps"] == 24 and d["chunks"] == 4
     code = cli.main(["evaluate", str(dataset), "--results", str(tmp_path / "s"), "--json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and set(d["metrics"]) == {"point"}

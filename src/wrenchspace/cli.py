@@ -1386,7 +1386,9 @@ def _cmd_label(args: argparse.Namespace) -> int:
     from .engine import label_dataset
     from .grippers import read_cup
 
-    _check_counts(args, "robust", "chunk_size")
+    _check_counts(args, "robust")
+    if args.chunk_size is not None:
+        _check_counts(args, "chunk_size")
     models = [m.strip() for m in args.models.split(",") if m.strip()]
     with _LazyBar(f"labelling {args.dataset}", args.quiet or args.json, "grasps") as bar:
         result = label_dataset(
@@ -1779,9 +1781,8 @@ def _add_plan_parsers(sub: Any) -> None:
     lb.add_argument(
         "--chunk-size",
         type=int,
-        default=100,
         metavar="N",
-        help="grasps per chunk, committed together (100)",
+        help="grasps per chunk, committed together (up to 100, at least 4 chunks per worker)",
     )
     lb.add_argument(
         "--seed", type=int, default=0, help="seed; each grasp's samples come from it and its row"

@@ -69,6 +69,8 @@ _OWN = {_STORE, _STORE + "-wal", _STORE + "-shm", "predictions.csv"}
 _WORKER_CACHE: dict[str, Any] = {}
 
 JAW_MODELS = ("point", "reach", "mfe", "6dfc")
+#: The default (largest automatic) chunk: Dask costs ~2 ms a task, a 6DFC grasp ~40 ms.
+CHUNK_SIZE = 100
 
 
 class ResultsStore:
@@ -527,7 +529,7 @@ def label_dataset(
     engine: str = "local",
     workers: int | None = None,
     scheduler: str | None = None,
-    chunk_size: int = 100,
+    chunk_size: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     retries: int = 2,
 ) -> LabelResult:
@@ -541,6 +543,8 @@ def label_dataset(
         robust: Monte Carlo samples per grasp (RWR samples for suction).
         cup: the :class:`~wrenchspace.grippers.SuctionCup` (suction only; default
             :data:`~wrenchspace.grippers.BELLOWS_20MM`).
+        chunk_size: grasps per chunk; ``None``: up to :data:`CHUNK_SIZE`, smaller when
+            the grasps left would otherwise give fewer than four chunks per worker.
         progress: called with (grasps done, grasps in the dataset) as chunks finish.
         retries: how many times a chunk whose worker died is retried.
 
@@ -556,7 +560,8 @@ def label_dataset(
     _validate.choice("engine", engine, ("local", "dask"))
     _validate.choice("patch", patch, ("csg", "clip"))
     robust = _validate.integer("robust", robust, minimum=1)
-    chunk_size = _validate.integer("chunk_size", chunk_size, minimum=1)
+    if chunk_size is not None:
+        chunk_size = _validate.integer("chunk_size", chunk_size, minimum=1)
     retries = _validate.integer("retries", retries, minimum=0)
     models = list(models)
     suction = bool(models) and all(m in METRICS for m in models)
@@ -591,11 +596,12 @@ def label_dataset(
         store.check_parameters(params)
         done = store.done_mask(n)
         skipped = int(done.sum())
-        ranges = list(_ranges(index.runs, done, chunk_size))
+        workers = workers or os.cpu_count() or 1
+        size = chunk_size or max(1, min(CHUNK_SIZE, -(-(n - skipped) // (4 * workers))))
+        ranges = list(_ranges(index.runs, done, size))
         finished = skipped
         if progress is not None:
             progress(finished, n)
-        workers = workers or os.cpu_count() or 1
         key = f"{root}#{os.getpid()}-{time.time_ns()}"
         tasks = _label_tasks(index, ranges, store.next_chunk(), key, params)
         shared = (key, (index.root, index.gripper, index.objects))
