@@ -1452,6 +1452,26 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_engine_options(parser: argparse.ArgumentParser, when: str = "") -> None:
+    """--engine, --workers, --scheduler and --quiet of the commands run by the engine."""
+    parser.add_argument(
+        "--engine",
+        choices=("local", "dask"),
+        default="local",
+        help=f"local process pool, or Dask distributed (extra 'distributed'){when} (local)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes, local or LocalCluster (all cores)",
+    )
+    parser.add_argument(
+        "--scheduler", metavar="ADDR", help="an existing Dask scheduler, e.g. tcp://HOST:8786"
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+
+
 def _add_plan_parsers(sub: Any) -> None:
     from .bundled import bundled_names
 
@@ -1516,10 +1536,7 @@ def _add_plan_parsers(sub: Any) -> None:
         help="plan through the engine into a results folder (needed for several objects; "
         "resumable)",
     )
-    pl.add_argument("--engine", choices=("local", "dask"), default="local", help="with --out")
-    pl.add_argument("--workers", type=int, metavar="N", help="worker processes (all cores)")
-    pl.add_argument("--scheduler", metavar="ADDR", help="an existing Dask scheduler")
-    pl.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    _add_engine_options(pl, " (with --out)")
     pl.set_defaults(func=_cmd_plan)
 
     d = sub.add_parser(
@@ -1755,7 +1772,11 @@ def _add_plan_parsers(sub: Any) -> None:
         help="grasp position uncertainty per axis, metres (0.003)",
     )
     lb.add_argument(
-        "--reach-k", type=int, default=10, metavar="K", help="REACH: triangles kept per patch (10)"
+        "--reach-k",
+        type=int,
+        default=10,
+        metavar="K",
+        help="REACH: the K largest triangles of each patch (10)",
     )
     lb.add_argument(
         "--patch",
@@ -1763,21 +1784,7 @@ def _add_plan_parsers(sub: Any) -> None:
         default="csg",
         help="contact patches by manifold3d CSG or by clipping in numpy (csg)",
     )
-    lb.add_argument(
-        "--engine",
-        choices=("local", "dask"),
-        default="local",
-        help="local process pool, or Dask distributed (extra 'distributed') (local)",
-    )
-    lb.add_argument(
-        "--workers",
-        type=int,
-        metavar="N",
-        help="worker processes, local or LocalCluster (all cores)",
-    )
-    lb.add_argument(
-        "--scheduler", metavar="ADDR", help="an existing Dask scheduler, e.g. tcp://HOST:8786"
-    )
+    _add_engine_options(lb)
     lb.add_argument(
         "--chunk-size",
         type=int,
@@ -1787,7 +1794,6 @@ def _add_plan_parsers(sub: Any) -> None:
     lb.add_argument(
         "--seed", type=int, default=0, help="seed; each grasp's samples come from it and its row"
     )
-    lb.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     lb.add_argument("--json", action="store_true", help="print one JSON object")
     lb.set_defaults(func=_cmd_label)
 

@@ -51,6 +51,24 @@ def _pyplot() -> Any:
     return plt
 
 
+def _equal_axes(
+    ax: Any, lo: NDArray, hi: NDArray, margin: float = 0.0, floor: bool = False
+) -> None:
+    """Equal scales on a 3D axis around the box ``[lo, hi]`` (plus ``margin``), in metres;
+    ``floor`` starts z at ``lo[2]`` when the cube would reach below it (a table)."""
+    centre = 0.5 * (lo + hi)
+    half = 0.5 * float(np.max(hi - lo)) + margin
+    z0 = max(centre[2] - half, lo[2]) if floor else centre[2] - half
+    ax.set(
+        xlim=(centre[0] - half, centre[0] + half),
+        ylim=(centre[1] - half, centre[1] + half),
+        zlim=(z0, centre[2] + half),
+        xlabel="x (m)",
+        ylabel="y (m)",
+        zlabel="z (m)",
+    )
+
+
 def plot_patches(
     mesh: Any, patches: Sequence[ContactPatch], ax: Any = None, margin: float = 0.3
 ) -> Any:
@@ -86,16 +104,7 @@ def plot_patches(
     ax.add_collection3d(Poly3DCollection(lifted, facecolor=cmap(norm(pressure)), edgecolor="none"))
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     ax.figure.colorbar(sm, ax=ax, shrink=0.6, label="pressure (kPa)")
-    centre = 0.5 * (lo + hi)
-    half = 0.5 * float(np.max(hi - lo)) + margin
-    ax.set(
-        xlim=(centre[0] - half, centre[0] + half),
-        ylim=(centre[1] - half, centre[1] + half),
-        zlim=(centre[2] - half, centre[2] + half),
-        xlabel="x (m)",
-        ylabel="y (m)",
-        zlabel="z (m)",
-    )
+    _equal_axes(ax, lo, hi, margin)
     ax.set_title("contact patch: pressure" if len(patches) == 1 else "contact patches: pressure")
     return ax
 
@@ -224,16 +233,7 @@ def plot_grasps(
                 ax.text(*(c + 0.6 * half), labels[i], color="k", fontsize=7)
             pts.append(box.reshape(-1, 3))
     P = np.vstack(pts)
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo))
-    ax.set(
-        xlim=(centre[0] - half, centre[0] + half),
-        ylim=(centre[1] - half, centre[1] + half),
-        zlim=(max(centre[2] - half, lo[2]), centre[2] + half),
-        xlabel="x (m)",
-        ylabel="y (m)",
-        zlabel="z (m)",
-    )
+    _equal_axes(ax, P.min(axis=0), P.max(axis=0), floor=True)
     return ax
 
 
@@ -262,16 +262,7 @@ def plot_suction(
     ax.plot(*ring.T, color="tab:red", linewidth=1.5)
     ax.plot(*zip(p - 2 * cup.height * a, p, strict=True), color="tab:red", linewidth=1.0)
     P = np.vstack([tri.reshape(-1, 3), ring])
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo))
-    ax.set(
-        xlim=(centre[0] - half, centre[0] + half),
-        ylim=(centre[1] - half, centre[1] + half),
-        zlim=(centre[2] - half, centre[2] + half),
-        xlabel="x (m)",
-        ylabel="y (m)",
-        zlabel="z (m)",
-    )
+    _equal_axes(ax, P.min(axis=0), P.max(axis=0))
     return ax
 
 
