@@ -1,5 +1,7 @@
 """Throughput of dataset labelling (issue 10): 1 and 2 local workers and a 2-worker Dask
-LocalCluster, started by the run (``--engine dask``) or already running (``--scheduler``).
+LocalCluster, started by the run (``--engine dask``) or already running (``--scheduler``:
+its first run pays the workers' imports, the second finds them warm, as a long-lived
+cluster would).
 
 Run:  python benchmarks/bench_engine.py  [--grasps N] [--robust N] [--chunk N]
 
@@ -49,14 +51,15 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         ds = write_dataset(Path(tmp) / "ds", objects, rows)
         runs = (
-            ("local", 1, None),
-            ("local", 2, None),
-            ("dask", 2, None),
-            ("dask", 2, "existing"),
+            ("local", 1, None, "local"),
+            ("local", 2, None, "local"),
+            ("dask", 2, None, "dask (LocalCluster started by the run)"),
+            ("dask", 2, "cold", "dask (existing cluster, first run)"),
+            ("dask", 2, "warm", "dask (existing cluster, second run)"),
         )
-        for engine, workers, scheduler in runs:
-            cluster = None
-            if scheduler:
+        cluster = None
+        for engine, workers, existing, name in runs:
+            if existing == "cold":
                 import dask
                 from distributed import LocalCluster
 
@@ -68,28 +71,26 @@ def main() -> None:
                         n_workers=workers, threads_per_worker=1, dashboard_address=None
                     )
                 print(f"(LocalCluster start-up: {time.perf_counter() - t0:.1f} s, not timed)")
-                scheduler = cluster.scheduler_address
             start = time.perf_counter()
             label_dataset(
                 ds,
-                Path(tmp) / f"{engine}{workers}{bool(scheduler)}",
+                Path(tmp) / f"{name}-{workers}".replace(" ", "_"),
                 models=["6dfc"],
                 robust=args.robust,
                 engine=engine,
                 workers=workers,
-                scheduler=scheduler,
+                scheduler=cluster.scheduler_address if existing else None,
                 chunk_size=args.chunk,
             )
             dt = time.perf_counter() - start
-            if cluster is not None:
-                cluster.close()
-            name = engine + (" (existing cluster)" if scheduler else "")
             rate[name, workers] = len(rows) / dt
             ratio = rate[name, workers] / rate["local", workers]
             print(
                 f"| {name} | {workers} | {len(rows)} | {dt:.1f} | {len(rows) / dt:.1f} "
                 f"| {ratio:.2f} |"
             )
+        if cluster is not None:
+            cluster.close()
     print(f"\n2 local workers / 1: {rate['local', 2] / rate['local', 1]:.2f}x")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\npeak resident memory of the main process: {peak:.0f} MB")
