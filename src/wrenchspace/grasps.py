@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -123,11 +124,14 @@ class ParallelJawGrasp:
         axis: ``(3,)`` unit closing axis (normalised here).
         approach: ``(3,)`` unit approach direction, made orthogonal to ``axis`` here; by
             default the world axis least aligned with ``axis``, made orthogonal.
+        opening: distance between the pad faces before the jaws close, metres; ``None``
+            opens them to the gripper's ``max_opening``.
     """
 
     center: NDArray
     axis: NDArray
     approach: NDArray | None = None
+    opening: float | None = None
 
     def __post_init__(self) -> None:
         c = _validate.vector("center", self.center, 3)
@@ -146,6 +150,18 @@ class ParallelJawGrasp:
         object.__setattr__(self, "center", c)
         object.__setattr__(self, "axis", a)
         object.__setattr__(self, "approach", z / np.linalg.norm(z))
+        if self.opening is not None:
+            object.__setattr__(
+                self, "opening", _validate.real("opening", self.opening, minimum=0, strict=True)
+            )
+
+    @classmethod
+    def from_frame(
+        cls, R: ArrayLike, center: ArrayLike, opening: float | None = None
+    ) -> ParallelJawGrasp:
+        """The grasp whose frame (:attr:`rotation`) is ``R`` at ``center``."""
+        R = np.asarray(R, dtype=float)
+        return cls(np.asarray(center, dtype=float), R[:, 0], R[:, 2], opening)
 
     @property
     def rotation(self) -> NDArray:
@@ -163,16 +179,19 @@ class ParallelJawGrasp:
         """The grasp moved rigidly by ``x -> R x + p`` (with its object)."""
         R = np.asarray(R, dtype=float)
         return ParallelJawGrasp(
-            R @ self.center + np.asarray(p, float), R @ self.axis, R @ self.approach
+            R @ self.center + np.asarray(p, float), R @ self.axis, R @ self.approach, self.opening
         )
 
-    def to_dict(self) -> dict[str, list[float]]:
-        """Centre, axis and approach as lists."""
-        return {
+    def to_dict(self) -> dict[str, Any]:
+        """Centre, axis and approach as lists (and the opening, when set)."""
+        out: dict[str, Any] = {
             "center": self.center.tolist(),
             "axis": self.axis.tolist(),
             "approach": self.approach.tolist(),
         }
+        if self.opening is not None:
+            out["opening"] = self.opening
+        return out
 
 
 @dataclass(frozen=True, eq=False)

@@ -69,11 +69,13 @@ class ParallelJawGripper:
         palm_depth: depth of the palm behind the fingers, metres.
         name: a label.
 
-    For collision checks (:mod:`wrenchspace.sampling`) the gripper is three boxes in the
-    grasp frame (x: closing axis, z: approach): each jaw spans
-    ``|x| in [opening/2, opening/2 + pad_thickness + finger_thickness]``,
-    ``|y| <= pad_width/2``, ``z in [-pad_height/2 - finger_length, pad_height/2]``, and the
-    palm joins them behind, ``palm_depth`` deep.
+    For collision checks (:mod:`wrenchspace.sampling`, :mod:`wrenchspace.closing`) the
+    gripper is five boxes in the grasp frame (x: closing axis, z: approach,
+    :meth:`boxes`): each pad spans ``|x| in [opening/2, opening/2 + pad_thickness]``,
+    ``|y| <= pad_width/2``, ``|z| <= pad_height/2``; the finger it is mounted on lies
+    behind it, ``finger_thickness`` thick, and reaches from the pad's upper edge to
+    ``finger_length`` below its lower edge; the palm joins the fingers there,
+    ``palm_depth`` deep.
     """
 
     pad_width: float = 0.02
@@ -110,16 +112,39 @@ class ParallelJawGripper:
                 f"got {self.max_depth!r}"
             )
 
-    def boxes(self) -> list[tuple[NDArray, NDArray]]:
-        """The jaws' and the palm's boxes in the grasp frame, each ``(low, high)`` corners."""
-        o, t = 0.5 * self.max_opening, self.pad_thickness + self.finger_thickness
+    def boxes(self, opening: float | None = None) -> list[tuple[NDArray, NDArray]]:
+        """The gripper's boxes in the grasp frame at ``opening`` (default ``max_opening``),
+        each ``(low, high)`` corners: the two pads, the two fingers the pads are mounted
+        on (``finger_thickness`` behind each pad, reaching ``finger_length`` below the
+        pad's lower edge) and the palm that joins the fingers."""
+        o = 0.5 * (self.max_opening if opening is None else opening)
+        t, f = self.pad_thickness, self.finger_thickness
         w, h = 0.5 * self.pad_width, 0.5 * self.pad_height
         back = -h - self.finger_length
         return [
-            (np.array([-o - t, -w, back]), np.array([-o, w, h])),
-            (np.array([o, -w, back]), np.array([o + t, w, h])),
-            (np.array([-o - t, -w, back - self.palm_depth]), np.array([o + t, w, back])),
+            (np.array([-o - t, -w, -h]), np.array([-o, w, h])),
+            (np.array([o, -w, -h]), np.array([o + t, w, h])),
+            (np.array([-o - t - f, -w, back]), np.array([-o - t, w, h])),
+            (np.array([o + t, -w, back]), np.array([o + t + f, w, h])),
+            (np.array([-o - t - f, -w, back - self.palm_depth]), np.array([o + t + f, w, back])),
         ]
+
+    @property
+    def jaw_thickness(self) -> float:
+        """Thickness of a jaw's body behind its pad face (pad and finger), metres."""
+        return self.pad_thickness + self.finger_thickness
+
+    def opening_for(self, grasp: Any) -> float:
+        """The opening the jaws start from for ``grasp`` (its own, or ``max_opening``)."""
+        opening = getattr(grasp, "opening", None)
+        if opening is None:
+            return self.max_opening
+        if opening > self.max_opening * (1.0 + 1e-12):
+            raise InvalidInputError(
+                f"opening: must be <= the gripper's max_opening ({self.max_opening:g} m), "
+                f"got {opening!r}"
+            )
+        return float(opening)
 
     @property
     def stiffness(self) -> float:

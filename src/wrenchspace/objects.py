@@ -140,6 +140,11 @@ class GraspableObject:
         return np.asarray(self.mesh.face_normals, dtype=float)
 
     @cached_property
+    def triangles(self) -> NDArray:
+        """``(F, 3, 3)`` the faces' corners, metres."""
+        return np.asarray(self.mesh.triangles, dtype=float)
+
+    @cached_property
     def max_edge(self) -> float:
         """Longest mesh edge, metres (bounds how far a face reaches from its corners)."""
         return float(self.mesh.edges_unique_length.max())

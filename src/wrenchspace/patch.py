@@ -51,9 +51,15 @@ from .objects import GraspableObject
 
 __all__ = [
     "MAX_CONTACT_ANGLE",
+    "PATCH_METHODS",
     "ContactPatch",
+    "JawCollisionError",
     "clip_below",
     "contact_patches",
+    "first_touch",
+    "footprint_surface",
+    "pad_surface",
+    "patches_from_surface",
     "pressed_area_integral",
 ]
 
@@ -240,60 +246,150 @@ def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
     return np.concatenate(out_t), np.concatenate(out_a), np.concatenate(out_s)
 
 
-def _slabs(
+class JawCollisionError(NoContactError):
+    """The open gripper's jaw (its pad or the finger behind it) already overlaps the object
+    along the closing line: the jaw would land on the object instead of closing on it."""
+
+
+def footprint_surface(
     obj: GraspableObject,
     grasp: ParallelJawGrasp,
-    gripper: ParallelJawGripper,
-    local: NDArray | None = None,
-) -> list[tuple[float, float]]:
-    """Ranges of ``s`` (along the axis) that hold each jaw's first touch plus ``max_depth``.
+    y: tuple[float, float],
+    z: tuple[float, float],
+    faces: NDArray | None = None,
+) -> tuple[NDArray, NDArray]:
+    """The object surface over a rectangle of the grasp frame's ``y-z`` plane.
 
-    The Boolean's cost grows with its output, so it is run on two thin slabs instead of the
-    whole swept box. Bounds come from the mesh corners: a face that meets the pad's
-    footprint has all its corners within one edge length of it, so the first touch is no
-    nearer than the nearest such corner; and a corner inside the footprint bounds it from
-    the other side. Overlapping slabs (thin parts) are merged.
+    The object's faces (or the candidate ``faces``, indices) are moved into the grasp frame
+    (x: closing axis, z: approach) and clipped to ``y[0] <= y <= y[1]``,
+    ``z[0] <= z <= z[1]``, so that what is left is exactly the surface a body with that
+    footprint, moving along the closing axis, can meet.
+
+    Returns:
+        ``(local, source)``: ``(m, 3, 3)`` clipped triangles in the grasp frame and the
+        index of the mesh face each came from.
     """
-    o, w, h = gripper.max_opening, gripper.pad_width, gripper.pad_height
-    if local is None:  # mesh vertices in the grasp frame
-        local = (obj.mesh.vertices - grasp.center) @ grasp.rotation
-    s, y, z = local[:, 0], np.abs(local[:, 1]), np.abs(local[:, 2])
     L = obj.max_edge
-    near = (y <= 0.5 * w + L) & (z <= 0.5 * h + L)
-    inside = (y <= 0.5 * w) & (z <= 0.5 * h)
-    half = 0.5 * o
-    pad = 1e-6 * max(L, 1e-3)
-    if not np.any(near):
-        return []
-    out = []
-    for sign in (1.0, -1.0):  # jaw 0 comes from -s, jaw 1 from +s
-        t = sign * s
-        lo = max(float(t[near].min()), -half) - pad
-        hi = float(t[inside].min()) + gripper.max_depth if np.any(inside) else half
-        hi = min(hi + pad, half)
-        out.append((lo, hi) if sign > 0 else (-hi, -lo))
-    (a0, b0), (a1, b1) = out
-    return [(a0, b1)] if b0 >= a1 else out
+    R, c = grasp.rotation, grasp.center
+    if faces is None:
+        local_v = (obj.mesh.vertices - c) @ R
+        # A face that meets the rectangle has every corner within one edge length of it.
+        near = (
+            (local_v[:, 1] >= y[0] - L)
+            & (local_v[:, 1] <= y[1] + L)
+            & (local_v[:, 2] >= z[0] - L)
+            & (local_v[:, 2] <= z[1] + L)
+        )
+        idx = np.flatnonzero(near[obj.mesh.faces].all(axis=1))
+        tris = local_v[obj.mesh.faces[idx]]
+    else:
+        idx = np.asarray(faces, dtype=np.int64)
+        tris = (obj.triangles[idx] - c) @ R
+    for axis, bound, sign in ((1, y[1], 1.0), (1, y[0], -1.0), (2, z[1], 1.0), (2, z[0], -1.0)):
+        if not len(tris):
+            break
+        tris, _, src = clip_below(tris, sign * (bound - tris[:, :, axis]))
+        idx = idx[src]
+    return tris, idx
 
 
-def _miss(grasp: ParallelJawGrasp, gripper: ParallelJawGripper) -> NoContactError:
+def first_touch(local: NDArray, opening: float, body: float) -> tuple[float, float]:
+    """Where each jaw first touches the object, closing from its own side.
+
+    ``local`` is the object surface over the pads' footprint in the grasp frame
+    (:func:`footprint_surface`). Jaw 0's pad face starts at ``s = -opening / 2`` and moves
+    along ``+s``, jaw 1's at ``+opening / 2`` along ``-s``; each jaw's body (pad and finger)
+    is ``body`` thick behind its face. Surface beyond a jaw's body is never met by it (a
+    mug's far wall behind a pad that closes inside the cup); surface inside a jaw's body
+    means the open jaw already overlaps the object. Each jaw first touches the surface
+    nearest to it between the open faces, so both touch the same solid.
+
+    Returns:
+        ``(s0, s1)``: the first-touch coordinates of jaw 0 and jaw 1 along the axis
+        (``s0 <= s1``; their difference is the jaw width at first touch).
+
+    Raises:
+        JawCollisionError: the surface enters a jaw's body.
+        NoContactError: there is no surface between the open jaws.
+    """
+    half = 0.5 * opening
+    if not len(local):
+        raise NoContactError("no object surface under the pads")
+    s = local[:, :, 0]
+    lo, hi = s.min(axis=1), s.max(axis=1)
+    eps = 1e-9 * max(opening, 1.0)
+    in0 = (lo < -half - eps) & (hi > -half - body)
+    in1 = (hi > half + eps) & (lo < half + body)
+    if np.any(in0) or np.any(in1):
+        raise JawCollisionError(
+            f"the object does not fit between the open jaws (opening {opening:g} m): it "
+            f"reaches into jaw {0 if np.any(in0) else 1}, which would land on it"
+        )
+    between = (lo >= -half - eps) & (hi <= half + eps)
+    if not np.any(between):
+        raise NoContactError("no object surface between the open jaws")
+    return float(lo[between].min()), float(hi[between].max())
+
+
+def _miss(grasp: ParallelJawGrasp, gripper: ParallelJawGripper, why: str) -> NoContactError:
     return NoContactError(
         f"grasp: the pads ({gripper.pad_width:g} m x {gripper.pad_height:g} m) miss the "
         f"object along the closing line through {grasp.center.tolist()} "
-        f"(axis {grasp.axis.tolist()})"
+        f"(axis {grasp.axis.tolist()}): {why}"
     )
 
 
-def _sweep_csg(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGripper):
-    """The object's surface inside the slabs of the box swept by the pads, by manifold3d
-    (one Boolean for both jaws): object triangles' corners, their source face ids, and
-    the extent along the axis of the whole intersection."""
+def pad_surface(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    faces: NDArray | None = None,
+) -> tuple[NDArray, NDArray, float, float]:
+    """The surface under the pads between the open jaws, and the first touches.
+
+    Returns:
+        ``(local, source, s0, s1)``: the clipped triangles in the grasp frame that lie
+        between the open jaws, their mesh faces, and :func:`first_touch`'s ``s0, s1``.
+
+    Raises:
+        JawCollisionError, NoContactError: as :func:`first_touch`, with the grasp named.
+    """
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    opening = gripper.opening_for(grasp)
+    local, src = footprint_surface(obj, grasp, (-w, w), (-h, h), faces)
+    try:
+        s0, s1 = first_touch(local, opening, gripper.jaw_thickness)
+    except JawCollisionError as exc:
+        raise JawCollisionError(
+            f"grasp: {exc} along the closing line through {grasp.center.tolist()} "
+            f"(axis {grasp.axis.tolist()})"
+        ) from None
+    except NoContactError as exc:
+        raise _miss(grasp, gripper, str(exc)) from None
+    s = local[:, :, 0]
+    keep = (s.min(axis=1) <= s0 + gripper.max_depth) | (s.max(axis=1) >= s1 - gripper.max_depth)
+    keep &= (s.min(axis=1) >= s0 - 1e-12) & (s.max(axis=1) <= s1 + 1e-12)
+    return local[keep], src[keep], s0, s1
+
+
+def _csg_surface(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    s0: float,
+    s1: float,
+) -> tuple[NDArray, NDArray]:
+    """The object surface in the pads' reach by manifold3d (one Boolean for both jaws):
+    the object intersected with the box ``footprint x [s0, s0 + max_depth]`` and its
+    twin at ``s1``, merged where they overlap; the triangles the object contributes (not
+    the box's cut faces), object frame, and their source faces."""
     import manifold3d
 
-    w, h = gripper.pad_width, gripper.pad_height
-    slabs = _slabs(obj, grasp, gripper)
-    if not slabs:
-        raise _miss(grasp, gripper)
+    w, h, d = gripper.pad_width, gripper.pad_height, gripper.max_depth
+    pad = 1e-6 * max(obj.max_edge, 1e-3)
+    slabs = [(s0 - pad, s0 + d + pad), (s1 - d - pad, s1 + pad)]
+    if slabs[0][1] >= slabs[1][0]:
+        slabs = [(slabs[0][0], slabs[1][1])]
     boxes = [
         manifold3d.Manifold.cube([b - a, w, h], True).translate([0.5 * (a + b), 0.0, 0.0])
         for a, b in slabs
@@ -303,8 +399,6 @@ def _sweep_csg(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJ
     solid = obj.manifold ^ box  # box.as_original(): its own run id; the rest is the object's
     mesh = solid.to_mesh64()
     tri = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
-    if not len(tri):
-        raise _miss(grasp, gripper)
     V = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
     run_start = np.asarray(mesh.run_index) // 3
     mine = np.zeros(len(tri), dtype=bool)
@@ -312,42 +406,10 @@ def _sweep_csg(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJ
         if rid != box.original_id():
             mine[a:b] = True
     face_id = np.asarray(mesh.face_id, dtype=np.int64)
-    s = (V - grasp.center) @ grasp.axis
-    return V[tri[mine]], face_id[mine], float(s.min()), float(s.max())
+    return V[tri[mine]], face_id[mine]
 
 
-def _sweep_clip(obj: GraspableObject, grasp: ParallelJawGrasp, gripper: ParallelJawGripper):
-    """The same as :func:`_sweep_csg` by clipping the mesh triangles near the pads'
-    footprint against its four side planes in numpy (no Boolean): an independent route
-    to the same surface, and faster on large meshes."""
-    w, h = gripper.pad_width, gripper.pad_height
-    local = (obj.mesh.vertices - grasp.center) @ grasp.rotation
-    slabs = _slabs(obj, grasp, gripper, local)
-    # A face that meets the footprint has every corner within one edge length of it; keep
-    # those, and of them the ones that reach into a slab.
-    L = obj.max_edge
-    near = (np.abs(local[:, 1]) <= 0.5 * w + L) & (np.abs(local[:, 2]) <= 0.5 * h + L)
-    faces = obj.mesh.faces
-    idx = np.flatnonzero(near[faces].all(axis=1))
-    s_face = local[faces[idx], 0]
-    lo, hi = s_face.min(axis=1), s_face.max(axis=1)
-    in_slab = np.zeros(len(idx), dtype=bool)
-    for a, b in slabs:
-        in_slab |= (lo <= b) & (hi >= a)
-    idx = idx[in_slab]
-    tris = local[faces[idx]]
-    for axis, bound in ((1, 0.5 * w), (1, -0.5 * w), (2, 0.5 * h), (2, -0.5 * h)):
-        a = bound - tris[:, :, axis] if bound > 0 else tris[:, :, axis] - bound
-        tris, _, src = clip_below(tris, a)
-        idx = idx[src]
-    if not len(tris):
-        raise _miss(grasp, gripper)
-    s = tris[:, :, 0]
-    corners = tris @ grasp.rotation.T + grasp.center
-    return corners, idx, float(s.min()), float(s.max())
-
-
-_SWEEPS = {"csg": _sweep_csg, "clip": _sweep_clip}
+PATCH_METHODS = ("csg", "clip")
 
 
 def contact_patches(
@@ -357,39 +419,55 @@ def contact_patches(
     force: float | None = None,
     method: str = "csg",
 ) -> tuple[ContactPatch, ContactPatch]:
-    """The contact patches of both jaws at the closing force ``force``.
+    """The contact patches of both jaws at the closing force ``force``, the object held
+    where it is (the commanded pose; :mod:`wrenchspace.closing` lets it settle first).
+
+    Each jaw closes from its own side to its first touch (:func:`first_touch`) and is
+    pressed in until it carries ``force``.
 
     Args:
         obj: the object (its manifold3d solid is built once and cached).
-        grasp: the grasp pose, object frame.
+        grasp: the grasp pose, object frame; its ``opening`` (default the gripper's
+            ``max_opening``) is where the jaws start.
         gripper: the gripper; ``force`` defaults to its ``max_force``.
-        method: ``"csg"``: the pads' swept box intersected with the object by manifold3d
+        method: ``"csg"``: the pads' reach intersected with the object by manifold3d
             (REACH's construction); ``"clip"``: the mesh triangles clipped to the pads'
             footprint in numpy. Both give the same patch (tested).
 
     Raises:
-        NoContactError: a pad misses the object, touches no surface facing it, or the
-            object reaches past an open jaw along the closing line (the jaw would land on
-            it).
+        NoContactError: a pad misses the object or touches no surface facing it.
+        JawCollisionError: an open jaw already overlaps the object.
     """
     F = (
         gripper.max_force
         if force is None
         else _validate.real("force", force, minimum=0, strict=True)
     )
-    sweep = _SWEEPS[_validate.choice("method", method, tuple(_SWEEPS))]
-    corners, face_id, s_min, s_max = sweep(obj, grasp, gripper)
-    half = 0.5 * gripper.max_opening
-    margin = 1e-9 * max(gripper.max_opening, 1.0)
-    if s_min <= -half + margin or s_max >= half - margin:
-        raise NoContactError(
-            f"grasp: the object does not fit between the open jaws (opening "
-            f"{gripper.max_opening:g} m) along the closing line through "
-            f"{grasp.center.tolist()}: a jaw would land on it"
-        )
-    n_in = -obj.face_normals[face_id]
-    return tuple(  # type: ignore[return-value]
-        _jaw_patch(j, grasp, gripper, F, corners, n_in, (s_min, s_max)) for j in (0, 1)
+    method = _validate.choice("method", method, PATCH_METHODS)
+    local, src, s0, s1 = pad_surface(obj, grasp, gripper)
+    if method == "csg":
+        corners, src = _csg_surface(obj, grasp, gripper, s0, s1)
+    else:
+        corners = local @ grasp.rotation.T + grasp.center
+    return patches_from_surface(obj, grasp, gripper, F, corners, src, s0, s1)
+
+
+def patches_from_surface(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    force: float,
+    corners: NDArray,
+    source: NDArray,
+    s0: float,
+    s1: float,
+) -> tuple[ContactPatch, ContactPatch]:
+    """Both jaws' patches from the surface in their reach (object frame ``corners`` of
+    triangles from mesh faces ``source``) and their first touches ``s0, s1``."""
+    n_in = -obj.face_normals[source]
+    return (
+        _jaw_patch(0, grasp, gripper, force, corners, n_in, s0),
+        _jaw_patch(1, grasp, gripper, force, corners, n_in, -s1),
     )
 
 
@@ -400,10 +478,10 @@ def _jaw_patch(
     force: float,
     corners: NDArray,
     n_in: NDArray,
-    extent: tuple[float, float],
+    s0: float,
 ) -> ContactPatch:
+    """Jaw ``jaw``'s patch: its first touch is at ``s0`` along its closing direction."""
     a_dir = grasp.closing_direction(jaw)
-    s0 = extent[0] if jaw == 0 else -extent[1]  # first touch, along a_dir
     cos = n_in @ a_dir
     s = (corners - grasp.center) @ a_dir
     base = s0 - s  # penetration at depth 0 (negative: not yet touched)
