@@ -42,11 +42,15 @@ def test_box_fails_when_friction_or_force_is_too_small(model):
     assert reliability(box(0.5, 0.5), X, ws.YUMI, model, **kw).q[0, 0] == 1.0
 
 
-def test_tilted_pads_lose_reliability():
-    # With rotations as well, some samples press a face with one edge of the pad only; a
-    # heavier box then slips in some of them.
-    r = reliability(box(1.5, 0.5), X, ws.YUMI, "6dfc", n=20, rng=3)
-    assert 0.0 < r.q[0, 0] < 1.0
+def test_tilted_pads_cost_reliability_only_on_a_fixed_object():
+    # With rotations as well, some samples press a face with one edge of the pad only. A box
+    # held fixed at the commanded pose (the 6DFC paper's assumption) then slips in some of
+    # them; a free box turns flat against the pads while they close and holds in all.
+    fixed = reliability(box(1.5, 0.5), X, ws.YUMI, "6dfc", n=20, rng=3, settle="none")
+    assert 0.0 < fixed.q[0, 0] < 1.0
+    free = reliability(box(1.5, 0.5), X, ws.YUMI, "6dfc", n=20, rng=3)
+    assert free.q[0, 0] == 1.0
+    assert np.nanmax(free.turned) > np.radians(1.0)  # the samples did tilt the pads
 
 
 def test_reliability_is_monotone_in_the_closing_force():

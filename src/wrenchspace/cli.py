@@ -204,12 +204,42 @@ def _cmd_quality(args: argparse.Namespace) -> int:
     return 0
 
 
+def _closing_text(c: dict[str, Any]) -> str:
+    """One line on what happened while the jaws closed."""
+    if c["outcome"] == "commanded":
+        return "  closing: the object held at the commanded pose (--settle none)"
+    if c["outcome"] == "held":
+        return (
+            f"  closing: friction holds the object where the pads first touch it; jaw width "
+            f"{1e3 * c['width']:.4g} mm"
+        )
+    if c["outcome"] == "settled":
+        shift = np.asarray(c["shift"]) * 1e3
+        return (
+            f"  closing: the object turned {c['turned_deg']:.3g} deg and moved "
+            f"[{shift[0]:.2f}, {shift[1]:.2f}, {shift[2]:.2f}] mm in the hand into the pads' "
+            f"equilibrium ({c['iterations']} steps); jaw width {1e3 * c['width']:.4g} mm"
+        )
+    return f"  closing: {c['outcome'].replace('_', ' ')}: {c['reason']}"
+
+
 def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
+    if "residual" not in out:
+        return "\n".join(
+            [
+                f"{model}: the grasp does NOT hold the object of {obj.mass:.4g} kg: the jaws "
+                "do not close on it",
+                _closing_text(out["closing"]),
+            ]
+        )
     verdict = "resists" if out["resists"] else "does NOT resist"
+    capped = "+" if out["margin_capped"] else ""
     lines = [
-        f"{model}: the grasp {verdict} the weight of {obj.mass:.4g} kg "
-        f"(residual {out['residual']:.3g}, relative {out['relative_residual']:.3g}, "
-        f"solver {out['solver']}; closing force up to {out['force']:.4g} N per jaw)"
+        f"{model}: the grasp {verdict} the load of {obj.mass:.4g} kg "
+        f"(load margin {out['margin']:.3g}{capped}; residual {out['residual']:.3g}, relative "
+        f"{out['relative_residual']:.3g}, solver {out['solver']}; closing force up to "
+        f"{out['force']:.4g} N per jaw)",
+        _closing_text(out["closing"]),
     ]
     for j in out["jaws"]:
         sat = ", pad fully pressed" if j["saturated"] else ""
@@ -219,11 +249,30 @@ def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
         )
     t = out["timings_ms"]
     lines.append(
-        f"  time: patch {t['patch']:.2f} ms, model {t['model']:.2f} ms, "
+        f"  time: closing and patches {t['patch']:.2f} ms, model {t['model']:.2f} ms, "
         f"solve {t['solve']:.2f} ms, total {t['total']:.2f} ms "
         f"(one-off set-up {t['setup']:.0f} ms)"
     )
     return "\n".join(lines)
+
+
+def _add_closing_args(p: argparse.ArgumentParser) -> None:
+    """``--settle`` and ``--lift-accel``, for every command that judges parallel jaws."""
+    p.add_argument(
+        "--settle",
+        choices=("quasi-static", "none"),
+        default="quasi-static",
+        help="quasi-static (default): the jaws close on the free object, which turns and "
+        "slides into the pads before the grasp is judged; none: judge the commanded pose "
+        "with the object held fixed (the 6DFC paper's assumption)",
+    )
+    p.add_argument(
+        "--lift-accel",
+        type=float,
+        default=0.0,
+        metavar="A",
+        help="acceleration of the lift, m/s^2, added to gravity in the load (default 0)",
+    )
 
 
 def _cmd_grasp(args: argparse.Namespace) -> int:
@@ -242,7 +291,9 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         mu=DEFAULT_MU if args.mu is None else args.mu,
         density=args.density,
     )
-    grasp = ParallelJawGrasp(np.asarray(args.center) * args.scale, args.axis, args.approach)
+    grasp = ParallelJawGrasp(
+        np.asarray(args.center) * args.scale, args.axis, args.approach, args.opening
+    )
     options = {"k": args.reach_k} if args.model == "reach" else {}
     setup = time.perf_counter()
     warm_up()
@@ -257,12 +308,16 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         gripper,
         area_model(args.model, **options),
         gravity=args.g * g / np.linalg.norm(g),
+        lift_accel=args.lift_accel,
         force=args.force,
         exact=args.exact,
         solver=args.solver,
         rng=args.seed,
         patch_method=args.patch,
+        settle=args.settle,
     )
+    if result.closing.outcome in ("missed", "jaw_collision"):
+        raise InvalidInputError(result.closing.reason)
     out = result.to_dict()
     out["timings_ms"]["setup"] = 1e3 * setup
     if args.plot:
@@ -2122,10 +2177,17 @@ def build_parser() -> argparse.ArgumentParser:
     gp.add_argument(
         "--patch",
         choices=("csg", "clip"),
-        default="csg",
-        help="how patches are cut from the mesh: csg (manifold3d Boolean, default) or clip "
-        "(numpy clipping of the faces under the pads; same patches, faster on big meshes)",
+        default="clip",
+        help="how patches are cut from the mesh: clip (numpy clipping of the faces under "
+        "the pads, default) or csg (manifold3d Boolean at the settled grasp; same patches)",
     )
+    gp.add_argument(
+        "--opening",
+        type=float,
+        metavar="W",
+        help="jaw opening before closing, m (default: the gripper's max_opening)",
+    )
+    _add_closing_args(gp)
     gp.add_argument("--seed", type=int, default=0, help="seed of the limit-surface sampler")
     gp.add_argument("--solver", metavar="NAME", help="QP back end: daqp, piqp or clarabel")
     gp.add_argument("--plot", metavar="FILE", help="save the pressure map and cone projection")

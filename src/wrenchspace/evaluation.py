@@ -7,7 +7,9 @@
   axis least aligned with the closing axis), ``gravity_x/y/z`` (the direction of gravity in
   the object frame for that grasp, default ``0 0 -1``; normalised and scaled to 9.81 m/s^2),
   ``force`` (closing force, N; default the gripper's), ``mu``, ``mass`` (kg), ``com_x/y/z``
-  (metres), ``scale`` (mesh units to metres, one value per object). ``label`` is 1 (held)
+  (metres), ``scale`` (mesh units to metres, one value per object), ``opening`` (the
+  jaws' opening before they close, metres; default the gripper's ``max_opening``).
+  ``label`` is 1 (held)
   or 0 (dropped), or an empirical success rate in ``[0, 1]`` (a grasp counts as a success
   for the classification metrics when ``label >= 0.5``). Centres are in mesh units (scaled
   like the mesh); empty optional cells take the default.
@@ -54,6 +56,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _validate
 from .errors import InvalidInputError, WrenchSpaceError
 from .grasps import ParallelJawGrasp
 from .grippers import YUMI, ParallelJawGripper, read_gripper
@@ -99,6 +102,7 @@ OPTIONAL = (
     "com_y",
     "com_z",
     "scale",
+    "opening",
 )
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb")
 #: The thresholds over which recall is averaged (AR).
@@ -241,7 +245,10 @@ def _parse_row(r: dict[str, str], i: int, where: str, scale: float) -> LabelledG
         if not 0.0 <= label <= 1.0:
             raise InvalidInputError(f"{where}: label: must be in [0, 1], got {label}")
         approach = _vector(r, "approach", where)
-        grasp = ParallelJawGrasp(center, _vector(r, "axis", where), approach)
+        opening = _number(r, "opening", where, None)
+        if opening is not None and not opening > 0:
+            raise InvalidInputError(f"{where}: opening: must be > 0, got {opening}")
+        grasp = ParallelJawGrasp(center, _vector(r, "axis", where), approach, opening)
         return LabelledGrasp(
             object=name,
             grasp=grasp,
@@ -366,14 +373,14 @@ def write_dataset(
         obj.mesh.export(root / f"{name}.stl")
     (root / "gripper.json").write_text(json.dumps(gripper.to_dict(), indent=2))
     columns = [*REQUIRED, "approach_x", "approach_y", "approach_z"]
-    columns += ["gravity_x", "gravity_y", "gravity_z", "force", "mu", "mass"]
+    columns += ["gravity_x", "gravity_y", "gravity_z", "force", "mu", "mass", "opening"]
     with (root / "grasps.csv").open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(columns)
         for lg in grasps:
             g = lg.grasp
             gdir = lg.gravity / np.linalg.norm(lg.gravity)
-            opt = [lg.force, lg.mu, lg.mass]
+            opt = [lg.force, lg.mu, lg.mass, g.opening]
             w.writerow(
                 [lg.object, *g.center, *g.axis, lg.label, *g.approach, *gdir]
                 + ["" if v is None else v for v in opt]
@@ -382,6 +389,12 @@ def write_dataset(
 
 
 # ------------------------------------------------------------------ predictions
+
+
+#: What a prediction scores a grasp by: its reliability (the fraction of samples that
+#: hold, the 6DFC paper's ``Q``) or its mean load margin (capped at
+#: :data:`~wrenchspace.quality.LOAD_MARGIN_CAP`; 1 means the grasp holds its load exactly).
+SCORES = ("reliability", "margin")
 
 
 def predict(
@@ -393,20 +406,28 @@ def predict(
     mu: float | None = None,
     gripper: ParallelJawGripper | None = None,
     rng=0,
-    patch_method: str = "csg",
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
+    score: str = "reliability",
     progress: Callable[[int, int], None] | None = None,
     timings: dict[str, float] | None = None,
 ) -> NDArray:
-    """``(n_grasps, n_models)`` predicted reliabilities of every grasp under every model.
+    """``(n_grasps, n_models)`` predicted scores of every grasp under every model
+    (:func:`~wrenchspace.robust.reliability`: the jaws close and the object settles, unless
+    ``settle="none"``; the load is the weight plus ``lift_accel`` along gravity).
 
-    Each grasp's Monte Carlo samples are seeded from ``rng`` and the grasp's row, so the
-    prediction of a grasp does not depend on which other grasps are evaluated. ``mu`` and
-    ``gripper`` override the dataset's (for cross-validation); row values still win.
-    ``timings``, if given, accumulates seconds: ``"patch"`` (shared by the models) and one
-    entry per model name (its contacts and QPs).
+    ``score`` is ``"reliability"`` (``Q``) or ``"margin"`` (the mean load margin over the
+    samples). Each grasp's Monte Carlo samples are seeded from ``rng``, the grasp itself
+    and its object (:func:`~wrenchspace.robust.grasp_seed`), so its prediction does not
+    depend on its row or on the other grasps and models evaluated. ``mu`` and ``gripper``
+    override the dataset's (for cross-validation); row values still win. ``timings``, if
+    given, accumulates seconds: ``"patch"`` (the closing and patches, shared by the
+    models) and one entry per model name (its contacts and programs).
     """
-    from .robust import DEFAULT_UNCERTAINTY, reliability
+    from .robust import DEFAULT_UNCERTAINTY, grasp_seed, reliability
 
+    _validate.choice("score", score, SCORES)
     uncertainty = DEFAULT_UNCERTAINTY if uncertainty is None else uncertainty
     gripper = dataset.gripper if gripper is None else gripper
     seed = int(np.random.default_rng(rng).integers(2**62))
@@ -424,11 +445,13 @@ def predict(
             uncertainty=uncertainty,
             n=robust,
             gravity=lg.gravity,
+            lift_accel=lift_accel,
             force=lg.force,
-            rng=[seed, lg.row],
+            rng=grasp_seed(seed, lg.grasp, lg.object),
             patch_method=patch_method,
+            settle=settle,
         )
-        out[i] = r.q[:, 0]
+        out[i] = r.q[:, 0] if score == "reliability" else r.margin[:, 0]
         if timings is not None:
             timings["patch"] = timings.get("patch", 0.0) + r.timings["patch"]
             for name, s in r.model_seconds.items():
@@ -496,7 +519,15 @@ def _with(obj: GraspableObject, mass, com, mu) -> GraspableObject:
         mu,
         obj.name,
     )
-    for key in ("manifold", "face_normals", "max_edge", "extent"):
+    for key in (
+        "manifold",
+        "face_normals",
+        "max_edge",
+        "extent",
+        "vertices",
+        "faces",
+        "triangles",
+    ):
         if key in obj.__dict__:
             object.__setattr__(new, key, obj.__dict__[key])
     return new

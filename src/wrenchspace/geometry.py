@@ -29,6 +29,7 @@ from .tolerances import tol
 __all__ = [
     "compose_poses",
     "contact_frame",
+    "cross",
     "invert_pose",
     "perturb_pose",
     "pose_from_matrix",
@@ -55,6 +56,14 @@ def _vec3(v: ArrayLike, name: str) -> NDArray[np.float64]:
     if not np.all(np.isfinite(a)):
         raise InvalidInputError(f"{name}: must be finite, got {a.tolist()}")
     return a
+
+
+def cross(a: NDArray, b: NDArray) -> NDArray[np.float64]:
+    """``a x b`` for ``(..., 3)`` arrays (``numpy.cross`` without its axis handling, which
+    costs more than the product on the small arrays of the hot paths)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def skew(v: ArrayLike) -> NDArray[np.float64]:
@@ -215,7 +224,7 @@ def contact_frame(
             f"{np.asarray(tangent).tolist()} for normal {n.tolist()}"
         )
     x = x / xn
-    y = np.cross(z, x)
+    y = cross(z, x)
     R = np.stack([x, y, z], axis=-1)
     return R, np.broadcast_to(p, z.shape).copy()
 

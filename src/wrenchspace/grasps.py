@@ -163,7 +163,7 @@ class ParallelJawGrasp:
         R = np.asarray(R, dtype=float)
         return cls(np.asarray(center, dtype=float), R[:, 0], R[:, 2], opening)
 
-    @property
+    @cached_property
     def rotation(self) -> NDArray:
         """``(3, 3)`` grasp frame: columns axis (x), approach x axis (y), approach (z)."""
         x, z = self.axis, self.approach

@@ -1,10 +1,15 @@
-"""Parallel-jaw grasp analysis: object + gripper + grasp pose -> contacts -> resistance.
+"""Parallel-jaw grasp analysis: object + gripper + commanded grasp -> closing -> contacts
+-> resistance.
 
-:func:`jaw_contacts` computes both contact patches (:mod:`wrenchspace.patch`) and models
-each with an area contact model (:mod:`wrenchspace.contacts.area`), giving a
+:func:`jaw_contacts` closes the jaws on the free object (:mod:`wrenchspace.closing`: first
+touch, friction, settling; ``settle="none"`` keeps the commanded pose, as the 6DFC paper
+does), takes both contact patches of the settled grasp (:mod:`wrenchspace.patch`) and
+models each with an area contact model (:mod:`wrenchspace.contacts.area`), giving a
 :class:`~wrenchspace.grasps.ContactGrasp` about the object's centre of mass.
 :func:`resists_gravity` then asks the QP of the 6DFC paper (eq. IV.3) whether the contacts
-can balance the object's weight, and reports the patches and a timing breakdown.
+can balance the load, the object's weight with an optional lift acceleration, applied in
+the hand frame (the hand does not turn with the object), and reports the load margin, the
+closing and a timing breakdown.
 """
 
 from __future__ import annotations
@@ -17,14 +22,34 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _validate
+from .closing import Closing, close_jaws
 from .contacts.area import AreaModel, area_model
+from .errors import NoContactError
 from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
 from .patch import ContactPatch, contact_patches
-from .quality import ResistanceResult, wrench_resistance
+from .quality import MarginResult, ResistanceResult, load_margin, wrench_resistance
 
-__all__ = ["JawContacts", "JawResult", "jaw_contacts", "resists_gravity", "warm_up"]
+__all__ = [
+    "ClosingFailed",
+    "JawContacts",
+    "JawResult",
+    "jaw_contacts",
+    "jaw_load",
+    "resists_gravity",
+    "settled_patches",
+    "warm_up",
+]
+
+
+class ClosingFailed(NoContactError):
+    """The jaws do not close on the object (squeezed out, a collision, a miss); the
+    :class:`~wrenchspace.closing.Closing` says what happened."""
+
+    def __init__(self, closing: Closing):
+        super().__init__(f"grasp: {closing.outcome.replace('_', ' ')}: {closing.reason}")
+        self.closing = closing
 
 
 def warm_up(planes: int = 136) -> float:
@@ -44,11 +69,14 @@ class JawContacts:
     """Both jaws' patches and their modelled contacts.
 
     Attributes:
-        patches: the two contact patches.
+        patches: the two contact patches (at the settled grasp).
         grasp: the contacts as a :class:`ContactGrasp` about the object's COM.
         model: the area model used.
         force: the closing force the patches carry, newtons.
-        timings: seconds spent on ``patch`` and on ``model`` (limit surfaces, wrench sets).
+        timings: seconds spent on ``patch`` (closing and patches) and on ``model`` (limit
+            surfaces, wrench sets).
+        closing: what happened while the jaws closed (the settled grasp, how far the
+            object turned).
     """
 
     patches: tuple[ContactPatch, ContactPatch]
@@ -56,10 +84,34 @@ class JawContacts:
     model: AreaModel
     force: float
     timings: dict[str, float]
+    closing: Closing
 
 
 def _as_model(model: AreaModel | str) -> AreaModel:
     return area_model(model) if isinstance(model, str) else model
+
+
+def settled_patches(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    force: float | None = None,
+    *,
+    mu: float | None = None,
+    settle: str = "quasi-static",
+    patch_method: str = "clip",
+) -> Closing:
+    """Close the jaws (:func:`~wrenchspace.closing.close_jaws`) and return the closing with
+    its patches cut by ``patch_method``: ``"clip"`` keeps the closing's own (numpy
+    clipping), ``"csg"`` recuts them at the settled grasp with manifold3d (the same
+    surface, REACH's construction)."""
+    closing = close_jaws(obj, grasp, gripper, force, mu=mu, settle=settle)
+    if closing.ok and patch_method == "csg":
+        patches = contact_patches(obj, closing.grasp, gripper, closing.force, method="csg")
+        closing = closing.with_patches(patches)
+    elif patch_method not in ("clip", "csg"):
+        _validate.choice("patch_method", patch_method, ("clip", "csg"))
+    return closing
 
 
 def jaw_contacts(
@@ -71,24 +123,27 @@ def jaw_contacts(
     force: float | None = None,
     mu: float | None = None,
     rng=None,
-    patch_method: str = "csg",
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
 ) -> JawContacts:
-    """Patches and contacts of a parallel-jaw grasp.
+    """Close the jaws on the object, then model the settled patches.
 
     Args:
         obj: the object (mesh frame).
-        grasp: the grasp pose in the mesh frame.
+        grasp: the commanded grasp in the mesh frame.
         gripper: the gripper.
         model: an area model or its name (``point``, ``reach``, ``mfe``, ``6dfc``).
-        force: the largest closing force ``f_C,max`` (default the gripper's); the patches
-            are computed at this force.
+        force: the largest closing force ``f_C,max`` (default the gripper's); the jaws
+            close with it and the patches are computed at it.
         mu: friction coefficient (default the object's).
         rng: generator or seed for the limit-surface sampler.
-        patch_method: ``"csg"`` (manifold3d) or ``"clip"`` (numpy), see
-            :func:`~wrenchspace.patch.contact_patches`.
+        patch_method: ``"clip"`` (numpy, default) or ``"csg"`` (manifold3d), see
+            :func:`settled_patches`.
+        settle: ``"quasi-static"`` (the object settles in the closing jaws, default) or
+            ``"none"`` (the commanded pose, held fixed: the 6DFC paper's assumption).
 
     Raises:
-        NoContactError: a pad misses the object (see :func:`~wrenchspace.patch.contact_patches`).
+        ClosingFailed: the jaws do not close on the object (its ``closing`` says why).
     """
     model = _as_model(model)
     rng = np.random.default_rng(rng)
@@ -99,14 +154,42 @@ def jaw_contacts(
         else _validate.real("force", force, minimum=0, strict=True)
     )
     t0 = time.perf_counter()
-    patches = contact_patches(obj, grasp, gripper, F, method=patch_method)
+    closing = settled_patches(
+        obj, grasp, gripper, F, mu=mu, settle=settle, patch_method=patch_method
+    )
+    if not closing.ok:
+        raise ClosingFailed(closing)
+    patches = closing.patches
     t1 = time.perf_counter()
     contacts = tuple(c for p in patches for c in model.contacts(p, mu, F, rng))
     cgrasp = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
     for c in contacts:  # build the wrench sets now, so that their time is the model's
         _ = c.wrench_set
     t2 = time.perf_counter()
-    return JawContacts(patches, cgrasp, model, F, {"patch": t1 - t0, "model": t2 - t1})
+    timings = {"patch": t1 - t0, "model": t2 - t1}
+    return JawContacts(patches, cgrasp, model, F, timings, closing)
+
+
+def jaw_load(
+    closing: Closing,
+    mass: float,
+    com: ArrayLike,
+    reference: ArrayLike,
+    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    lift_accel: float = 0.0,
+) -> np.ndarray:
+    """The load on a settled grasp: the weight ``m (g + a g_hat)`` at ``com``, about
+    ``reference``, in the settled object frame.
+
+    ``gravity`` is given in the object frame of the commanded grasp; it is fixed in the
+    hand, which does not turn with the object (:meth:`Closing.load_direction`).
+    ``lift_accel`` (m/s^2, ``>= 0``) adds the hand's upward acceleration while it lifts:
+    the object's apparent weight grows by ``m a`` along gravity."""
+    g = _validate.vector("gravity", gravity, 3)
+    a = _validate.real("lift_accel", lift_accel, minimum=0.0)
+    norm = float(np.linalg.norm(g))
+    g_total = g * (1.0 + a / norm) if norm > 0 else g
+    return weight_wrench(mass, com, reference, closing.load_direction(g_total))
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,43 +197,62 @@ class JawResult:
     """Answer of :func:`resists_gravity`.
 
     Attributes:
-        resists: whether the contacts can hold the weight.
-        resistance: the QP's answer (residual, contact wrenches, solver).
-        contacts: the patches and the contacts.
+        resists: whether the jaws close on the object and the contacts can hold the load.
+        closing: what happened while the jaws closed.
+        resistance: the QP's answer (residual, contact wrenches, solver), or ``None`` when
+            the jaws did not close on the object.
+        margin: the load margin (:func:`~wrenchspace.quality.load_margin`), or ``None``
+            likewise.
+        contacts: the patches and the contacts, or ``None`` likewise.
+        load: ``(6,)`` the load wrench (settled object frame, about the COM).
         timings: seconds for ``patch``, ``model``, ``solve`` and ``total``.
     """
 
     resists: bool
-    resistance: ResistanceResult
-    contacts: JawContacts
+    closing: Closing
+    resistance: ResistanceResult | None
+    margin: MarginResult | None
+    contacts: JawContacts | None
+    load: np.ndarray
     timings: dict[str, float]
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary."""
-        r = self.resistance
-        return {
+        out: dict[str, Any] = {
             "resists": self.resists,
-            "residual": r.residual,
-            "relative_residual": r.relative_residual,
-            "wrench": r.wrench.tolist(),
-            "model": self.contacts.model.name,
-            "force": self.contacts.force,
-            "solver": r.solver,
-            "jaws": [
-                {
-                    "jaw": p.jaw,
-                    "triangles": p.n_triangles,
-                    "area": p.area,
-                    "normal_force": p.force,
-                    "depth": p.depth,
-                    "saturated": p.saturated,
-                    "center": p.p.tolist(),
-                    "normal": p.normal.tolist(),
-                }
-                for p in self.contacts.patches
-            ],
+            "closing": self.closing.to_dict(),
+            "load": self.load.tolist(),
             "timings_ms": {k: 1e3 * v for k, v in self.timings.items()},
         }
+        if self.resistance is None or self.contacts is None or self.margin is None:
+            return out
+        r = self.resistance
+        out.update(
+            {
+                "residual": r.residual,
+                "relative_residual": r.relative_residual,
+                "margin": self.margin.margin,
+                "margin_capped": self.margin.capped,
+                "wrench": r.wrench.tolist(),
+                "model": self.contacts.model.name,
+                "force": self.contacts.force,
+                "solver": r.solver,
+                "jaws": [
+                    {
+                        "jaw": p.jaw,
+                        "triangles": p.n_triangles,
+                        "area": p.area,
+                        "normal_force": p.force,
+                        "depth": p.depth,
+                        "saturated": p.saturated,
+                        "center": p.p.tolist(),
+                        "normal": p.normal.tolist(),
+                    }
+                    for p in self.contacts.patches
+                ],
+            }
+        )
+        return out
 
 
 def resists_gravity(
@@ -160,34 +262,52 @@ def resists_gravity(
     model: AreaModel | str = "6dfc",
     *,
     gravity: ArrayLike = (0.0, 0.0, -9.81),
+    lift_accel: float = 0.0,
     force: float | None = None,
     mu: float | None = None,
     exact: bool = False,
     solver: str | None = None,
     rng=None,
-    patch_method: str = "csg",
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
 ) -> JawResult:
-    """Whether a parallel-jaw grasp holds the object's weight (6DFC paper, eq. IV.3).
+    """Whether a parallel-jaw grasp holds the object (6DFC paper, eq. IV.3), after the
+    jaws have closed on it.
 
     Args:
-        obj, grasp, gripper, model, force, mu, rng, patch_method: as for
+        obj, grasp, gripper, model, force, mu, rng, patch_method, settle: as for
             :func:`jaw_contacts`.
-        gravity: gravity in the mesh frame, m/s^2.
+        gravity: gravity in the mesh frame at the commanded pose, m/s^2 (fixed in the
+            hand: it does not turn with the settling object).
+        lift_accel: the lift's acceleration margin, m/s^2, added to ``|g|``.
         exact: use each contact model's exact cone (Clarabel) instead of its linearisation.
         solver: the QP back end (default DAQP, or Clarabel for exact cones).
 
     Raises:
-        NoContactError: a pad misses the object.
         SolverError: the QP failed (never reported as not resisting).
     """
     t0 = time.perf_counter()
-    jc = jaw_contacts(
-        obj, grasp, gripper, model, force=force, mu=mu, rng=rng, patch_method=patch_method
-    )
-    g = _validate.vector("gravity", gravity, 3)
+    try:
+        jc = jaw_contacts(
+            obj,
+            grasp,
+            gripper,
+            model,
+            force=force,
+            mu=mu,
+            rng=rng,
+            patch_method=patch_method,
+            settle=settle,
+        )
+    except ClosingFailed as exc:
+        load = jaw_load(exc.closing, obj.mass, obj.com, obj.com, gravity, lift_accel)
+        dt = time.perf_counter() - t0
+        return JawResult(False, exc.closing, None, None, None, load, {"patch": dt, "total": dt})
     cgrasp = jc.grasp.exact() if exact else jc.grasp
     t1 = time.perf_counter()
-    res = wrench_resistance(cgrasp, weight_wrench(obj.mass, obj.com, obj.com, g), solver=solver)
+    load = jaw_load(jc.closing, obj.mass, obj.com, obj.com, gravity, lift_accel)
+    res = wrench_resistance(cgrasp, load, solver=solver)
+    margin = load_margin(cgrasp, load, solver=solver)
     t2 = time.perf_counter()
     timings = {**jc.timings, "solve": t2 - t1, "total": t2 - t0}
-    return JawResult(res.resists, res, jc, timings)
+    return JawResult(res.resists, jc.closing, res, margin, jc, load, timings)

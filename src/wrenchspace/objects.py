@@ -112,7 +112,8 @@ class GraspableObject:
     def __getstate__(self) -> dict[str, Any]:
         # The manifold3d solid does not pickle; it is rebuilt on first use (worker processes).
         state = dict(self.__dict__)
-        state.pop("manifold", None)
+        for derived in ("manifold", "vertices", "faces", "triangles"):
+            state.pop(derived, None)
         return state
 
     @cached_property
@@ -140,9 +141,19 @@ class GraspableObject:
         return np.asarray(self.mesh.face_normals, dtype=float)
 
     @cached_property
+    def vertices(self) -> NDArray:
+        """``(V, 3)`` the mesh vertices as a plain array, metres."""
+        return np.array(self.mesh.vertices, dtype=float)
+
+    @cached_property
+    def faces(self) -> NDArray:
+        """``(F, 3)`` the mesh faces (vertex indices) as a plain array."""
+        return np.array(self.mesh.faces, dtype=np.int64)
+
+    @cached_property
     def triangles(self) -> NDArray:
         """``(F, 3, 3)`` the faces' corners, metres."""
-        return np.asarray(self.mesh.triangles, dtype=float)
+        return self.vertices[self.faces]
 
     @cached_property
     def max_edge(self) -> float:

@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 
 from . import _validate
 from .errors import NoContactError
-from .geometry import contact_frame
+from .geometry import cross
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -148,7 +148,7 @@ class ContactPatch:
         """``f_N`` (``(6,)``): the normal pressure's wrench at unit closing force, patch
         frame, ``sum_t w_t [n_t; p_t x n_t]``. ``[0, 0, 1, 0, 0, 0]`` for a flat patch."""
         n, p, w = self.local_normals, self.local_points, self.weights
-        return np.concatenate([w @ n, w @ np.cross(p, n)])
+        return np.concatenate([w @ n, w @ cross(p, n)])
 
     @cached_property
     def radius(self) -> float:
@@ -181,26 +181,40 @@ def pressed_area_integral(a: NDArray, presorted: bool = False) -> tuple[NDArray,
     return value, frac
 
 
-def _depth_for_force(pad_area: NDArray, base: NDArray, force: float, max_depth: float) -> float:
-    """The depth ``d`` at which ``sum pad_area * pressed_area_integral(base + d) = force``.
+def _depth_for_force(
+    pad_area: NDArray, base: NDArray, force: float, max_depth: float, guess: float | None = None
+) -> tuple[float, bool]:
+    """The depth ``d`` at which ``sum pad_area * pressed_area_integral(base + d) = force``,
+    and whether the pad is saturated (even ``max_depth`` gives less; ``d = max_depth``).
 
     The pad force is convex and increasing in ``d`` (an integral of positive parts of
-    functions linear in ``d``), so Newton's method started at ``max_depth``, where the force
-    exceeds ``force``, descends monotonically onto the root; bisection guards the steps
-    where the derivative vanishes."""
+    functions linear in ``d``), so Newton's method started above the root (at
+    ``max_depth``) descends monotonically onto it; one started below (at ``guess``, a
+    nearby pose's depth) lands above it in one step. Bisection guards the steps where the
+    derivative vanishes."""
     s = np.sort(base, axis=1)
-    lo, d = 0.0, max_depth
+    lo, hi = 0.0, max_depth
+    d = max_depth if guess is None or not 0.0 < guess < max_depth else guess
+    checked_max = False
     for _ in range(60):
         value, frac = pressed_area_integral(s + d, presorted=True)
         excess = float(pad_area @ value) - force
-        if abs(excess) <= 1e-12 * force:
+        if d == max_depth:
+            checked_max = True
+            if excess <= 0.0:
+                return max_depth, excess < -1e-9 * force
+        if abs(excess) <= 1e-10 * force:
             break
         slope = float(pad_area @ frac)
         if excess < 0.0:
             lo = d
-        step = d - excess / slope if slope > 0.0 else 0.5 * (lo + d)
-        d = step if lo < step <= max_depth else 0.5 * (lo + d)
-    return d
+        else:
+            hi = d
+        step = d - excess / slope if slope > 0.0 else 0.5 * (lo + hi)
+        if step >= hi:  # above a point known to be too deep
+            step = max_depth if not checked_max and hi == max_depth else 0.5 * (lo + hi)
+        d = step if lo < step else 0.5 * (lo + hi)
+    return d, False
 
 
 def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -216,6 +230,10 @@ def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
     inside = a > 0.0
     count = inside.sum(axis=1)
     idx = np.arange(len(a))
+    partial = (count == 1) | (count == 2)
+    if not partial.any():  # nothing to cut (the common case on a fine mesh)
+        keep = count == 3
+        return tris[keep], a[keep], idx[keep]
     out_t = [tris[count == 3]]
     out_a = [a[count == 3]]
     out_s = [idx[count == 3]]
@@ -272,7 +290,7 @@ def footprint_surface(
     L = obj.max_edge
     R, c = grasp.rotation, grasp.center
     if faces is None:
-        local_v = (obj.mesh.vertices - c) @ R
+        local_v = (obj.vertices - c) @ R
         # A face that meets the rectangle has every corner within one edge length of it.
         near = (
             (local_v[:, 1] >= y[0] - L)
@@ -280,8 +298,8 @@ def footprint_surface(
             & (local_v[:, 2] >= z[0] - L)
             & (local_v[:, 2] <= z[1] + L)
         )
-        idx = np.flatnonzero(near[obj.mesh.faces].all(axis=1))
-        tris = local_v[obj.mesh.faces[idx]]
+        idx = np.flatnonzero(near[obj.faces].all(axis=1))
+        tris = local_v[obj.faces[idx]]
     else:
         idx = np.asarray(faces, dtype=np.int64)
         tris = (obj.triangles[idx] - c) @ R
@@ -461,14 +479,24 @@ def patches_from_surface(
     source: NDArray,
     s0: float,
     s1: float,
+    depths: tuple[float, float] | None = None,
 ) -> tuple[ContactPatch, ContactPatch]:
     """Both jaws' patches from the surface in their reach (object frame ``corners`` of
-    triangles from mesh faces ``source``) and their first touches ``s0, s1``."""
+    triangles from mesh faces ``source``) and their first touches ``s0, s1``;
+    ``depths``, if given, are guesses of the pads' depths (a nearby pose's)."""
     n_in = -obj.face_normals[source]
+    g0, g1 = (None, None) if depths is None else depths
+    areas = _areas(corners)
     return (
-        _jaw_patch(0, grasp, gripper, force, corners, n_in, s0),
-        _jaw_patch(1, grasp, gripper, force, corners, n_in, -s1),
+        _jaw_patch(0, grasp, gripper, force, corners, n_in, s0, g0, areas),
+        _jaw_patch(1, grasp, gripper, force, corners, n_in, -s1, g1, areas),
     )
+
+
+def _areas(tris: NDArray) -> NDArray:
+    """``(m,)`` areas of ``(m, 3, 3)`` triangles."""
+    c = cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    return 0.5 * np.sqrt(np.einsum("mi,mi->m", c, c))
 
 
 def _jaw_patch(
@@ -479,8 +507,11 @@ def _jaw_patch(
     corners: NDArray,
     n_in: NDArray,
     s0: float,
+    depth_guess: float | None = None,
+    areas_in: NDArray | None = None,
 ) -> ContactPatch:
-    """Jaw ``jaw``'s patch: its first touch is at ``s0`` along its closing direction."""
+    """Jaw ``jaw``'s patch: its first touch is at ``s0`` along its closing direction
+    (``areas_in``: the areas of ``corners``' triangles, if known)."""
     a_dir = grasp.closing_direction(jaw)
     cos = n_in @ a_dir
     s = (corners - grasp.center) @ a_dir
@@ -489,20 +520,12 @@ def _jaw_patch(
     if not np.any(keep):
         raise NoContactError(f"jaw {jaw}: the pad touches no surface facing it")
     corners, base, cos, normals = corners[keep], base[keep], cos[keep], n_in[keep]
-    e1 = corners[:, 1] - corners[:, 0]
-    e2 = corners[:, 2] - corners[:, 0]
-    area = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+    area = areas_in[keep] if areas_in is not None else _areas(corners)
     k = gripper.stiffness
     pad_area = k * cos * area
-    f_max = float(pad_area @ pressed_area_integral(base + gripper.max_depth)[0])
-    if f_max <= force:
-        depth, saturated = gripper.max_depth, f_max < force * (1.0 - 1e-9)
-    else:
-        depth, saturated = _depth_for_force(pad_area, base, force, gripper.max_depth), False
+    depth, saturated = _depth_for_force(pad_area, base, force, gripper.max_depth, depth_guess)
     tris, delta, src = clip_below(corners, base + depth)
-    e1 = tris[:, 1] - tris[:, 0]
-    e2 = tris[:, 2] - tris[:, 0]
-    areas = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+    areas = _areas(tris)
     dsum = delta.sum(axis=1)
     forces = k * areas * dsum / 3.0
     ok = (forces > 0.0) & (areas > 0.0)
@@ -518,11 +541,12 @@ def _jaw_patch(
     )
     normals = normals[src]
     centre = forces @ points / forces.sum()
-    mean_n = forces @ normals
-    hint = grasp.approach if abs(grasp.approach @ mean_n) < 0.99 * np.linalg.norm(mean_n) else None
-    R, p = contact_frame(
-        centre, mean_n, hint if hint is not None else np.cross(a_dir, grasp.approach)
-    )
+    z = forces @ normals
+    z = z / np.sqrt(z @ z)
+    hint = grasp.approach if abs(grasp.approach @ z) < 0.99 else np.cross(a_dir, grasp.approach)
+    x = hint - (hint @ z) * z
+    x = x / np.sqrt(x @ x)
+    R = np.column_stack([x, np.cross(z, x), z])  # contact_frame's, without its checks
     return ContactPatch(
         jaw=jaw,
         triangles=tris,
@@ -537,5 +561,5 @@ def _jaw_patch(
         saturated=bool(saturated),
         closing=a_dir,
         R=R,
-        p=p,
+        p=centre,
     )

@@ -7,6 +7,8 @@ metrics the V-view.
 - :func:`wrench_resistance`: ``min ||G x + w||^2`` over the H-views (Dex-Net 3.0
   supplement, Proposition 1); the grasp resists ``w`` iff the minimum is 0.
 - :func:`gravity_resistance`: the same for the weight of the object at its COM.
+- :func:`load_margin`: the largest factor by which ``w`` can be scaled and still be
+  resisted (an LP over the same H-views).
 - :func:`task_scale`: largest ``q`` with every ``q t_j`` producible (Krug et al. 2016, eq. 8).
 - :func:`ferrari_canny`: radius of the largest origin-centred ball in the GWS (Ferrari &
   Canny 1992), read off the hull's facet equations in one pass.
@@ -51,8 +53,11 @@ __all__ = [
     "force_closure",
     "grasp_caliber",
     "grasp_intensity",
+    "LOAD_MARGIN_CAP",
+    "MarginResult",
     "gravity_resistance",
     "gws_volume",
+    "load_margin",
     "task_scale",
     "wrench_resistance",
 ]
@@ -187,6 +192,87 @@ def gravity_resistance(
     grasp = as_grasp(grasp)
     com = grasp.com if com is None else com
     return wrench_resistance(grasp, weight_wrench(mass, com, grasp.com, g), **kwargs)
+
+
+#: Load margins are reported up to this factor (a grasp that holds ten times its load
+#: is as good as one that holds a hundred, for ranking and for reading).
+LOAD_MARGIN_CAP = 10.0
+
+
+@dataclass(frozen=True, eq=False)
+class MarginResult(Result):
+    """Answer of :func:`load_margin`.
+
+    Attributes:
+        margin: the largest ``s <= cap`` such that the grasp resists ``s w`` (0: not even
+            an arbitrarily small ``w``; ``>= 1``: it resists ``w``).
+        capped: whether ``margin`` reached ``cap``.
+        cap: the cap.
+        wrench: ``w``.
+        solver: the back end; solve_time its time in seconds.
+    """
+
+    margin: float
+    capped: bool
+    cap: float
+    wrench: NDArray
+    solver: str
+    solve_time: float
+
+
+def load_margin(
+    grasp: GraspLike,
+    w: ArrayLike,
+    *,
+    cap: float = LOAD_MARGIN_CAP,
+    solver: str | None = None,
+    tolerances: Tolerances = tol,
+) -> MarginResult:
+    """The load margin: ``max s`` subject to ``G x + s w = 0``, the H-views, ``0 <= s <= cap``.
+
+    The wrenches a grasp resists form a convex set that contains 0, so the grasp resists
+    ``t w`` for every ``t`` in ``[0, margin]`` and for no larger ``t``; ``margin >= 1`` is
+    :func:`wrench_resistance`'s verdict for ``w`` (up to its tolerance). An LP for
+    polyhedral sets (DAQP's proximal iterations), a second-order cone program for exact
+    cones (Clarabel).
+
+    Args:
+        grasp: a :class:`ContactGrasp` (or contacts).
+        w: ``(6,)`` external wrench about the COM.
+        cap: the largest margin reported.
+        solver: a QP back end name (default as :func:`wrench_resistance`).
+
+    Raises:
+        SolverError: the program could not be solved.
+    """
+    from .solvers import SecondOrderCone
+
+    grasp = as_grasp(grasp)
+    w = _validate.vector("w", w, 6)
+    cap = _validate.real("cap", cap, minimum=0.0, strict=True)
+    G = grasp.grasp_map
+    cons = grasp.constraints
+    n = G.shape[1]
+    if not np.any(w):
+        return MarginResult(cap, True, cap, w, "none", 0.0)
+    col = np.zeros((len(cons.F), 1))
+    F = np.vstack([np.hstack([cons.F, col]), np.zeros((2, n + 1))])
+    F[-2, -1], F[-1, -1] = 1.0, -1.0
+    h = np.concatenate([cons.h, [cap, 0.0]])
+    E = np.vstack([np.hstack([G, w[:, None]]), np.hstack([cons.E, np.zeros((len(cons.E), 1))])])
+    e = np.concatenate([np.zeros(6), cons.e])
+    cones = tuple(
+        SecondOrderCone(np.hstack([c.C, np.zeros((len(c.C), 1))]), c.d) for c in cons.cones
+    )
+    q = np.zeros(n + 1)
+    q[-1] = -1.0
+    sol = solve_qp(
+        QPProblem(np.zeros((n + 1, n + 1)), q, F, h, E, e, cones),
+        solver=solver,
+        tolerances=tolerances,
+    )
+    margin = float(np.clip(sol.x[-1], 0.0, cap))
+    return MarginResult(margin, margin >= cap * (1 - 1e-9), cap, w, sol.solver, sol.solve_time)
 
 
 # -------------------------------------------------------------------- task scale

@@ -26,6 +26,7 @@ failure is raised, never counted as a failure.
 from __future__ import annotations
 
 import time
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,12 +37,11 @@ from scipy.stats import truncnorm
 
 from . import _validate
 from .contacts.area import AreaModel, area_model
-from .errors import InvalidInputError, NoContactError
+from .errors import InvalidInputError
 from .geometry import perturb_pose, so3_exp
-from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
+from .grasps import ContactGrasp, ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
-from .patch import contact_patches
 from .quality import wrench_resistance
 
 __all__ = [
@@ -49,7 +49,11 @@ __all__ = [
     "NOMINAL",
     "Reliability",
     "Uncertainty",
+    "child_rng",
+    "grasp_seed",
+    "model_rng",
     "reliability",
+    "seed_sequence",
     "wilson_interval",
 ]
 
@@ -143,8 +147,25 @@ def _samples(
         # The grasp in the object's true frame: x_true = Ro^T (x - po).
         R = Ro[i].T @ Rg[i]
         c = Ro[i].T @ (pg[i] - po[i])
-        out.append(_Sample(ParallelJawGrasp(c, R[:, 0], R[:, 2]), Ro[i], mus[i], mass[i], com[i]))
+        out.append(
+            _Sample(
+                ParallelJawGrasp(c, R[:, 0], R[:, 2], grasp.opening),
+                Ro[i],
+                mus[i],
+                mass[i],
+                com[i],
+            )
+        )
     return out
+
+
+def grasp_seed(seed: int, grasp: ParallelJawGrasp, name: str = "") -> list[int]:
+    """A seed for one grasp's samples from the run's ``seed``, the grasp itself (its
+    centre, axis, approach and opening, to 1e-12) and its object's ``name``: the same
+    grasp gets the same samples wherever it stands in a dataset."""
+    values = [*grasp.center, *grasp.axis, *grasp.approach, grasp.opening or 0.0]
+    text = name + ":" + ",".join(f"{v:.12e}" for v in values)
+    return [int(seed), zlib.crc32(text.encode()), zlib.adler32(text.encode())]
 
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -166,15 +187,20 @@ class Reliability:
     """Answer of :func:`reliability`, for each model and gravity direction.
 
     Attributes:
-        q: ``(n_models, n_gravity)`` the fraction of samples that hold.
+        q: ``(n_models, n_gravity)`` the fraction of samples that hold (the reliability).
         low, high: the 95 % Wilson interval of ``q``, same shape.
         held: ``(n_models, n_gravity, n)`` each sample's outcome.
-        misses: samples in which a pad missed the object or a jaw would land on it (they
-            count as failures).
+        margins: ``(n_models, n_gravity, n)`` each sample's load margin
+            (:func:`~wrenchspace.quality.load_margin`, capped; 0 where the jaws did not
+            close on the object).
+        failures: how many samples each closing outcome other than a grasp cost
+            (``squeezed_out``, ``finger_collision``, ...; :data:`~wrenchspace.closing.OUTCOMES`).
+        turned: ``(n,)`` how far the object turned in each sample's closing, radians (NaN
+            where the jaws did not close on it).
         n: number of samples.
         models: the models' names.
-        timings: seconds spent on ``patch``, ``model`` and ``solve``.
-        model_seconds: seconds spent on each model (its contacts and its QPs, not the
+        timings: seconds spent on ``patch`` (closing and patches), ``model`` and ``solve``.
+        model_seconds: seconds spent on each model (its contacts and its programs, not the
             patches the models share).
     """
 
@@ -182,11 +208,23 @@ class Reliability:
     low: NDArray
     high: NDArray
     held: NDArray
-    misses: int
+    margins: NDArray
+    failures: dict[str, int]
+    turned: NDArray
     n: int
     models: tuple[str, ...]
     timings: dict[str, float] = field(default_factory=dict)
     model_seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def misses(self) -> int:
+        """Samples in which the jaws did not close on the object (they count as failures)."""
+        return int(sum(self.failures.values()))
+
+    @property
+    def margin(self) -> NDArray:
+        """``(n_models, n_gravity)`` the mean load margin over the samples."""
+        return self.margins.mean(axis=2)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready values."""
@@ -194,11 +232,48 @@ class Reliability:
             "q": self.q.tolist(),
             "low": self.low.tolist(),
             "high": self.high.tolist(),
+            "margin": self.margin.tolist(),
+            "failures": dict(self.failures),
             "misses": self.misses,
+            "turned_deg": [
+                None if not np.isfinite(t) else float(np.degrees(t)) for t in self.turned
+            ],
             "n": self.n,
             "models": list(self.models),
             "timings_ms": {k: 1e3 * v for k, v in self.timings.items()},
         }
+
+
+def seed_sequence(rng) -> np.random.SeedSequence:
+    """The seed sequence behind ``rng`` (a seed, a list of seeds, a ``SeedSequence`` or a
+    ``Generator``), without drawing from it."""
+    if isinstance(rng, np.random.SeedSequence):
+        return rng
+    if isinstance(rng, np.random.Generator):
+        seq = getattr(rng.bit_generator, "seed_seq", None)
+        if isinstance(seq, np.random.SeedSequence):
+            return seq
+        return np.random.SeedSequence(int(rng.integers(2**63)))
+    return np.random.SeedSequence(rng)
+
+
+def child_rng(seq: np.random.SeedSequence, *key: int) -> np.random.Generator:
+    """The stream of ``seq`` named by the integers ``key`` (independent of every other
+    key, and of the order in which streams are asked for)."""
+    return np.random.default_rng(
+        np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, *key))
+    )
+
+
+#: Stream keys: the samples' perturbations, and each model's sampler in each sample.
+_SAMPLES, _MODEL = 0, 1
+
+
+def model_rng(seq: np.random.SeedSequence, sample: int, name: str) -> np.random.Generator:
+    """The random stream of one model in one sample: from the run's seed sequence, the
+    sample's index and the model's name, so that a model's answer does not depend on the
+    other models asked for in the same run."""
+    return child_rng(seq, _MODEL, sample, zlib.crc32(name.encode()))
 
 
 def reliability(
@@ -210,11 +285,19 @@ def reliability(
     uncertainty: Uncertainty = DEFAULT_UNCERTAINTY,
     n: int = 10,
     gravity: ArrayLike = (0.0, 0.0, -9.81),
+    lift_accel: float = 0.0,
     force: float | None = None,
     rng=None,
-    patch_method: str = "csg",
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
 ) -> Reliability:
     """Monte Carlo reliability ``Q = (1/N) sum_i R_i`` of a parallel-jaw grasp.
+
+    In each sample the jaws close on the (perturbed) free object
+    (:mod:`wrenchspace.closing`), every model judges the settled grasp against the load
+    (the weight, plus ``lift_accel``, fixed in the hand frame), and the load margin is
+    recorded. A sample in which the jaws do not close on the object (squeezed out, a
+    finger or the palm hits it, a pad misses it) fails for every model.
 
     Args:
         obj: the object (nominal mass, COM and friction).
@@ -225,66 +308,73 @@ def reliability(
         n: number of samples ``N`` (the paper's best: 10).
         gravity: ``(3,)`` or ``(k, 3)`` gravity vectors in the (assumed) object frame, for
             instance one per stable pose; each gets its own ``Q``.
+        lift_accel: acceleration margin of the lift, m/s^2, added to ``|g|``.
         force: largest closing force (default the gripper's).
         rng: seed or generator: the same seed gives the same samples and answer.
-        patch_method: ``"csg"`` or ``"clip"`` (:func:`~wrenchspace.patch.contact_patches`).
+        patch_method: ``"clip"`` or ``"csg"`` (:func:`~wrenchspace.jaws.settled_patches`).
+        settle: ``"quasi-static"`` or ``"none"`` (:func:`~wrenchspace.closing.close_jaws`).
 
     Raises:
-        SolverError: a QP failed.
+        SolverError: a QP or LP failed.
     """
+    from .jaws import jaw_load, settled_patches
+    from .quality import load_margin
+
     n = _validate.integer("n", n, minimum=1)
     single = not isinstance(models, (list, tuple))
     models = [area_model(m) if isinstance(m, str) else m for m in ([models] if single else models)]
     g = np.atleast_2d(np.asarray(gravity, dtype=float))
     if g.shape[1] != 3 or not np.all(np.isfinite(g)):
         raise InvalidInputError(f"gravity: expected (3,) or (k, 3) vectors, got {g}")
+    lift_accel = _validate.real("lift_accel", lift_accel, minimum=0.0)
     F = (
         gripper.max_force
         if force is None
         else _validate.real("force", force, minimum=0, strict=True)
     )
-    rng = np.random.default_rng(rng)
-    samples = _samples(obj, grasp, uncertainty, n, rng)
-    model_rngs = rng.spawn(n)
+    seq = seed_sequence(rng)
+    samples = _samples(obj, grasp, uncertainty, n, child_rng(seq, _SAMPLES))
     held = np.zeros((len(models), len(g), n), dtype=bool)
-    misses = 0
+    margins = np.zeros((len(models), len(g), n))
+    turned = np.full(n, np.nan)
+    failures: dict[str, int] = {}
     t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
     per_model = np.zeros(len(models))
-    shared = None
+    closings: dict[tuple, Any] = {}
     cache: dict[tuple, ContactGrasp] = {}
     for i, s in enumerate(samples):
         t0 = time.perf_counter()
-        try:
-            if uncertainty.moves_pose or shared is None:
-                patches = contact_patches(obj, s.grasp, gripper, F, method=patch_method)
-                if not uncertainty.moves_pose:
-                    shared = patches
-            else:
-                patches = shared
-            if uncertainty.moves_pose:
-                cache.clear()  # new patches: nothing to reuse
-        except NoContactError:
-            misses += 1
-            t["patch"] += time.perf_counter() - t0
-            continue
+        key = (i if uncertainty.moves_pose else 0, float(s.mu))
+        closing = closings.get(key)
+        if closing is None:
+            closing = settled_patches(
+                obj, s.grasp, gripper, F, mu=s.mu, settle=settle, patch_method=patch_method
+            )
+            closings = {key: closing}  # the next sample reuses it when nothing moved
+            cache.clear()
         t1 = time.perf_counter()
         t["patch"] += t1 - t0
+        if not closing.ok:
+            failures[closing.outcome] = failures.get(closing.outcome, 0) + 1
+            continue
+        turned[i] = closing.turned
         for k, model in enumerate(models):
             t1 = time.perf_counter()
-            key = (id(patches), float(s.mu), k)
-            cg = cache.get(key)
+            cg = cache.get(k)
             if cg is None:  # the same patches and friction give the same contacts
+                m_rng = model_rng(seq, i, model.name)
                 contacts = tuple(
-                    c for p in patches for c in model.contacts(p, s.mu, F, model_rngs[i])
+                    c for p in closing.patches for c in model.contacts(p, s.mu, F, m_rng)
                 )
                 cg = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
                 _ = cg.grasp_map, cg.constraints
-                cache[key] = cg
+                cache[k] = cg
             t2 = time.perf_counter()
             t["model"] += t2 - t1
             for j, gj in enumerate(g):
-                w = weight_wrench(s.mass, s.com, obj.com, s.R_obj.T @ gj)
+                w = jaw_load(closing, s.mass, s.com, obj.com, s.R_obj.T @ gj, lift_accel)
                 held[k, j, i] = wrench_resistance(cg, w).resists
+                margins[k, j, i] = load_margin(cg, w).margin
             t3 = time.perf_counter()
             t["solve"] += t3 - t2
             per_model[k] += t3 - t1
@@ -295,7 +385,9 @@ def reliability(
         low=np.asarray(lows, dtype=float),
         high=np.asarray(highs, dtype=float),
         held=held,
-        misses=misses,
+        margins=margins,
+        failures=failures,
+        turned=turned,
         n=n,
         models=tuple(m.name for m in models),
         timings=t,

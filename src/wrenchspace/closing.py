@@ -1,0 +1,728 @@
+"""Closing parallel jaws on a free object: first touch, friction, settling.
+
+A parallel-jaw model judged at the commanded pose with the object held fixed is wrong
+whenever the pads do not meet the object squarely: a tilted pad presses a face with one
+edge, the two pressure centres are offset, and the squeeze makes a couple that friction
+cannot balance. A real object (or a simulated one) is not held fixed: while the jaws close
+it is pushed and turned by the pads until their pressures balance. :func:`close_jaws`
+predicts where it ends up, and the contact models then judge that grasp.
+
+**Protocol.** The object floats free while the jaws close (no gravity, as in the usual
+simulation protocol and in :mod:`wrenchspace.sim`); each jaw is driven with the closing
+force ``F`` along the grasp axis, starting from the grasp's ``opening``; the jaws and the
+hand do not rotate.
+
+**Model** (quasi-static; frames: the hand frame of the commanded grasp, x the closing
+axis, z the approach):
+
+1. *First touch.* Each jaw closes from its own side until it meets the object
+   (:func:`wrenchspace.patch.first_touch`); a free object is pushed along the axis by the
+   first jaw until the second touches, so both touch at once, at the object's width
+   ``W = s1 - s0`` over the pads' footprint. An open jaw that already overlaps the object,
+   or no surface between the jaws, ends the closing there.
+2. *Does friction hold it where it is?* The pads are Winkler beds (:mod:`wrenchspace.patch`:
+   pressure ``p = k delta`` normal to the surface). Their normal pressures give the object
+   a net wrench ``w_N`` (zero along the axis, as both jaws push with ``F``); the object
+   stays where it is when the Coulomb friction of both patches can balance ``w_N``
+   (:func:`friction_holds`: ``-w_N`` in the Minkowski sum of the pads' friction discs
+   ``|t| <= mu p``, the exact Coulomb set of the pressure distribution). This is tested
+   at first touch, in the limit of vanishing force, which is the two-finger test of
+   Brost (1988) and Nguyen (1988) — the squeeze line within both friction cones — on
+   the pads' contact sets, and again at the full force ``F``.
+3. *Otherwise it settles.* The object turns and slides into the equilibrium of the pads:
+   the minimum, over the object's pose in the hand, of the potential energy
+   ``V = sum_jaws (k/2) integral delta^2 dA + F (W - d_0 - d_1)`` (the pads' elastic
+   energy and the work of the two closing forces; ``d_j`` the pads' depths, each set so
+   that its pad carries ``F``). Its gradient is the net pressure wrench, its Hessian the
+   pads' stiffness ``K = sum_t (k A_t / c_t) J_t J_t^T - m m^T / C`` per jaw
+   (``J_t = [n_t; p_t x n_t]``, ``c_t = n_t . a``; the second term keeps the jaw force
+   constant), so a damped Newton method with a line search on ``V`` finds it. As the
+   force goes to zero, ``V / F`` becomes the width ``W``: this is the frictionless
+   squeeze of Goldberg (1993), which turns a part to a local minimum of its width, made
+   smooth by the pads' compliance. Friction is assumed not to stop a slipping object
+   before the equilibrium: for a tilted flat face the Winkler pads' couple stays larger
+   than friction at every tilt until the pad lies flat (the pressure centre of a pressed
+   edge sits a third of the contact length from it), and simulated grasps settle flat.
+4. *Checks.* The object escapes sideways (``squeezed_out``: it keeps sliding, as a wedge
+   steeper than the friction angle does, or a pad loses it); a finger (below its pad) or
+   the palm meets the object.
+
+The result (:class:`Closing`) carries the outcome, the settled grasp (the hand's pose in
+the object frame after closing), the settled patches, the jaw width and how far the object
+turned and moved. The load is then applied in the hand frame: gravity does not turn with
+the object (:meth:`Closing.load_direction`).
+
+References: R. C. Brost, "Automatic grasp planning in the presence of uncertainty",
+IJRR 7(1), 1988; V.-D. Nguyen, "Constructing force-closure grasps", IJRR 7(3), 1988;
+K. Y. Goldberg, "Orienting polygonal parts without sensors", Algorithmica 10, 1993.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate
+from .errors import NoContactError
+from .geometry import cross, so3_exp, so3_log
+from .grasps import ParallelJawGrasp
+from .grippers import ParallelJawGripper
+from .objects import GraspableObject
+from .patch import (
+    ContactPatch,
+    JawCollisionError,
+    footprint_surface,
+    pad_surface,
+    patches_from_surface,
+)
+
+__all__ = [
+    "OUTCOMES",
+    "SETTLE_MODES",
+    "Closing",
+    "close_jaws",
+    "friction_holds",
+]
+
+#: What can happen while the jaws close, and what each outcome means.
+OUTCOMES = {
+    "held": "friction holds the object where the pads first touch it",
+    "settled": "the object turned and slid into the pads' equilibrium",
+    "commanded": "the object is held at the commanded pose (settling off)",
+    "squeezed_out": "the pads squeeze the object out sideways",
+    "jaw_collision": "an open jaw overlaps the object: it would land on it",
+    "finger_collision": "a finger meets the object (its pad does not close on it)",
+    "palm_collision": "the palm meets the object",
+    "missed": "the pads close on no object surface",
+}
+#: ``"quasi-static"``: let the object settle (this module); ``"none"``: the commanded pose.
+SETTLE_MODES = ("quasi-static", "none")
+
+#: Fraction of the closing force at which the first touch is tested (the limit of
+#: vanishing force; results do not change between 1e-4 and 1e-2).
+TOUCH_FORCE = 1e-3
+#: Convergence: net pressure force below this fraction of ``F``, torque below it times
+#: ``F`` times the pad's half diagonal.
+RESIDUAL = 2e-3
+#: Largest rotation (rad) and translation (in pad half-diagonals) of one settling step.
+MAX_STEP_ROTATION = 0.15
+MAX_STEP_TRANSLATION = 0.25
+#: Friction cells per pad side in :func:`friction_holds`.
+FRICTION_CELLS = 5
+
+
+@dataclass(frozen=True, eq=False)
+class Closing:
+    """What happens when the jaws close (:func:`close_jaws`).
+
+    Attributes:
+        outcome: a key of :data:`OUTCOMES`.
+        reason: a sentence for people.
+        commanded: the commanded grasp.
+        grasp: the hand's pose in the object frame after closing (the commanded grasp when
+            the object did not move); its patches are ``patches``.
+        patches: both pads' patches at the closing force, or ``None`` when the outcome is
+            not :attr:`ok`.
+        force: the closing force per jaw, newtons.
+        width: distance between the pad faces after closing, metres (``nan`` without
+            patches).
+        iterations: settling steps taken.
+        residual: the net pressure wrench left at the end, relative to ``F`` (forces) and
+            ``F`` times the pad's half diagonal (torques).
+        com: the object's centre of mass, object frame (for :attr:`shift`).
+    """
+
+    outcome: str
+    reason: str
+    commanded: ParallelJawGrasp
+    grasp: ParallelJawGrasp
+    patches: tuple[ContactPatch, ContactPatch] | None
+    force: float
+    width: float = float("nan")
+    iterations: int = 0
+    residual: float = float("nan")
+    com: NDArray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def ok(self) -> bool:
+        """Whether both pads close on the object (``held``, ``settled`` or ``commanded``)."""
+        return self.outcome in ("held", "settled", "commanded")
+
+    @property
+    def rotation(self) -> NDArray:
+        """``(3, 3)`` the object's rotation in the hand frame since the commanded pose."""
+        return self.grasp.rotation.T @ self.commanded.rotation
+
+    @property
+    def turned(self) -> float:
+        """How far the object turned in the hand while the jaws closed, radians."""
+        return float(np.linalg.norm(so3_log(self.rotation)))
+
+    @property
+    def shift(self) -> NDArray:
+        """``(3,)`` how far the centre of mass moved in the hand frame, metres."""
+        before = (self.com - self.commanded.center) @ self.commanded.rotation
+        after = (self.com - self.grasp.center) @ self.grasp.rotation
+        return after - before
+
+    def with_patches(self, patches: tuple[ContactPatch, ContactPatch]) -> Closing:
+        """The same closing with its patches recut (another patch route)."""
+        return replace(self, patches=patches)
+
+    def load_direction(self, g: ArrayLike) -> NDArray:
+        """A vector given in the object frame at the commanded pose (gravity, a lift),
+        expressed in the settled object frame: it is fixed in the hand, which does not
+        turn with the object."""
+        return self.grasp.rotation @ (self.commanded.rotation.T @ np.asarray(g, dtype=float))
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary."""
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "grasp": self.grasp.to_dict(),
+            "width": None if not np.isfinite(self.width) else self.width,
+            "turned_deg": float(np.degrees(self.turned)),
+            "shift": self.shift.tolist(),
+            "iterations": self.iterations,
+            "residual": None if not np.isfinite(self.residual) else self.residual,
+        }
+
+
+# ------------------------------------------------------------------ friction
+
+
+def friction_holds(
+    patches: tuple[ContactPatch, ...] | list[ContactPatch],
+    mu: float,
+    reference: ArrayLike,
+    wrench: ArrayLike | None = None,
+) -> bool:
+    """Whether the pads' Coulomb friction can balance their net normal pressure wrench.
+
+    Each patch triangle ``t`` can carry a friction force ``|u_t| <= mu f_N,t`` in its plane
+    at its pressure centroid; the question is whether ``-w_N`` (plus ``-wrench``, an
+    external wrench about ``reference``, if given) lies in the Minkowski sum of those
+    discs' wrenches. Triangles are grouped into :data:`FRICTION_CELLS` x
+    :data:`FRICTION_CELLS` cells per patch over its extent; within a cell the friction is
+    one shared direction in the cell's mean tangent plane, projected onto each triangle's
+    plane and split in proportion to the normal forces, which is inside the exact set
+    (so the answer errs only towards "does not hold"). The second-order cone program
+    ``min ||M u + w||^2``, ``||u_c|| <= mu F_c`` is solved by Clarabel
+    (:mod:`wrenchspace.solvers`).
+
+    Args:
+        patches: the pads' patches (object frame).
+        mu: friction coefficient.
+        reference: ``(3,)`` the point torques are taken about, object frame.
+        wrench: ``(6,)`` an external wrench on the object about ``reference``.
+
+    Raises:
+        SolverError: the cone program failed.
+    """
+    from .solvers import QPProblem, SecondOrderCone, solve_qp
+
+    mu = _validate.real("mu", mu, minimum=0.0, strict=True)
+    ref = np.asarray(reference, dtype=float)
+    total = np.zeros(6)
+    blocks, caps = [], []
+    scale = 0.0
+    for patch in patches:
+        p = patch.points - ref
+        n, f = patch.normals, patch.forces
+        total += np.concatenate([f @ n, f @ cross(p, n)])
+        scale = max(scale, patch.force, float(np.max(np.linalg.norm(p, axis=1))))
+        M, cap = _cell_maps(patch, p, n, f, mu)
+        blocks.append(M)
+        caps.append(cap)
+    if wrench is not None:
+        total = total + _validate.vector("wrench", wrench, 6)
+    length = max(max(pt.radius for pt in patches), 1e-6)
+    S = np.concatenate([np.ones(3), np.full(3, 1.0 / length)])  # torques / length
+    w = S * total
+    F_ref = max(sum(pt.force for pt in patches), 1e-12)
+    if np.linalg.norm(w) <= 1e-9 * F_ref:
+        return True
+    M = S[:, None] * np.hstack(blocks)  # (6, 2 C)
+    cap = np.concatenate(caps)
+    # Two cheap answers first. Not held if some direction d has -d.w above the set's
+    # support sum_c cap_c ||M_c^T d||: try d = -w and the dual direction of the
+    # capacity-weighted least-squares friction. Held if that friction,
+    # u = -D M^T (M D M^T)^+ w with D = diag(cap^2), is within every cell's disc.
+    D = np.repeat(cap * cap, 2)
+    MDM = (M * D) @ M.T
+    lam = np.linalg.lstsq(MDM, w, rcond=1e-12)[0]
+    for d in (-w, -lam):
+        proj = (d @ M).reshape(-1, 2)
+        if -d @ w > 1.0001 * float(cap @ np.linalg.norm(proj, axis=1)):
+            return False
+    u = -(D * (lam @ M))
+    if np.linalg.norm(M @ u + w) <= 1e-6 * np.linalg.norm(w) and np.all(
+        np.linalg.norm(u.reshape(-1, 2), axis=1) <= cap * (1.0 + 1e-9)
+    ):
+        return True
+    nv = M.shape[1]
+    cones = []
+    for c in range(len(cap)):
+        C = np.zeros((3, nv))
+        C[1, 2 * c], C[2, 2 * c + 1] = 1.0, 1.0
+        cones.append(SecondOrderCone(C, np.array([cap[c], 0.0, 0.0])))
+    prob = QPProblem(
+        P=2.0 * M.T @ M,
+        q=2.0 * M.T @ w,
+        F=np.zeros((0, nv)),
+        h=np.zeros(0),
+        E=np.zeros((0, nv)),
+        e=np.zeros(0),
+        cones=tuple(cones),
+    )
+    sol = solve_qp(prob, solver="clarabel")
+    residual = float(np.linalg.norm(M @ sol.x + w))
+    return residual <= 1e-4 * float(np.linalg.norm(w))
+
+
+def _cell_maps(
+    patch: ContactPatch, p: NDArray, n: NDArray, f: NDArray, mu: float
+) -> tuple[NDArray, NDArray]:
+    """``M`` (``(6, 2 C)``) mapping each cell's tangential force (2 coordinates in its
+    mean tangent plane) to the wrench of its triangles, and each cell's capacity
+    ``mu F_c``."""
+    g = FRICTION_CELLS
+    uv = patch.local_points[:, :2]
+    lo, hi = uv.min(axis=0), uv.max(axis=0)
+    cell_uv = np.minimum((g * (uv - lo) / np.maximum(hi - lo, 1e-12)).astype(int), g - 1)
+    cell = cell_uv[:, 0] * g + cell_uv[:, 1]
+    used, cell = np.unique(cell, return_inverse=True)
+    C = len(used)
+    Fc = np.bincount(cell, weights=f, minlength=C)
+    nbar = np.stack([np.bincount(cell, weights=f * n[:, k], minlength=C) for k in range(3)], 1)
+    nbar /= np.linalg.norm(nbar, axis=1, keepdims=True)
+    helper = np.where(np.abs(nbar[:, :1]) < 0.9, np.eye(3)[0], np.eye(3)[1])
+    b1 = cross(nbar, helper)
+    b1 /= np.linalg.norm(b1, axis=1, keepdims=True)
+    b2 = cross(nbar, b1)
+    B = np.stack([b1, b2], axis=2)[cell]  # (m, 3, 2) the cell's tangent basis
+    PB = B - n[:, :, None] * np.einsum("mi,mij->mj", n, B)[:, None, :]  # P_t B
+    share = (f / Fc[cell])[:, None, None]
+    force_part = share * PB  # (m, 3, 2)
+    torque_part = share * cross(p[:, None, :], PB.transpose(0, 2, 1)).transpose(0, 2, 1)
+    M = np.zeros((6, 2 * C))
+    for k in range(2):
+        for r in range(3):
+            M[r, k::2] = np.bincount(cell, weights=force_part[:, r, k], minlength=C)
+            M[3 + r, k::2] = np.bincount(cell, weights=torque_part[:, r, k], minlength=C)
+    return M, mu * Fc
+
+
+# ------------------------------------------------------------------ the pads' state
+
+
+@dataclass(frozen=True, eq=False)
+class _State:
+    """The pads pressed on the object at one pose of the object in the hand."""
+
+    grasp: ParallelJawGrasp
+    patches: tuple[ContactPatch, ContactPatch]
+    s0: float  # the jaws' first touches along the axis, grasp frame
+    s1: float
+    wrench: NDArray  # (6,) net pressure wrench on the object, hand frame, about its origin
+    K: NDArray  # (6, 6) the pads' stiffness, same frame
+    energy: float
+
+
+class _Surface:
+    """The object's faces that can come under the pads while it settles near a pose."""
+
+    def __init__(self, obj: GraspableObject, grasp: ParallelJawGrasp, gripper, margin: float):
+        w, h = 0.5 * gripper.pad_width + margin, 0.5 * gripper.pad_height + margin
+        L = obj.max_edge
+        local_v = (obj.vertices - grasp.center) @ grasp.rotation
+        near = (np.abs(local_v[:, 1]) <= w + L) & (np.abs(local_v[:, 2]) <= h + L)
+        self.faces = np.flatnonzero(near[obj.faces].all(axis=1))
+        self.grasp = grasp
+        self.margin = margin
+
+    def covers(self, grasp: ParallelJawGrasp, radius: float) -> bool:
+        """Whether points within ``radius`` of the hand origin have moved less than the
+        margin since the faces were chosen."""
+        R = self.grasp.rotation.T @ grasp.rotation
+        turn = float(np.linalg.norm(so3_log(R)))
+        move = float(np.linalg.norm(grasp.center - self.grasp.center))
+        return radius * turn + move < 0.5 * self.margin
+
+
+def _energy(patch: ContactPatch, k: float) -> float:
+    """The pad's elastic energy ``(k/2) integral delta^2 dA`` (projected area) over its
+    patch: per clipped triangle ``c_t A_t (sum a_i^2 + sum_{i<j} a_i a_j) / 6``."""
+    a = patch.depths
+    quad = (a * a).sum(axis=1) + a[:, 0] * a[:, 1] + a[:, 1] * a[:, 2] + a[:, 0] * a[:, 2]
+    c = patch.normals @ patch.closing
+    return float(0.5 * k * np.sum(c * patch.areas * quad) / 6.0)
+
+
+def _stiffness(patch: ContactPatch, grasp: ParallelJawGrasp, k: float) -> NDArray:
+    """``(6, 6)`` one pad's stiffness in the hand frame about its origin, with the pad
+    force held at the closing force.
+
+    Material part: a pad point's penetration changes by ``-(u . n) / c`` under an object
+    motion ``u = v + omega x x`` (``c = n . a``), so with ``J(x) = [n; x x n]``
+    ``K_m = k integral J J^T / c dA - m m^T / C``, ``m = k integral J dA``,
+    ``C = k integral c dA`` (the second term: the jaw moves to keep its force). ``J J^T``
+    is quadratic in ``x``, so the rule of the three edge midpoints (weights ``A / 3``)
+    integrates it exactly over each pressed triangle. Geometric part: the pressure turns
+    with the surface while it acts at the pad, ``d tau = sum f_t p_t x (omega x n_t)``,
+    i.e. ``K_g = -sum f_t ((p_t . n_t) I - n_t p_t^T)`` on rotations (symmetrised); on a
+    pair of squeezed faces it is the squeeze times their distance. The change of the
+    pressed area is left out (it is second order where the pads lie flat)."""
+    R, c0 = grasp.rotation, grasp.center
+    V = (patch.triangles - c0) @ R  # (m, 3, 3) corners, hand frame
+    n = patch.normals @ R
+    c = patch.normals @ patch.closing
+    A = k * patch.areas
+    Q = 0.5 * (V + V[:, [1, 2, 0]])  # edge midpoints
+    nq = np.repeat(n, 3, axis=0)
+    J = np.hstack([nq, cross(Q.reshape(-1, 3), nq)])  # (3 m, 6)
+    wq = np.repeat(A / (3.0 * np.maximum(c, 1e-6)), 3)
+    m = np.repeat(A / 3.0, 3) @ J
+    K = (J.T * wq) @ J - np.outer(m, m) / max(float(A @ c), 1e-300)
+    p = (patch.points - c0) @ R
+    f = patch.forces
+    G = float(f @ np.einsum("mi,mi->m", p, n)) * np.eye(3) - (n.T * f) @ p
+    K[3:, 3:] -= 0.5 * (G + G.T)
+    return K
+
+
+def _wrench(patch: ContactPatch, grasp: ParallelJawGrasp) -> NDArray:
+    """The pad's normal pressure wrench on the object, hand frame, about its origin."""
+    R = grasp.rotation
+    n = patch.normals @ R
+    p = (patch.points - grasp.center) @ R
+    f = patch.forces
+    return np.concatenate([f @ n, f @ cross(p, n)])
+
+
+def _state(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    force: float,
+    surface: _Surface | None,
+    near: _State | None = None,
+) -> _State:
+    """The pads at the object pose ``grasp``; ``near``, a state at a nearby pose at the
+    same force, starts the pads' depth search."""
+    faces = None if surface is None else surface.faces
+    local, src, s0, s1 = pad_surface(obj, grasp, gripper, faces)
+    corners = local @ grasp.rotation.T + grasp.center
+    guess = None if near is None else (near.patches[0].depth, near.patches[1].depth)
+    patches = patches_from_surface(obj, grasp, gripper, force, corners, src, s0, s1, guess)
+    k = gripper.stiffness
+    wrench = np.zeros(6)
+    K = np.zeros((6, 6))
+    energy = force * (s1 - s0)
+    for patch in patches:
+        wrench += _wrench(patch, grasp)
+        K += _stiffness(patch, grasp, k)
+        energy += _energy(patch, k) - force * patch.depth
+    return _State(grasp, patches, s0, s1, wrench, K, energy)
+
+
+def _moved(grasp: ParallelJawGrasp, xi: NDArray) -> ParallelJawGrasp:
+    """The hand's pose in the object frame after the object moves by the hand-frame twist
+    ``xi = (v, omega)`` (``x_H -> exp(omega) x_H + v``)."""
+    Rw = so3_exp(xi[3:])
+    G = grasp.rotation @ Rw.T
+    c = grasp.center - G @ xi[:3]
+    return ParallelJawGrasp.from_frame(G, c, grasp.opening)
+
+
+def _residual(wrench: NDArray, force: float, length: float) -> float:
+    return float(
+        max(np.max(np.abs(wrench[:3])) / force, np.max(np.abs(wrench[3:])) / (force * length))
+    )
+
+
+# ------------------------------------------------------------------ collisions
+
+
+def _hits(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    lo: NDArray,
+    hi: NDArray,
+) -> bool:
+    """Whether the object's surface enters the box ``[lo, hi]`` of the grasp frame."""
+    local, _ = footprint_surface(obj, grasp, (lo[1], hi[1]), (lo[2], hi[2]))
+    if not len(local):
+        return False
+    s = local[:, :, 0]
+    return bool(np.any((s.max(axis=1) > lo[0]) & (s.min(axis=1) < hi[0])))
+
+
+def _body_collision(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    faces: tuple[float, float] | None,
+) -> str | None:
+    """``"finger_collision"`` or ``"palm_collision"`` if the fingers below the pads (swept
+    from the open jaws to the pad faces ``faces`` along the axis, grasp frame) or the palm
+    meet the object; ``None`` otherwise."""
+    o = 0.5 * gripper.opening_for(grasp)
+    t, f = gripper.pad_thickness, gripper.finger_thickness
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    back = -h - gripper.finger_length
+    x0, x1 = (-o, o) if faces is None else faces
+    fingers = [
+        (np.array([-o - t - f, -w, back]), np.array([x0 - t, w, -h])),
+        (np.array([x1 + t, -w, back]), np.array([o + t + f, w, -h])),
+    ]
+    if gripper.finger_length > 0 and any(_hits(obj, grasp, lo, hi) for lo, hi in fingers):
+        return "finger_collision"
+    palm = (np.array([-o - t - f, -w, back - gripper.palm_depth]), np.array([o + t + f, w, back]))
+    if _hits(obj, grasp, *palm):
+        return "palm_collision"
+    return None
+
+
+# ------------------------------------------------------------------ closing
+
+
+def _no_contact(
+    commanded: ParallelJawGrasp, grasp: ParallelJawGrasp, outcome: str, reason: str, F, com, it=0
+) -> Closing:
+    return Closing(outcome, reason, commanded, grasp, None, F, iterations=it, com=com)
+
+
+def close_jaws(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    force: float | None = None,
+    *,
+    mu: float | None = None,
+    settle: str = "quasi-static",
+    max_iterations: int = 40,
+) -> Closing:
+    """Close the jaws on the free object and let it settle (module docstring).
+
+    Args:
+        obj: the object (mesh frame).
+        grasp: the commanded grasp, object frame (with its ``opening``).
+        gripper: the gripper (pads, fingers, palm).
+        force: the closing force per jaw, newtons (default the gripper's ``max_force``).
+        mu: friction between the pads and the object (default the object's).
+        settle: ``"quasi-static"`` (default) or ``"none"``: press the pads at the
+            commanded pose with the object held there (the 6DFC paper's assumption).
+        max_iterations: settling steps before giving up (the object then counts as
+            squeezed out: it has not come to rest).
+
+    Returns:
+        a :class:`Closing`; its ``outcome`` is a key of :data:`OUTCOMES`, and its
+        ``patches`` are set when the pads close on the object.
+
+    Raises:
+        InvalidInputError: bad arguments.
+        SolverError: a friction test failed to solve.
+    """
+    F = (
+        gripper.max_force
+        if force is None
+        else _validate.real("force", force, minimum=0, strict=True)
+    )
+    mu = obj.mu if mu is None else _validate.real("mu", mu, minimum=0.0, strict=True)
+    settle = _validate.choice("settle", settle, SETTLE_MODES)
+    max_iterations = _validate.integer("max_iterations", max_iterations, minimum=0)
+    com = obj.com
+    hit = _body_collision(obj, grasp, gripper, None)
+    if hit is not None:
+        return _no_contact(grasp, grasp, hit, OUTCOMES[hit] + " before the jaws close", F, com)
+    length = float(np.hypot(gripper.pad_width, gripper.pad_height)) / 2
+    margin = 0.5 * max(gripper.pad_width, gripper.pad_height)
+    try:
+        surface = _Surface(obj, grasp, gripper, margin)
+        state = _state(obj, grasp, gripper, F, surface)
+    except JawCollisionError as exc:
+        return _no_contact(grasp, grasp, "jaw_collision", str(exc), F, com)
+    except NoContactError as exc:
+        return _no_contact(grasp, grasp, "missed", str(exc), F, com)
+    if settle == "none":
+        return _finish(obj, grasp, gripper, state, "commanded", OUTCOMES["commanded"], 0, length)
+
+    # Step 2: at first touch (vanishing force) the object turns and slides until friction
+    # holds it; then the pads press in to the full force, and it moves again if friction
+    # no longer holds it there.
+    def stuck(st: _State) -> bool:
+        return friction_holds(st.patches, mu, st.grasp.center)
+
+    steps = 0
+    touch = _state(obj, grasp, gripper, TOUCH_FORCE * F, surface)
+    if not stuck(touch):
+        touch, status, steps, surface = _descend(
+            obj,
+            grasp,
+            gripper,
+            TOUCH_FORCE * F,
+            stuck,
+            touch,
+            surface,
+            margin,
+            length,
+            max_iterations,
+        )
+        failed = _failed(status, stuck, touch, grasp, F, com, steps)
+        if failed is not None:
+            return failed
+        state = _state(obj, touch.grasp, gripper, F, surface)
+    if not stuck(state):
+        state, status, more, surface = _descend(
+            obj, grasp, gripper, F, stuck, state, surface, margin, length, max_iterations
+        )
+        steps += more
+        failed = _failed(status, stuck, state, grasp, F, com, steps)
+        if failed is not None:
+            return failed
+    outcome = "held" if steps == 0 else "settled"
+    return _finish(obj, grasp, gripper, state, outcome, OUTCOMES[outcome], steps, length)
+
+
+def _failed(status, stuck, state, commanded, F, com, steps) -> Closing | None:
+    """The squeezed-out result of a descent that escaped or found no rest, else ``None``."""
+    if status == "escaped":
+        why = " (it slid more than a pad's size)"
+    elif status == "stalled" and not stuck(state):
+        why = " (the pads' pressures do not come to balance)"
+    else:
+        return None
+    return _no_contact(
+        commanded, state.grasp, "squeezed_out", OUTCOMES["squeezed_out"] + why, F, com, steps
+    )
+
+
+def _trust_step(B: NDArray, g: NDArray, radius: float) -> NDArray:
+    """The step ``x`` that maximises ``g . x - x^T B x / 2`` over ``||x|| <= radius``
+    (``B`` symmetric PSD): the Newton step if it is short enough, else the boundary point
+    ``x = (B + sigma I)^-1 g`` with ``sigma > 0`` found by bisection on its length."""
+    vals, vecs = np.linalg.eigh(0.5 * (B + B.T))
+    vals = np.maximum(vals, 0.0)
+    gp = vecs.T @ g
+    top = max(float(vals[-1]), 1e-300)
+    live = (vals > 1e-9 * top) | (np.abs(gp) > 1e-12 * max(np.abs(gp).max(), 1e-300))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        newton = np.where(vals > 1e-9 * top, gp / vals, np.where(live, np.inf, 0.0))
+    if np.all(np.isfinite(newton)) and np.linalg.norm(newton) <= radius:
+        return vecs @ newton
+    lo, hi = 0.0, max(top, np.linalg.norm(gp) / radius)
+    while np.linalg.norm(gp / (vals + hi)) > radius:
+        hi *= 2.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if np.linalg.norm(gp / (vals + mid)) > radius:
+            lo = mid
+        else:
+            hi = mid
+    return vecs @ (gp / (vals + hi))
+
+
+def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, length, budget):
+    """Trust-region Newton descent of the pads' energy at ``force`` (module docstring,
+    step 3), in coordinates where rotations are arcs of the pad's half diagonal, until
+    ``stuck(state)`` (friction holds the object) or the pressures balance.
+
+    A step that passes the minimum along its direction (the pressure wrench turns against
+    it) is cut back to the minimum of the energy's cubic fit along it, so that the object
+    does not jump over its equilibrium; a step that ends stuck is bisected back to the
+    first stuck pose along it (three halvings), where the turning object would stop.
+
+    Returns:
+        ``(state, status, steps, surface)`` with status ``"stuck"``, ``"balanced"``,
+        ``"escaped"`` (it slid more than two pad half diagonals from the commanded pose) or
+        ``"stalled"`` (no step lowers the energy, or the budget of steps is spent).
+    """
+    S = np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
+    start_com = (obj.com - commanded.center) @ commanded.rotation
+    radius = MAX_STEP_ROTATION * length
+
+    def at(base: _State, step: NDArray) -> _State | None:
+        nonlocal surface
+        grasp = _moved(base.grasp, S * step)
+        if not surface.covers(grasp, length + 0.5 * (base.s1 - base.s0)):
+            surface = _Surface(obj, grasp, gripper, margin)
+        try:
+            return _state(obj, grasp, gripper, force, surface, base)
+        except NoContactError:
+            return None
+
+    for it in range(budget):
+        if _residual(state.wrench, force, length) <= RESIDUAL:
+            return state, "balanced", it, surface
+        g = S * state.wrench
+        B = S[:, None] * state.K * S[None, :]
+        step = _trust_step(B, g, radius)
+        predicted = float(g @ step - 0.5 * step @ B @ step)
+        trial = at(state, step)
+        if trial is None:
+            radius *= 0.25
+            continue
+        ratio = (state.energy - trial.energy) / max(predicted, 1e-300)
+        if ratio > 0.75 and np.linalg.norm(step) > 0.99 * radius:
+            radius = min(2.0 * radius, MAX_STEP_ROTATION * length)
+        elif ratio < 0.25:
+            radius *= 0.25
+        if ratio <= 0.05:
+            if radius < 1e-9 * length:
+                return state, "stalled", it + 1, surface
+            continue
+        d0, d1 = float(g @ step), float((S * trial.wrench) @ step)
+        if d1 < 0.0:  # past the minimum along the step: go back to it
+            t = _cubic_minimum(state.energy, trial.energy, -d0, -d1)
+            back = at(state, t * step)
+            if back is not None and back.energy < trial.energy:
+                trial, step = back, t * step
+        previous, state = state, trial
+        now_com = (obj.com - state.grasp.center) @ state.grasp.rotation
+        if np.linalg.norm((now_com - start_com)[1:]) > 2.0 * length:
+            return state, "escaped", it + 1, surface
+        if stuck(state):
+            lo, hi = 0.0, 1.0
+            for _ in range(3):
+                mid = at(previous, 0.5 * (lo + hi) * step)
+                if mid is not None and stuck(mid):
+                    hi, state = 0.5 * (lo + hi), mid
+                else:
+                    lo = 0.5 * (lo + hi)
+            return state, "stuck", it + 1, surface
+    return state, "stalled", budget, surface
+
+
+def _cubic_minimum(e0: float, e1: float, d0: float, d1: float) -> float:
+    """Where on ``[0, 1]`` the cubic with values ``e0, e1`` and slopes ``d0 < 0 < d1`` at
+    the ends is least (Hermite interpolation), kept within ``[0.05, 0.95]``."""
+    # e(t) = e0 + d0 t + b t^2 + c t^3 with e(1) = e1, e'(1) = d1.
+    c = d0 + d1 - 2.0 * (e1 - e0)
+    b = (e1 - e0) - d0 - c
+    if abs(c) < 1e-14 * max(abs(b), 1e-300):
+        t = -d0 / (2.0 * b) if b > 0 else 0.5
+    else:
+        disc = max(b * b - 3.0 * c * d0, 0.0)
+        t = (-b + np.sqrt(disc)) / (3.0 * c)
+    return float(np.clip(t, 0.05, 0.95))
+
+
+def _finish(obj, commanded, gripper, state, outcome, reason, iterations, length) -> Closing:
+    """The final collision checks and the result."""
+    p0, p1 = state.patches
+    faces = (state.s0 + p0.depth, state.s1 - p1.depth)  # the pad faces, grasp frame
+    hit = _body_collision(obj, state.grasp, gripper, faces)
+    com = obj.com
+    F = p0.force
+    if hit is not None:
+        return _no_contact(commanded, state.grasp, hit, OUTCOMES[hit], F, com, iterations)
+    width = faces[1] - faces[0]
+    r = _residual(state.wrench, F, length)
+    return Closing(
+        outcome, reason, commanded, state.grasp, state.patches, F, width, iterations, r, com
+    )
