@@ -41,7 +41,6 @@ from sklearn.metrics import average_precision_score  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from simgrasps_to_dataset import convert  # noqa: E402
-
 from wrenchspace.contacts.area import Reach, area_model  # noqa: E402
 from wrenchspace.evaluation import read_dataset  # noqa: E402
 from wrenchspace.jaws import warm_up  # noqa: E402
@@ -119,13 +118,15 @@ def main() -> None:
     y_nom = nominal_ds.labels >= 0.5
     y_rate = rate_ds.labels >= 0.5
     robust_u = Uncertainty(sigma_r=0.0025, rotation_per_metre=np.radians(4.0) / 0.0025)
-    print(f"{len(y_nom)} grasps on {len(np.unique(objects))} objects; "
-          f"{y_nom.mean():.2f} succeed nominally, {y_rate.mean():.2f} robustly; "
-          f"lift acceleration {args.lift_accel} m/s^2\n")
+    print(
+        f"{len(y_nom)} grasps on {len(np.unique(objects))} objects; "
+        f"{y_nom.mean():.2f} succeed nominally, {y_rate.mean():.2f} robustly; "
+        f"lift acceleration {args.lift_accel} m/s^2\n"
+    )
     print("| setting | model | score | mAP | accuracy | precision | recall | s per grasp |")
     print("|---|---|---|---:|---:|---:|---:|---:|")
-    base = classification(y_nom, np.ones_like(y_nom))
-    print(f"| nominal | always holds | - | - | {base[0]:.3f} | {base[1]:.3f} | {base[2]:.3f} | - |")
+    acc, prec, rec = classification(y_nom, np.ones_like(y_nom))
+    print(f"| nominal | always holds | - | - | {acc:.3f} | {prec:.3f} | {rec:.3f} | - |")
     analyses = {}
     for settle in args.settle.split(","):
         settings = [("nominal", 1, NOMINAL, nominal_ds, y_nom)]
@@ -146,19 +147,23 @@ def main() -> None:
                         f"| {settle}, {label} | {name} | {score_name} | {m_ap:.3f} | {acc:.3f} "
                         f"| {prec:.3f} | {rec:.3f} | {secs / len(y):.3f} |"
                     )
-    for settle, (q, margin, turned, outcomes) in analyses.items():
+    for settle, (q, _, turned, outcomes) in analyses.items():
         ok = np.isfinite(turned) & np.isfinite(sim_turn)
         err = np.abs(np.degrees(turned[ok]) - sim_turn[ok])
-        print(f"\n**{settle}**: closing outcomes {dict(collections.Counter(outcomes))}; "
-              f"turned while closing, |predicted - simulated|: median {np.median(err):.2f} deg, "
-              f"90th percentile {np.percentile(err, 90):.2f} deg (simulated median "
-              f"{np.median(sim_turn):.2f} deg)")
+        print(
+            f"\n**{settle}**: closing outcomes {dict(collections.Counter(outcomes))}; "
+            f"turned while closing, |predicted - simulated|: median {np.median(err):.2f} deg, "
+            f"90th percentile {np.percentile(err, 90):.2f} deg (simulated median "
+            f"{np.median(sim_turn):.2f} deg)"
+        )
         for k, name in enumerate(names):
             pred = q[:, k] >= 0.5
             fp = collections.Counter(modes[pred & ~y_nom])
             fn = collections.Counter(np.array(outcomes)[~pred & y_nom])
-            print(f"- {name}: false positives by simulated failure {dict(fp)}; "
-                  f"false negatives by predicted closing {dict(fn)}")
+            print(
+                f"- {name}: false positives by simulated failure {dict(fp)}; "
+                f"false negatives by predicted closing {dict(fn)}"
+            )
 
 
 if __name__ == "__main__":

@@ -20,8 +20,9 @@ the origin). The conversion:
   ``sim_params.json``: 20 x 20 mm pads, 5 mm thick, whose stiffness per area follows from
   the stated indentation (about 0.4 mm at 8 N on a flat face: ``k = F / (A d) = 5e7 Pa/m``);
   the pads can be pressed in up to their spheres' radius (2.5 mm); the finger boxes (6 mm
-  thick behind the pad, reaching 60 mm back from the pad's lower edge to the palm) and the
-  palm (10 mm deep); the largest opening;
+  thick behind each pad, from its upper edge 80 mm back) and the palm (30 mm across, 10 mm
+  deep, its face 70 mm behind the pad centres, where the fingers end); the largest
+  opening;
 - ``meshes/``: the meshes, copied;
 - ``settled.csv``: per grasp the simulator's settled object pose in the hand (translation,
   quaternion ``w, x, y, z``) and the angle it turned while closing, for
@@ -60,10 +61,15 @@ def gripper_description(params: dict) -> dict:
         "max_opening": float(params["max_opening"]),
         "max_force": force,
         "finger_thickness": 2.0 * finger[0],
-        # The finger box (2 * finger_half[2] tall) spans from the pad's upper edge down
-        # to the palm.
+        # The finger box (2 * finger_half[2] tall) stands behind its pad from the pad's
+        # upper edge back towards the palm (the simulator's finger contacts lie between
+        # 52 mm behind the pad centre and its upper edge).
         "finger_length": 2.0 * finger[2] - 2.0 * pad[2],
+        "finger_tip": 0.0,
+        # The palm: its face palm_z + palm_half[2] behind the pad centres.
+        "palm_distance": float(-params["palm_z"] - params["palm_half"][2]),
         "palm_depth": 2.0 * params["palm_half"][2],
+        "palm_width": 2.0 * params["palm_half"][1],
     }
 
 
@@ -100,9 +106,10 @@ def convert(src: Path, out: Path, label: str = "nominal") -> Path:
     columns += ["force", "mu", "mass", "com_x", "com_y", "com_z", "opening"]
     settled_cols = ["row", "object", "grasp_id", "tx", "ty", "tz", "qw", "qx", "qy", "qz"]
     settled_cols += ["turned_deg", "jaw_width", "success", "fail_mode"]
-    with (out / "grasps.csv").open("w", newline="") as f, (out / "settled.csv").open(
-        "w", newline=""
-    ) as fs:
+    with (
+        (out / "grasps.csv").open("w", newline="") as f,
+        (out / "settled.csv").open("w", newline="") as fs,
+    ):
         w, ws_ = csv.writer(f), csv.writer(fs)
         w.writerow(columns)
         ws_.writerow(settled_cols)
@@ -113,9 +120,21 @@ def convert(src: Path, out: Path, label: str = "nominal") -> Path:
             approach = np.array([float(r[f"v{c}"]) for c in "xyz"])
             value = r["success"] if label == "nominal" else r["success_rate"]
             w.writerow(
-                [r["object"], *centre, *axis, value, *approach, *approach]
-                + [r["closing_force"], r["mu"], r["mass"], 0.0, 0.0, 0.0]
-                + [g["jaw_open_width_before_closing_m"]]
+                [
+                    r["object"],
+                    *centre,
+                    *axis,
+                    value,
+                    *approach,
+                    *approach,
+                    r["closing_force"],
+                    r["mu"],
+                    r["mass"],
+                    0.0,
+                    0.0,
+                    0.0,
+                    g["jaw_open_width_before_closing_m"],
+                ]
             )
             pose = g.get("object_pose_in_hand_settled") or {}
             if pose:
@@ -124,10 +143,8 @@ def convert(src: Path, out: Path, label: str = "nominal") -> Path:
                 vals = [*pose["t"], *q, turned]
             else:
                 vals = [""] * 8
-            ws_.writerow(
-                [i, r["object"], r["grasp_id"], *vals, r["jaw_width_at_contact"]]
-                + [r["success"], r["fail_mode"]]
-            )
+            row = [i, r["object"], r["grasp_id"], *vals, r["jaw_width_at_contact"]]
+            ws_.writerow([*row, r["success"], r["fail_mode"]])
     return out
 
 

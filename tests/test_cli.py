@@ -216,7 +216,7 @@ def test_grasp_text_gripper_file_and_plot(capsys, ball_mm, tmp_path):
     )  # fmt: skip
     assert code == 0
     assert "does NOT resist" in out  # 2 N of closing force cannot hold 0.5 kg
-    assert "jaw 0:" in out and "time: patch" in out
+    assert "jaw 0:" in out and "time: closing and patches" in out and "closing:" in out
     assert figure.stat().st_size > 10_000
 
 

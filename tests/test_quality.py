@@ -160,10 +160,12 @@ def test_task_scale_is_linear_in_max_force(k):
     def grasp(fmax):
         return antipodal(ws.SoftPoint(MU, GAMMA, fmax), R, axis=0, tangent=(0, 0, 1))
 
-    tasks = [[0, 0, 1.0, 0, 0, 0], [0.3, 0, 0, 0, 0.01, 0]]
-    assert ws.task_scale(grasp(k * FMAX), tasks).q == pytest.approx(
-        k * ws.task_scale(grasp(FMAX), tasks).q, rel=1e-7
-    )
+    # Tangential force and a torque about the pinch axis: a positive q* (a force along the
+    # pinch axis would give q* = 0 at full force, and the test nothing to compare).
+    tasks = [[0, 0, 1.0, 0, 0, 0], [0, 0.3, 0, 0.01, 0, 0]]
+    base = ws.task_scale(grasp(FMAX), tasks).q
+    assert base > 1.0
+    assert ws.task_scale(grasp(k * FMAX), tasks).q == pytest.approx(k * base, rel=1e-7)
 
 
 def test_task_scale_infeasible_and_release():

@@ -649,7 +649,7 @@ def demo_rows(
 
     from .bundled import bundled, bundled_names
     from .grippers import YUMI
-    from .jaws import jaw_contacts, warm_up
+    from .jaws import ClosingFailed, jaw_contacts, warm_up
     from .planning import plan_grasps
     from .plotting import grasp_figure, plan_figure
 
@@ -683,9 +683,13 @@ def demo_rows(
             figures = [str(plan_figure(plan, obj.mesh, YUMI, out / f"{name}_plan.png"))]
             best = [p.grasps["6dfc"][0] for p in plan.poses if p.grasps["6dfc"]]
             if best:
-                top = max(best, key=lambda x: x.q)
-                jc = jaw_contacts(obj, top.grasp, YUMI, "6dfc", rng=seed)
-                figures.append(str(grasp_figure(jc, obj.mesh, out / f"{name}_patch.png")))
+                top = max(best, key=lambda x: (x.q, x.margin))
+                try:
+                    jc = jaw_contacts(obj, top.grasp, YUMI, "6dfc", rng=seed)
+                except ClosingFailed:  # held in some samples, not at the nominal grasp
+                    jc = None
+                if jc is not None:
+                    figures.append(str(grasp_figure(jc, obj.mesh, out / f"{name}_patch.png")))
             for pose in plan.poses:
                 rows.append(
                     {

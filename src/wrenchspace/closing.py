@@ -107,6 +107,9 @@ TOUCH_FORCE = 1e-3
 #: Convergence: net pressure force below this fraction of ``F``, torque below it times
 #: ``F`` times the pad's half diagonal.
 RESIDUAL = 2e-3
+#: A settling object is at rest when four steps lower the pads' energy by less than this
+#: fraction of ``F`` times the pad's half diagonal (a minimum where the energy has a kink).
+REST_ENERGY = 1e-6
 #: Largest rotation (rad) and translation (in pad half-diagonals) of one settling step.
 MAX_STEP_ROTATION = 0.15
 MAX_STEP_TRANSLATION = 0.25
@@ -468,22 +471,23 @@ def _body_collision(
     gripper: ParallelJawGripper,
     faces: tuple[float, float] | None,
 ) -> str | None:
-    """``"finger_collision"`` or ``"palm_collision"`` if the fingers below the pads (swept
-    from the open jaws to the pad faces ``faces`` along the axis, grasp frame) or the palm
-    meet the object; ``None`` otherwise."""
-    o = 0.5 * gripper.opening_for(grasp)
-    t, f = gripper.pad_thickness, gripper.finger_thickness
-    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
-    back = -h - gripper.finger_length
-    x0, x1 = (-o, o) if faces is None else faces
-    fingers = [
-        (np.array([-o - t - f, -w, back]), np.array([x0 - t, w, -h])),
-        (np.array([x1 + t, -w, back]), np.array([o + t + f, w, -h])),
-    ]
-    if gripper.finger_length > 0 and any(_hits(obj, grasp, lo, hi) for lo, hi in fingers):
-        return "finger_collision"
-    palm = (np.array([-o - t - f, -w, back - gripper.palm_depth]), np.array([o + t + f, w, back]))
-    if _hits(obj, grasp, *palm):
+    """``"finger_collision"`` or ``"palm_collision"`` if a finger (swept from the open jaw
+    until its pad face is at ``faces``, grasp frame; ``None``: the open jaws) or the palm
+    meets the object, else ``None``. Over the pad's own footprint the finger lies behind
+    the pad, where the pressed object cannot reach (``max_depth <= pad_thickness``)."""
+    boxes = gripper.named_boxes(gripper.opening_for(grasp))
+    t = gripper.pad_thickness
+    (lo0, hi0), (lo1, hi1) = boxes["finger0"], boxes["finger1"]
+    if faces is not None:  # the fingers have moved in with their pads
+        hi0 = np.array([faces[0] - t, hi0[1], hi0[2]])
+        lo1 = np.array([faces[1] + t, lo1[1], lo1[2]])
+    local, _ = footprint_surface(obj, grasp, (lo0[1], hi0[1]), (lo0[2], hi0[2]))
+    if len(local):
+        s = local[:, :, 0]
+        lo, hi = s.min(axis=1), s.max(axis=1)
+        if np.any((hi > lo0[0]) & (lo < hi0[0])) or np.any((hi > lo1[0]) & (lo < hi1[0])):
+            return "finger_collision"
+    if _hits(obj, grasp, *boxes["palm"]):
         return "palm_collision"
     return None
 
@@ -639,8 +643,11 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
 
     Returns:
         ``(state, status, steps, surface)`` with status ``"stuck"``, ``"balanced"``,
-        ``"escaped"`` (it slid more than two pad half diagonals from the commanded pose) or
-        ``"stalled"`` (no step lowers the energy, or the budget of steps is spent).
+        ``"rest"`` (a minimum of the energy where it is not smooth: a pad on an edge or a
+        vertex of the mesh, where no step lowers it, or lowers it by less than
+        :data:`REST_ENERGY` of ``F`` times the pad's half diagonal over four steps),
+        ``"escaped"`` (it slid more than two pad half diagonals from the commanded pose)
+        or ``"stalled"`` (the budget of steps is spent while the object still moves).
     """
     S = np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
     start_com = (obj.com - commanded.center) @ commanded.rotation
@@ -656,9 +663,12 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
         except NoContactError:
             return None
 
+    energies = [state.energy]
     for it in range(budget):
         if _residual(state.wrench, force, length) <= RESIDUAL:
             return state, "balanced", it, surface
+        if len(energies) > 4 and energies[-5] - energies[-1] < REST_ENERGY * force * length:
+            return state, "rest", it, surface
         g = S * state.wrench
         B = S[:, None] * state.K * S[None, :]
         step = _trust_step(B, g, radius)
@@ -674,7 +684,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
             radius *= 0.25
         if ratio <= 0.05:
             if radius < 1e-9 * length:
-                return state, "stalled", it + 1, surface
+                return state, "rest", it + 1, surface
             continue
         d0, d1 = float(g @ step), float((S * trial.wrench) @ step)
         if d1 < 0.0:  # past the minimum along the step: go back to it
@@ -683,6 +693,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
             if back is not None and back.energy < trial.energy:
                 trial, step = back, t * step
         previous, state = state, trial
+        energies.append(state.energy)
         now_com = (obj.com - state.grasp.center) @ state.grasp.rotation
         if np.linalg.norm((now_com - start_com)[1:]) > 2.0 * length:
             return state, "escaped", it + 1, surface

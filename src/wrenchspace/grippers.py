@@ -17,7 +17,8 @@ not ABB figures. Give your own with a gripper JSON file (:func:`read_gripper`)::
     {"name": "my-gripper", "pad_width": 0.02, "pad_height": 0.02,
      "pad_thickness": 0.003, "modulus": 1.0e6, "max_depth": 0.0015,
      "max_opening": 0.05, "max_force": 20.0, "finger_thickness": 0.008,
-     "finger_length": 0.03, "palm_depth": 0.03}
+     "finger_length": 0.03, "palm_depth": 0.03, "finger_tip": 0.0,
+     "palm_distance": null, "palm_width": null}
 
 ``"stiffness"`` (Pa/m) may replace ``"modulus"``; lengths are metres, forces newtons.
 """
@@ -64,9 +65,16 @@ class ParallelJawGripper:
         max_force: largest closing force ``f_C,max``, newtons.
         finger_thickness: thickness of each jaw behind its pad (along the closing axis),
             metres; with the pad, the jaw's body for collision checks.
-        finger_length: how far each jaw reaches back from its pad (against the approach
-            direction) to the palm, metres.
+        finger_length: how far each finger reaches back from its pad's lower edge (against
+            the approach direction), metres.
         palm_depth: depth of the palm behind the fingers, metres.
+        finger_tip: how far each finger reaches beyond its pad's upper edge (towards the
+            object), metres.
+        palm_distance: distance from the pads' centres back to the palm's face (against
+            the approach), metres; ``None``: where the fingers end,
+            ``pad_height / 2 + finger_length``.
+        palm_width: the palm's size across the jaws (along ``approach x axis``), metres;
+            ``None``: the pads' width.
         name: a label.
 
     For collision checks (:mod:`wrenchspace.sampling`, :mod:`wrenchspace.closing`) the
@@ -88,6 +96,9 @@ class ParallelJawGripper:
     finger_thickness: float = 0.008
     finger_length: float = 0.03
     palm_depth: float = 0.03
+    finger_tip: float = 0.0
+    palm_distance: float | None = None
+    palm_width: float | None = None
     name: str = "yumi"
 
     def __post_init__(self) -> None:
@@ -106,28 +117,64 @@ class ParallelJawGripper:
             object.__setattr__(
                 self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
             )
+        object.__setattr__(
+            self, "finger_tip", _validate.real("finger_tip", self.finger_tip, minimum=0)
+        )
+        if self.palm_width is not None:
+            object.__setattr__(
+                self,
+                "palm_width",
+                _validate.real("palm_width", self.palm_width, minimum=0, strict=True),
+            )
+        if self.palm_distance is not None:
+            d = _validate.real("palm_distance", self.palm_distance, minimum=0, strict=True)
+            if d < 0.5 * self.pad_height + self.finger_length * (1 - 1e-12):
+                raise InvalidInputError(
+                    f"palm_distance: must be >= pad_height / 2 + finger_length "
+                    f"({0.5 * self.pad_height + self.finger_length:g} m: the fingers end "
+                    f"there), got {self.palm_distance!r}"
+                )
+            object.__setattr__(self, "palm_distance", d)
         if self.max_depth > self.pad_thickness:
             raise InvalidInputError(
                 f"max_depth: must be <= pad_thickness ({self.pad_thickness:g} m), "
                 f"got {self.max_depth!r}"
             )
 
-    def boxes(self, opening: float | None = None) -> list[tuple[NDArray, NDArray]]:
+    def named_boxes(self, opening: float | None = None) -> dict[str, tuple[NDArray, NDArray]]:
         """The gripper's boxes in the grasp frame at ``opening`` (default ``max_opening``),
-        each ``(low, high)`` corners: the two pads, the two fingers the pads are mounted
-        on (``finger_thickness`` behind each pad, reaching ``finger_length`` below the
-        pad's lower edge) and the palm that joins the fingers."""
+        each ``(low, high)`` corners: ``pad0``, ``pad1``; ``finger0``, ``finger1``, the
+        fingers the pads are mounted on (``finger_thickness`` behind each pad, from
+        ``finger_length`` below the pad's lower edge to ``finger_tip`` beyond its upper
+        edge); and the ``palm`` that joins them, ``palm_distance`` behind the pads'
+        centres."""
         o = 0.5 * (self.max_opening if opening is None else opening)
         t, f = self.pad_thickness, self.finger_thickness
         w, h = 0.5 * self.pad_width, 0.5 * self.pad_height
-        back = -h - self.finger_length
-        return [
-            (np.array([-o - t, -w, -h]), np.array([-o, w, h])),
-            (np.array([o, -w, -h]), np.array([o + t, w, h])),
-            (np.array([-o - t - f, -w, back]), np.array([-o - t, w, h])),
-            (np.array([o + t, -w, back]), np.array([o + t + f, w, h])),
-            (np.array([-o - t - f, -w, back - self.palm_depth]), np.array([o + t + f, w, back])),
-        ]
+        low, top = -h - self.finger_length, h + self.finger_tip
+        palm = self.palm_face
+        pw = 0.5 * (self.pad_width if self.palm_width is None else self.palm_width)
+        return {
+            "pad0": (np.array([-o - t, -w, -h]), np.array([-o, w, h])),
+            "pad1": (np.array([o, -w, -h]), np.array([o + t, w, h])),
+            "finger0": (np.array([-o - t - f, -w, low]), np.array([-o - t, w, top])),
+            "finger1": (np.array([o + t, -w, low]), np.array([o + t + f, w, top])),
+            "palm": (
+                np.array([-o - t - f, -pw, -palm - self.palm_depth]),
+                np.array([o + t + f, pw, -palm]),
+            ),
+        }
+
+    def boxes(self, opening: float | None = None) -> list[tuple[NDArray, NDArray]]:
+        """The boxes of :meth:`named_boxes`, as a list."""
+        return list(self.named_boxes(opening).values())
+
+    @property
+    def palm_face(self) -> float:
+        """Distance from the pads' centres back to the palm's face, metres."""
+        if self.palm_distance is None:
+            return 0.5 * self.pad_height + self.finger_length
+        return self.palm_distance
 
     @property
     def jaw_thickness(self) -> float:
@@ -172,6 +219,9 @@ _FIELDS = {
     "finger_thickness",
     "finger_length",
     "palm_depth",
+    "finger_tip",
+    "palm_distance",
+    "palm_width",
 }
 
 

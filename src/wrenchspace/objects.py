@@ -34,9 +34,15 @@ DEFAULT_MU = 0.5
 def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
     """A watertight copy of ``mesh`` with outward normals, or an :class:`InvalidInputError`.
 
-    Merges duplicate vertices, removes degenerate and duplicate faces, fills holes that
-    trimesh can fill and fixes the winding; a mesh of negative volume (inward normals) is
-    inverted.
+    A mesh that is watertight as written (every edge shared by exactly two faces, by vertex
+    index) is kept as it is: merging its coincident vertices could glue two parts that
+    only touch along an edge or at a vertex, as a union of convex parts often does, into a
+    non-manifold mesh. Otherwise trimesh merges duplicate vertices; if that does not close
+    the mesh (a triangle soup of such parts, as an STL file holds it), manifold3d's merge,
+    which joins coincident vertices only where the result stays manifold, is tried; failing
+    both, degenerate and duplicate faces are removed and the holes trimesh can fill are
+    filled. The winding is then made consistent; a mesh of
+    negative volume (inward normals) is inverted.
     """
     import trimesh
 
@@ -45,7 +51,10 @@ def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
     if len(mesh.faces) == 0:
         raise InvalidInputError(f"{name}: the mesh has no faces")
     m = mesh.copy()
-    m.merge_vertices()
+    if not m.is_watertight:
+        m.merge_vertices()
+        if not m.is_watertight:  # e.g. parts glued at a pinch vertex by the merge
+            m = _manifold_merge(mesh) or m
     if not m.is_watertight:
         # Degenerate and repeated faces only matter to an open mesh (dropping a sliver
         # from a closed one would open it): remove them, then try to close the holes.
@@ -64,6 +73,30 @@ def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
     if not m.volume > 0:
         raise InvalidInputError(f"{name}: the mesh encloses no volume")
     return m
+
+
+def _manifold_merge(mesh: Any) -> Any | None:
+    """``mesh``'s triangles joined by manifold3d's vertex merge, or ``None`` when they do
+    not make a manifold solid that way."""
+    import manifold3d
+    import trimesh
+
+    corners = np.array(mesh.triangles, dtype=np.float64).reshape(-1, 3)  # a plain array
+    soup = manifold3d.Mesh64(
+        vert_properties=corners,
+        tri_verts=np.arange(len(corners), dtype=np.uint64).reshape(-1, 3),
+    )
+    soup.merge()
+    solid = manifold3d.Manifold(soup)
+    if solid.status() != manifold3d.Error.NoError or solid.is_empty():
+        return None
+    out = solid.to_mesh64()
+    merged = trimesh.Trimesh(
+        np.asarray(out.vert_properties, dtype=float)[:, :3],
+        np.asarray(out.tri_verts, dtype=np.int64),
+        process=False,
+    )
+    return merged if merged.is_watertight else None
 
 
 @dataclass(frozen=True, eq=False)

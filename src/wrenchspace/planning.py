@@ -46,15 +46,18 @@ def suppress(
     min_distance: float,
     min_angle: float,
     rng,
+    secondary: NDArray | None = None,
 ) -> list[int]:
     """Indices of up to ``top`` grasps, best score first, none near a better one.
 
-    Ties are broken by a random key drawn from ``rng``; only grasps with a positive score
-    are returned.
+    Equal scores are ordered by ``secondary`` (higher first; the mean load margin in
+    :func:`plan_grasps`), then by a random key drawn from ``rng``; only grasps with a
+    positive score are returned.
     """
     rng = np.random.default_rng(rng)
     tie = rng.random(len(grasps))
-    order = np.lexsort((tie, -np.asarray(scores, dtype=float)))
+    second = np.zeros(len(grasps)) if secondary is None else -np.asarray(secondary, dtype=float)
+    order = np.lexsort((tie, second, -np.asarray(scores, dtype=float)))
     kept: list[int] = []
     for i in order:
         if scores[i] <= 0.0 or len(kept) == top:
@@ -71,16 +74,24 @@ def suppress(
 
 @dataclass(frozen=True, eq=False)
 class PlannedGrasp:
-    """One planned grasp: the grasp (object frame), its reliability and 95 % interval."""
+    """One planned grasp: the grasp (object frame), its reliability and 95 % interval,
+    and its mean load margin over the samples (capped; it orders equal reliabilities)."""
 
     grasp: ParallelJawGrasp
     q: float
     low: float
     high: float
+    margin: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready values."""
-        return {**self.grasp.to_dict(), "q": self.q, "low": self.low, "high": self.high}
+        return {
+            **self.grasp.to_dict(),
+            "q": self.q,
+            "low": self.low,
+            "high": self.high,
+            "margin": self.margin,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,7 +170,9 @@ def plan_grasps(
     min_distance: float = 0.005,
     min_angle: float = float(np.radians(20.0)),
     rng=0,
-    patch_method: str = "csg",
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
     progress: Callable[[int, int], None] | None = None,
 ) -> Plan:
     """Plan parallel-jaw grasps on ``obj`` in its ``poses`` most probable stable poses.
@@ -176,8 +189,13 @@ def plan_grasps(
         uncertainty: the perturbations (:class:`~wrenchspace.robust.Uncertainty`).
         min_distance, min_angle: non-maximum suppression radii, metres and radians.
         rng: seed: the same seed gives the same plan.
-        patch_method: ``"csg"`` or ``"clip"``.
+        patch_method: ``"clip"`` or ``"csg"``.
+        settle: ``"quasi-static"`` (each sample's jaws close on the free object, which
+            settles before it is judged) or ``"none"`` (the commanded pose, fixed).
+        lift_accel: acceleration of the lift, m/s^2, added to gravity in the load.
         progress: called with ``(done, total)`` after each candidate.
+
+    Candidates are ranked by reliability, equal reliabilities by their mean load margin.
     """
     rng = np.random.default_rng(rng)
     poses = _validate.integer("poses", poses, minimum=1)
@@ -193,7 +211,7 @@ def plan_grasps(
     cands = antipodal_grasps(obj, gripper, candidates, rng=rng)
     blocked = np.stack([collides_with_table(cands, gripper, t) for t in T]) if cands else None
     q = np.full((len(models), len(T), len(cands)), np.nan)
-    low, high = np.full_like(q, np.nan), np.full_like(q, np.nan)
+    low, high, margin = np.full_like(q, np.nan), np.full_like(q, np.nan), np.full_like(q, np.nan)
     seeds = rng.integers(0, 2**63, size=len(cands))
     for i, g in enumerate(cands):
         free = ~blocked[:, i]
@@ -206,10 +224,13 @@ def plan_grasps(
                 uncertainty=uncertainty,
                 n=robust,
                 gravity=gravity[free],
+                lift_accel=lift_accel,
                 rng=seeds[i],
                 patch_method=patch_method,
+                settle=settle,
             )
             q[:, free, i], low[:, free, i], high[:, free, i] = r.q, r.low, r.high
+            margin[:, free, i] = r.margin
         if progress is not None:
             progress(i + 1, len(cands))
     plans = []
@@ -217,10 +238,15 @@ def plan_grasps(
         per_model = {}
         for m, name in enumerate(names):
             scores = np.nan_to_num(q[m, k], nan=-1.0)
-            keep = suppress(cands, scores, top, min_distance, min_angle, rng)
+            second = np.nan_to_num(margin[m, k], nan=-1.0)
+            keep = suppress(cands, scores, top, min_distance, min_angle, rng, second)
             per_model[name] = [
                 PlannedGrasp(
-                    cands[i], float(q[m, k, i]), float(low[m, k, i]), float(high[m, k, i])
+                    cands[i],
+                    float(q[m, k, i]),
+                    float(low[m, k, i]),
+                    float(high[m, k, i]),
+                    float(margin[m, k, i]),
                 )
                 for i in keep
             ]
@@ -234,5 +260,7 @@ def plan_grasps(
         "uncertainty": uncertainty.to_dict(),
         "min_distance": min_distance,
         "min_angle": min_angle,
+        "settle": settle,
+        "lift_accel": lift_accel,
     }
     return Plan(obj.name, names, plans, cands, q, settings)

@@ -42,10 +42,12 @@ from .tolerances import Tolerances, tol
 from .wrench import contact_generators, contact_transforms, gws_hull, gws_minkowski, gws_union
 
 __all__ = [
+    "LOAD_MARGIN_CAP",
     "CaliberResult",
     "FerrariCannyResult",
     "ForceClosureResult",
     "IntensityResult",
+    "MarginResult",
     "ResistanceResult",
     "TaskScaleResult",
     "VolumeResult",
@@ -53,8 +55,6 @@ __all__ = [
     "force_closure",
     "grasp_caliber",
     "grasp_intensity",
-    "LOAD_MARGIN_CAP",
-    "MarginResult",
     "gravity_resistance",
     "gws_volume",
     "load_margin",

@@ -53,6 +53,7 @@ __all__ = [
     "grasp_seed",
     "model_rng",
     "reliability",
+    "sample_stream",
     "seed_sequence",
     "wilson_interval",
 ]
@@ -269,6 +270,11 @@ def child_rng(seq: np.random.SeedSequence, *key: int) -> np.random.Generator:
 _SAMPLES, _MODEL = 0, 1
 
 
+def sample_stream(rng) -> np.random.Generator:
+    """The stream :func:`reliability` draws a run's perturbations from."""
+    return child_rng(seed_sequence(rng), _SAMPLES)
+
+
 def model_rng(seq: np.random.SeedSequence, sample: int, name: str) -> np.random.Generator:
     """The random stream of one model in one sample: from the run's seed sequence, the
     sample's index and the model's name, so that a model's answer does not depend on the
@@ -333,7 +339,7 @@ def reliability(
         else _validate.real("force", force, minimum=0, strict=True)
     )
     seq = seed_sequence(rng)
-    samples = _samples(obj, grasp, uncertainty, n, child_rng(seq, _SAMPLES))
+    samples = _samples(obj, grasp, uncertainty, n, sample_stream(seq))
     held = np.zeros((len(models), len(g), n), dtype=bool)
     margins = np.zeros((len(models), len(g), n))
     turned = np.full(n, np.nan)
