@@ -101,9 +101,10 @@ OUTCOMES = {
 #: ``"quasi-static"``: let the object settle (this module); ``"none"``: the commanded pose.
 SETTLE_MODES = ("quasi-static", "none")
 
-#: Fraction of the closing force at which the first touch is tested (the limit of
-#: vanishing force; results do not change between 1e-4 and 1e-2).
-TOUCH_FORCE = 1e-3
+#: Fraction of the closing force at which the first touch is tested, standing for the
+#: limit of vanishing force: where a turning object stops moves with it in proportion
+#: (a 15 mm cylinder turning square stops 0.1 deg short at 1e-3, 0.02 deg at 1e-4).
+TOUCH_FORCE = 1e-4
 #: Convergence: net pressure force below this fraction of ``F``, torque below it times
 #: ``F`` times the pad's half diagonal.
 RESIDUAL = 2e-3
@@ -203,6 +204,8 @@ def friction_holds(
     mu: float,
     reference: ArrayLike,
     wrench: ArrayLike | None = None,
+    *,
+    quick: bool = True,
 ) -> bool:
     """Whether the pads' Coulomb friction can balance their net normal pressure wrench.
 
@@ -222,6 +225,9 @@ def friction_holds(
         mu: friction coefficient.
         reference: ``(3,)`` the point torques are taken about, object frame.
         wrench: ``(6,)`` an external wrench on the object about ``reference``.
+        quick: try two cheap answers before the cone program (a direction in which the
+            wrench exceeds the set's support: no; a capacity-weighted least-squares
+            friction inside every disc: yes); ``False``: the cone program only.
 
     Raises:
         SolverError: the cone program failed.
@@ -255,18 +261,18 @@ def friction_holds(
     # support sum_c cap_c ||M_c^T d||: try d = -w and the dual direction of the
     # capacity-weighted least-squares friction. Held if that friction,
     # u = -D M^T (M D M^T)^+ w with D = diag(cap^2), is within every cell's disc.
-    D = np.repeat(cap * cap, 2)
-    MDM = (M * D) @ M.T
-    lam = np.linalg.lstsq(MDM, w, rcond=1e-12)[0]
-    for d in (-w, -lam):
-        proj = (d @ M).reshape(-1, 2)
-        if -d @ w > 1.0001 * float(cap @ np.linalg.norm(proj, axis=1)):
-            return False
-    u = -(D * (lam @ M))
-    if np.linalg.norm(M @ u + w) <= 1e-6 * np.linalg.norm(w) and np.all(
-        np.linalg.norm(u.reshape(-1, 2), axis=1) <= cap * (1.0 + 1e-9)
-    ):
-        return True
+    if quick:
+        D = np.repeat(cap * cap, 2)
+        lam = np.linalg.lstsq((M * D) @ M.T, w, rcond=1e-12)[0]
+        for d in (-w, -lam):
+            proj = (d @ M).reshape(-1, 2)
+            if -d @ w > 1.0001 * float(cap @ np.linalg.norm(proj, axis=1)):
+                return False
+        u = -(D * (lam @ M))
+        if np.linalg.norm(M @ u + w) <= 1e-6 * np.linalg.norm(w) and np.all(
+            np.linalg.norm(u.reshape(-1, 2), axis=1) <= cap * (1.0 + 1e-9)
+        ):
+            return True
     nv = M.shape[1]
     cones = []
     for c in range(len(cap)):
@@ -541,9 +547,6 @@ def close_jaws(
     settle = _validate.choice("settle", settle, SETTLE_MODES)
     max_iterations = _validate.integer("max_iterations", max_iterations, minimum=0)
     com = obj.com
-    hit = _body_collision(obj, grasp, gripper, None)
-    if hit is not None:
-        return _no_contact(grasp, grasp, hit, OUTCOMES[hit] + " before the jaws close", F, com)
     length = float(np.hypot(gripper.pad_width, gripper.pad_height)) / 2
     margin = 0.5 * max(gripper.pad_width, gripper.pad_height)
     try:
@@ -553,6 +556,9 @@ def close_jaws(
         return _no_contact(grasp, grasp, "jaw_collision", str(exc), F, com)
     except NoContactError as exc:
         return _no_contact(grasp, grasp, "missed", str(exc), F, com)
+    hit = _body_collision(obj, grasp, gripper, None)
+    if hit is not None:
+        return _no_contact(grasp, grasp, hit, OUTCOMES[hit] + " before the jaws close", F, com)
     if settle == "none":
         return _finish(obj, grasp, gripper, state, "commanded", OUTCOMES["commanded"], 0, length)
 

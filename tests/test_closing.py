@@ -1,0 +1,248 @@
+"""Closing the jaws on a free object (wrenchspace.closing): settling by geometry, friction
+holding where the squeeze line lies in the friction cones, squeezing out, collisions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import wrenchspace as ws
+from wrenchspace import closing
+from wrenchspace.closing import close_jaws, friction_holds
+from wrenchspace.grippers import ParallelJawGripper
+from wrenchspace.objects import GraspableObject
+
+WIDE = ParallelJawGripper(max_opening=0.1)
+
+
+def solid(mesh, mu=0.5, mass=0.1) -> GraspableObject:
+    return GraspableObject.from_mesh(mesh, mass=mass, mu=mu)
+
+
+def tilted(deg: float, about_approach: bool = True) -> ws.ParallelJawGrasp:
+    """A grasp through the origin whose closing axis is tilted by ``deg`` from +x, in the
+    x-z plane; the approach is +y (tilt about the approach) or the axis tilts towards the
+    approach (``about_approach=False``: tilt about the pads' width direction)."""
+    t = np.radians(deg)
+    if about_approach:
+        return ws.ParallelJawGrasp([0, 0, 0], [np.cos(t), 0, np.sin(t)], [0, 1, 0])
+    return ws.ParallelJawGrasp([0, 0, 0], [np.cos(t), 0, np.sin(t)], [-np.sin(t), 0, np.cos(t)])
+
+
+def angle_deg(a, b) -> float:
+    return float(np.degrees(np.arccos(min(1.0, abs(float(np.dot(a, b)))))))
+
+
+@pytest.mark.parametrize("deg", [3.0, 12.0, 25.0])
+@pytest.mark.parametrize("about_approach", [True, False])
+def test_a_tilted_box_settles_flat(deg, about_approach):
+    # Geometry: a box 30 mm thick between 20 mm pads with mu = 0.5. At first touch each pad
+    # meets the face with one edge, on opposite sides; the squeeze line between the edges
+    # leans atan(20 / 30) = 34 deg from the face normal, outside the friction cone
+    # (atan 0.5 = 26.6 deg), so the box turns until the pads lie flat: it turns by the
+    # tilt, and the settled closing axis is the face normal.
+    box = solid(trimesh.creation.box([0.03, 0.06, 0.06]))
+    c = close_jaws(box, tilted(deg, about_approach), ws.YUMI)
+    assert c.outcome == "settled"
+    assert np.degrees(c.turned) == pytest.approx(deg, abs=0.05)
+    assert angle_deg(c.grasp.axis, [1, 0, 0]) < 0.05
+    assert c.width == pytest.approx(0.03 - sum(p.depth for p in c.patches), abs=1e-6)
+    for p in c.patches:  # flat on the face: uniform pressure over the whole pad
+        assert p.area == pytest.approx(4e-4, rel=1e-6)
+        assert np.ptp(p.pressures) < 2e-3 * p.pressures.max()  # within closing.RESIDUAL
+
+
+def test_friction_holds_a_thick_tilted_box():
+    # 80 mm thick: the edge-to-edge squeeze line leans atan(20 / 80) = 14 deg, inside the
+    # friction cone, so the box stays where the pads first touch it (not turned), pressed on
+    # one edge of each pad.
+    box = solid(trimesh.creation.box([0.08, 0.06, 0.06]))
+    c = close_jaws(box, tilted(8.0), WIDE)
+    assert c.outcome == "held" and c.turned == 0.0 and c.iterations == 0
+    assert all(p.area < 0.5 * 4e-4 for p in c.patches)
+    # With less friction than the line needs (tan 14 deg = 0.25) it turns flat after all.
+    c = close_jaws(solid(box.mesh, mu=0.2), tilted(8.0), WIDE)
+    assert c.outcome == "settled" and np.degrees(c.turned) == pytest.approx(8.0, abs=0.05)
+
+
+@pytest.mark.parametrize("deg", [5.0, 15.0])
+def test_a_cylinder_gripped_off_its_cross_section_turns_square(deg):
+    # A flat pad meets a cylinder whose axis is tilted out of the pad plane with one edge;
+    # the two pads' edges lie 20 mm apart along the cylinder, 30 mm across it (outside the
+    # friction cone, as for the box), so it turns until its axis lies in the pad planes:
+    # by the tilt; the squeeze line then crosses the cylinder's axis at right angles.
+    cyl = solid(trimesh.creation.cylinder(radius=0.015, height=0.1, sections=256))
+    c = close_jaws(cyl, tilted(deg), ws.YUMI)
+    assert c.outcome == "settled"
+    assert np.degrees(c.turned) == pytest.approx(deg, abs=0.05)
+    p0, p1 = c.patches
+    line = (p1.p - p0.p) / np.linalg.norm(p1.p - p0.p)
+    assert angle_deg(line, [0, 0, 1]) == pytest.approx(90.0, abs=0.3)  # 256 facets
+    mid = 0.5 * (p0.p + p1.p)
+    assert np.linalg.norm(mid[:2]) < 1e-4  # on the cylinder's axis
+
+
+def test_a_sphere_does_not_turn():
+    # Every normal of a sphere passes through its centre: the pads' pressures cannot turn it.
+    ball = solid(trimesh.creation.icosphere(4, radius=0.015))
+    rng = np.random.default_rng(0)
+    for _ in range(8):
+        g = ws.ParallelJawGrasp(0.004 * rng.standard_normal(3), rng.standard_normal(3))
+        c = close_jaws(ball, g, ws.YUMI)
+        assert c.ok and c.turned < np.radians(0.05)
+
+
+def prism(lean_deg: float, mu: float = 0.5) -> GraspableObject:
+    """A prism whose two side faces lean ``lean_deg`` from the planes x = const, narrowing
+    towards +z (40 mm at the bottom, 20 mm tall, 40 mm long in y)."""
+    t = np.tan(np.radians(lean_deg))
+    pts = [
+        [sx * w, y, z]
+        for w, z in ((0.02, -0.01), (0.02 - 0.02 * t, 0.01))
+        for sx in (-1, 1)
+        for y in (-0.02, 0.02)
+    ]
+    return solid(trimesh.convex.convex_hull(np.array(pts)), mu=mu)
+
+
+@pytest.mark.parametrize("lean", [30.0, 40.0])
+def test_a_wedge_steeper_than_the_friction_angle_is_squeezed_out(lean):
+    # Each pad pushes along its face's normal, tilted by the lean: a net force 2 F tan(lean)
+    # towards the wide end that friction (2 mu F) cannot balance when tan(lean) > mu = 0.5,
+    # at any mass (no gravity acts while the jaws close).
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 1, 0])
+    c = close_jaws(prism(lean), g, ws.YUMI)
+    assert c.outcome == "squeezed_out" and not c.ok and c.patches is None
+    assert np.linalg.norm(c.shift) > 0.01  # it slid out, towards the wide end (-z)
+    assert (c.grasp.center - g.center)[2] > 0.01
+
+
+@pytest.mark.parametrize("lean", [10.0, 20.0])
+def test_friction_holds_a_wedge_flatter_than_the_friction_angle(lean):
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 1, 0])
+    c = close_jaws(prism(lean), g, ws.YUMI)
+    assert c.outcome == "held" and c.ok
+    # ... until the friction is below tan(lean)
+    assert close_jaws(prism(lean, mu=0.8 * np.tan(np.radians(lean))), g, ws.YUMI).outcome == (
+        "squeezed_out"
+    )
+
+
+def tee(bar_half_width: float) -> GraspableObject:
+    """A 20 mm stem (z in [-30, 30] mm) under a bar 10 mm thick at z in [30, 40] mm,
+    written as two touching boxes (not merged: the loader keeps them as written)."""
+    stem = trimesh.creation.box([0.02, 0.02, 0.06])
+    bar = trimesh.creation.box([2 * bar_half_width, 0.02, 0.01])
+    bar.apply_translation([0, 0, 0.035])
+    return solid(trimesh.boolean.union([stem, bar], engine="manifold"))
+
+
+def test_a_finger_that_reaches_the_object_first_is_reported():
+    # Top-down on the stem: each finger reaches 30 mm up from its pad's upper edge (z = 10
+    # mm), into the bar's height. A bar of half width 17 mm lies between the open fingers
+    # (at |x| >= 28 mm) but in the way of the closing ones (|x| in [13, 21] mm).
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, -1])
+    c = close_jaws(tee(0.017), g, ws.YUMI)
+    assert c.outcome == "finger_collision" and not c.ok
+    # A narrower bar (half width 12 mm) stays clear of the fingers.
+    assert close_jaws(tee(0.012), g, ws.YUMI).ok
+    # A wider one (half width 40 mm) is in the open fingers' way already.
+    wide = close_jaws(tee(0.04), g, ws.YUMI)
+    assert wide.outcome == "finger_collision" and "before the jaws close" in wide.reason
+
+
+def test_the_palm_and_misses_and_overlaps():
+    tall = solid(trimesh.creation.box([0.02, 0.02, 0.15]))
+    # The palm's face is 40 mm behind the pad centres (YuMi: 10 mm + 30 mm of finger).
+    top_down = [0, 0, -1]
+    assert close_jaws(tall, ws.ParallelJawGrasp([0, 0, 0.04], [1, 0, 0], top_down), ws.YUMI).ok
+    c = close_jaws(tall, ws.ParallelJawGrasp([0, 0, 0.0], [1, 0, 0], top_down), ws.YUMI)
+    assert c.outcome == "palm_collision"
+    # No surface between the pads; an object wider than the opening.
+    beside = ws.ParallelJawGrasp([0, 0.05, 0], [1, 0, 0], top_down)
+    assert close_jaws(tall, beside, ws.YUMI).outcome == "missed"
+    big = solid(trimesh.creation.box([0.06, 0.06, 0.06]))
+    assert close_jaws(big, ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0]), ws.YUMI).outcome == (
+        "jaw_collision"
+    )
+
+
+def test_settling_off_keeps_the_commanded_pose():
+    box = solid(trimesh.creation.box([0.03, 0.06, 0.06]))
+    g = tilted(12.0)
+    c = close_jaws(box, g, ws.YUMI, settle="none")
+    assert c.outcome == "commanded" and c.ok and c.turned == 0.0
+    # the same patches as the fixed-object construction
+    fixed = ws.contact_patches(box, g, ws.YUMI, method="clip")
+    for a, b in zip(c.patches, fixed, strict=True):
+        assert a.force == b.force and a.depth == pytest.approx(b.depth)
+
+
+def test_the_first_touch_limit():
+    # The vanishing-force limit: where the turning box and cylinder stop moves by less
+    # than 0.05 deg between 1e-4 and 1e-5 of the closing force.
+    box = solid(trimesh.creation.box([0.03, 0.06, 0.06]))
+    cyl = solid(trimesh.creation.cylinder(radius=0.015, height=0.1, sections=256))
+    old = closing.TOUCH_FORCE
+    try:
+        turned = []
+        for f in (1e-4, 1e-5):
+            closing.TOUCH_FORCE = f
+            turned.append([close_jaws(o, tilted(10.0), ws.YUMI).turned for o in (box, cyl)])
+    finally:
+        closing.TOUCH_FORCE = old
+    assert np.degrees(np.ptp(np.array(turned), axis=0)).max() < 0.05
+
+
+def test_gravity_stays_in_the_hand():
+    box = solid(trimesh.creation.box([0.03, 0.06, 0.06]))
+    g = tilted(20.0, about_approach=False)
+    c = close_jaws(box, g, ws.YUMI)
+    down = -g.approach  # gravity along the approach, in the commanded object frame
+    moved = c.load_direction(down)
+    # in the hand frame, before and after: the same vector
+    np.testing.assert_allclose(
+        c.commanded.rotation.T @ down, c.grasp.rotation.T @ moved, atol=1e-12
+    )
+    assert angle_deg(moved, down) == pytest.approx(20.0, abs=0.05)
+
+
+def test_stiffness_and_wrench_are_the_energy_derivatives():
+    # The pressure wrench is minus the gradient of the pads' energy and the stiffness its
+    # Hessian (full contact; central differences, independent of the closed forms).
+    box = solid(trimesh.creation.box([0.03, 0.06, 0.06]))
+    g = ws.ParallelJawGrasp([0, 0.001, 0.002], [np.cos(0.002), 0, np.sin(0.002)], [0, 1, 0])
+    st = closing._state(box, g, ws.YUMI, 20.0, None)
+    h = 1e-6
+    for k in range(6):
+        e = np.zeros(6)
+        e[k] = h
+        plus = closing._state(box, closing._moved(g, e), ws.YUMI, 20.0, None)
+        minus = closing._state(box, closing._moved(g, -e), ws.YUMI, 20.0, None)
+        grad = -(plus.energy - minus.energy) / (2 * h)
+        assert grad == pytest.approx(st.wrench[k], abs=1e-6 * 20.0)
+        column = -(plus.wrench - minus.wrench) / (2 * h)
+        np.testing.assert_allclose(st.K[:, k], column, atol=0.02 * np.abs(st.K).max())
+
+
+def test_friction_holds_agrees_with_the_cone_program():
+    # The cheap answers of friction_holds (a separating direction; a feasible least-squares
+    # friction) against the cone program alone, on patches of random tilted grasps of a
+    # curved object and with random external wrenches: never a different verdict.
+    duck = solid(trimesh.creation.capsule(height=0.03, radius=0.015))
+    rng = np.random.default_rng(4)
+    verdicts = []
+    for _ in range(12):
+        g = ws.ParallelJawGrasp(0.005 * rng.standard_normal(3), rng.standard_normal(3))
+        try:
+            patches = ws.contact_patches(duck, g, ws.YUMI, method="clip")
+        except ws.NoContactError:
+            continue
+        for scale in (0.0, 0.5, 2.0):
+            w = scale * rng.standard_normal(6) * [1, 1, 1, 0.01, 0.01, 0.01]
+            fast = friction_holds(patches, 0.5, g.center, w)
+            exact = friction_holds(patches, 0.5, g.center, w, quick=False)
+            assert fast == exact
+            verdicts.append(exact)
+    assert any(verdicts) and not all(verdicts)  # both answers were reached
