@@ -60,6 +60,7 @@ K. Y. Goldberg, "Orienting polygonal parts without sensors", Algorithmica 10, 19
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -74,9 +75,10 @@ from .objects import GraspableObject
 from .patch import (
     ContactPatch,
     JawCollisionError,
+    Pressed,
     footprint_surface,
     pad_surface,
-    patches_from_surface,
+    press,
 )
 
 __all__ = [
@@ -102,9 +104,14 @@ OUTCOMES = {
 SETTLE_MODES = ("quasi-static", "none")
 
 #: Fraction of the closing force at which the first touch is tested, standing for the
-#: limit of vanishing force: where a turning object stops moves with it in proportion
-#: (a 15 mm cylinder turning square stops 0.1 deg short at 1e-3, 0.02 deg at 1e-4).
-TOUCH_FORCE = 1e-4
+#: quasi-static limit of vanishing force. Where a turning object stops moves with it in
+#: proportion (a 15 mm cylinder turning square stops 0.1 deg short at 1e-3, 0.02 deg at
+#: 1e-4), but so does the pressed patch's size: at much smaller forces the Winkler pads
+#: press a single facet's corner of a tessellated surface, whose face normals, not the
+#: surface's, then decide (a point contact resists no twist), and coarse meshes turn
+#: where smooth ones would not. ``benchmarks/README.md`` records the dev-set agreement at
+#: 1e-2, 1e-3 and 1e-4.
+TOUCH_FORCE = 1e-3
 #: Convergence: net pressure force below this fraction of ``F``, torque below it times
 #: ``F`` times the pad's half diagonal.
 RESIDUAL = 2e-3
@@ -232,31 +239,43 @@ def friction_holds(
     Raises:
         SolverError: the cone program failed.
     """
-    from .solvers import QPProblem, SecondOrderCone, solve_qp
-
     mu = _validate.real("mu", mu, minimum=0.0, strict=True)
     ref = np.asarray(reference, dtype=float)
-    total = np.zeros(6)
-    blocks, caps = [], []
-    scale = 0.0
-    for patch in patches:
-        p = patch.points - ref
-        n, f = patch.normals, patch.forces
-        total += np.concatenate([f @ n, f @ cross(p, n)])
-        scale = max(scale, patch.force, float(np.max(np.linalg.norm(p, axis=1))))
-        M, cap = _cell_maps(patch, p, n, f, mu)
-        blocks.append(M)
-        caps.append(cap)
-    if wrench is not None:
-        total = total + _validate.vector("wrench", wrench, 6)
-    length = max(max(pt.radius for pt in patches), 1e-6)
+    patches = list(patches)
+    points = np.concatenate([pt.points for pt in patches]) - ref
+    group = np.repeat(np.arange(len(patches)), [pt.n_triangles for pt in patches])
+    uv = np.concatenate([pt.local_points[:, :2] for pt in patches])
+    extra = None if wrench is None else _validate.vector("wrench", wrench, 6)
+    return _holds(
+        points,
+        np.concatenate([pt.normals for pt in patches]),
+        np.concatenate([pt.forces for pt in patches]),
+        group,
+        uv,
+        mu,
+        extra,
+        length=max(max(pt.radius for pt in patches), 1e-6),
+        scale=sum(pt.force for pt in patches),
+        quick=quick,
+    )
+
+
+def _holds(points, normals, forces, group, uv, mu, extra, length, scale, quick=True) -> bool:
+    """:func:`friction_holds` on arrays: per triangle its point (about the reference),
+    inward normal, normal force, patch (``group``) and 2D coordinates ``uv`` in its
+    patch's plane (for the cells)."""
+    from .solvers import QPProblem, SecondOrderCone, solve_qp
+
+    n, f = normals, forces
+    total = np.concatenate([f @ n, f @ cross(points, n)])
+    if extra is not None:
+        total = total + extra
     S = np.concatenate([np.ones(3), np.full(3, 1.0 / length)])  # torques / length
     w = S * total
-    F_ref = max(sum(pt.force for pt in patches), 1e-12)
-    if np.linalg.norm(w) <= 1e-9 * F_ref:
+    if np.linalg.norm(w) <= 1e-9 * max(scale, 1e-12):
         return True
-    M = S[:, None] * np.hstack(blocks)  # (6, 2 C)
-    cap = np.concatenate(caps)
+    M, cap = _cell_maps(points, n, f, group, uv, mu)
+    M = S[:, None] * M  # (6, 2 C)
     # Two cheap answers first. Not held if some direction d has -d.w above the set's
     # support sum_c cap_c ||M_c^T d||: try d = -w and the dual direction of the
     # capacity-weighted least-squares friction. Held if that friction,
@@ -266,11 +285,12 @@ def friction_holds(
         lam = np.linalg.lstsq((M * D) @ M.T, w, rcond=1e-12)[0]
         for d in (-w, -lam):
             proj = (d @ M).reshape(-1, 2)
-            if -d @ w > 1.0001 * float(cap @ np.linalg.norm(proj, axis=1)):
+            if -d @ w > 1.0001 * float(cap @ np.sqrt(np.einsum("ci,ci->c", proj, proj))):
                 return False
         u = -(D * (lam @ M))
+        uu = u.reshape(-1, 2)
         if np.linalg.norm(M @ u + w) <= 1e-6 * np.linalg.norm(w) and np.all(
-            np.linalg.norm(u.reshape(-1, 2), axis=1) <= cap * (1.0 + 1e-9)
+            np.einsum("ci,ci->c", uu, uu) <= (cap * (1.0 + 1e-9)) ** 2
         ):
             return True
     nv = M.shape[1]
@@ -293,36 +313,53 @@ def friction_holds(
     return residual <= 1e-4 * float(np.linalg.norm(w))
 
 
+def _pressed_holds(p: Pressed, mu: float) -> bool:
+    """:func:`friction_holds` of the pressed pads (hand frame, about its origin)."""
+    radius = float(np.max(np.linalg.norm(p.points - p.points.mean(axis=0), axis=1)))
+    return _holds(
+        p.points,
+        p.normals,
+        p.forces,
+        p.jaw,
+        p.points[:, 1:],
+        mu,
+        None,
+        length=max(0.5 * radius, 1e-6),
+        scale=2.0 * p.force,
+    )
+
+
 def _cell_maps(
-    patch: ContactPatch, p: NDArray, n: NDArray, f: NDArray, mu: float
+    p: NDArray, n: NDArray, f: NDArray, group: NDArray, uv: NDArray, mu: float
 ) -> tuple[NDArray, NDArray]:
     """``M`` (``(6, 2 C)``) mapping each cell's tangential force (2 coordinates in its
     mean tangent plane) to the wrench of its triangles, and each cell's capacity
-    ``mu F_c``."""
+    ``mu F_c``; cells are :data:`FRICTION_CELLS` squared per group over its ``uv``
+    extent."""
     g = FRICTION_CELLS
-    uv = patch.local_points[:, :2]
-    lo, hi = uv.min(axis=0), uv.max(axis=0)
+    lo = np.stack([uv[group == k].min(axis=0) for k in range(group.max() + 1)])[group]
+    hi = np.stack([uv[group == k].max(axis=0) for k in range(group.max() + 1)])[group]
     cell_uv = np.minimum((g * (uv - lo) / np.maximum(hi - lo, 1e-12)).astype(int), g - 1)
-    cell = cell_uv[:, 0] * g + cell_uv[:, 1]
+    cell = (group * g + cell_uv[:, 0]) * g + cell_uv[:, 1]
     used, cell = np.unique(cell, return_inverse=True)
     C = len(used)
     Fc = np.bincount(cell, weights=f, minlength=C)
-    nbar = np.stack([np.bincount(cell, weights=f * n[:, k], minlength=C) for k in range(3)], 1)
-    nbar /= np.linalg.norm(nbar, axis=1, keepdims=True)
+    fn = f[:, None] * n
+    nbar = np.stack([np.bincount(cell, weights=fn[:, k], minlength=C) for k in range(3)], 1)
+    nbar /= np.sqrt(np.einsum("ci,ci->c", nbar, nbar))[:, None]
     helper = np.where(np.abs(nbar[:, :1]) < 0.9, np.eye(3)[0], np.eye(3)[1])
     b1 = cross(nbar, helper)
-    b1 /= np.linalg.norm(b1, axis=1, keepdims=True)
+    b1 /= np.sqrt(np.einsum("ci,ci->c", b1, b1))[:, None]
     b2 = cross(nbar, b1)
-    B = np.stack([b1, b2], axis=2)[cell]  # (m, 3, 2) the cell's tangent basis
-    PB = B - n[:, :, None] * np.einsum("mi,mij->mj", n, B)[:, None, :]  # P_t B
-    share = (f / Fc[cell])[:, None, None]
-    force_part = share * PB  # (m, 3, 2)
-    torque_part = share * cross(p[:, None, :], PB.transpose(0, 2, 1)).transpose(0, 2, 1)
+    share = (f / Fc[cell])[:, None]
     M = np.zeros((6, 2 * C))
-    for k in range(2):
+    for k, b in enumerate((b1, b2)):
+        bt = b[cell]  # the cell's tangent direction at each triangle
+        pb = share * (bt - np.einsum("mi,mi->m", n, bt)[:, None] * n)  # share * P_t b
+        tq = cross(p, pb)
         for r in range(3):
-            M[r, k::2] = np.bincount(cell, weights=force_part[:, r, k], minlength=C)
-            M[3 + r, k::2] = np.bincount(cell, weights=torque_part[:, r, k], minlength=C)
+            M[r, k::2] = np.bincount(cell, weights=pb[:, r], minlength=C)
+            M[3 + r, k::2] = np.bincount(cell, weights=tq[:, r], minlength=C)
     return M, mu * Fc
 
 
@@ -331,26 +368,69 @@ def _cell_maps(
 
 @dataclass(frozen=True, eq=False)
 class _State:
-    """The pads pressed on the object at one pose of the object in the hand."""
+    """The pads pressed on the object at one pose of the object in the hand (the hand's
+    pose in the object frame is ``grasp``); vectors in the hand frame."""
 
     grasp: ParallelJawGrasp
-    patches: tuple[ContactPatch, ContactPatch]
-    s0: float  # the jaws' first touches along the axis, grasp frame
-    s1: float
-    wrench: NDArray  # (6,) net pressure wrench on the object, hand frame, about its origin
-    K: NDArray  # (6, 6) the pads' stiffness, same frame
-    energy: float
+    pressed: Pressed
+    stiffness: float  # the pads' k, Pa/m
+
+    @property
+    def s0(self) -> float:
+        return self.pressed.s0
+
+    @property
+    def s1(self) -> float:
+        return self.pressed.s1
+
+    @property
+    def wrench(self) -> NDArray:
+        """``(6,)`` the net pressure wrench on the object, hand frame, about its origin."""
+        return self.pressed.wrench
+
+    @cached_property
+    def K(self) -> NDArray:
+        """``(6, 6)`` the pads' stiffness, same frame (:func:`_stiffness`)."""
+        return _stiffness(self.pressed, self.stiffness)
+
+    @cached_property
+    def energy(self) -> float:
+        """The pads' energy ``V`` (module docstring, step 3)."""
+        p = self.pressed
+        return _energy(p, self.stiffness) + p.force * (p.s1 - p.s0 - float(p.depth.sum()))
+
+    @cached_property
+    def patches(self) -> tuple[ContactPatch, ContactPatch]:
+        """The two patches in the object frame."""
+        return self.pressed.patches(self.grasp)
 
 
 class _Surface:
-    """The object's faces that can come under the pads while it settles near a pose."""
+    """The object's faces that can come under the pads while it settles near a pose: those
+    within ``margin`` of the pads' footprint and, once the first touches ``s0, s1`` are
+    known, within ``margin`` of the pads' reach along the axis."""
 
-    def __init__(self, obj: GraspableObject, grasp: ParallelJawGrasp, gripper, margin: float):
+    def __init__(
+        self,
+        obj: GraspableObject,
+        grasp: ParallelJawGrasp,
+        gripper,
+        margin: float,
+        touches: tuple[float, float] | None = None,
+    ):
         w, h = 0.5 * gripper.pad_width + margin, 0.5 * gripper.pad_height + margin
         L = obj.max_edge
         local_v = (obj.vertices - grasp.center) @ grasp.rotation
         near = (np.abs(local_v[:, 1]) <= w + L) & (np.abs(local_v[:, 2]) <= h + L)
-        self.faces = np.flatnonzero(near[obj.faces].all(axis=1))
+        faces = np.flatnonzero(near[obj.faces].all(axis=1))
+        if touches is not None:
+            s = local_v[obj.faces[faces], 0]
+            lo, hi = s.min(axis=1), s.max(axis=1)
+            d = gripper.max_depth + margin
+            s0, s1 = touches
+            reach = ((lo <= s0 + d) & (hi >= s0 - margin)) | ((lo <= s1 + margin) & (hi >= s1 - d))
+            faces = faces[reach]
+        self.faces = faces
         self.grasp = grasp
         self.margin = margin
 
@@ -363,21 +443,20 @@ class _Surface:
         return radius * turn + move < 0.5 * self.margin
 
 
-def _energy(patch: ContactPatch, k: float) -> float:
-    """The pad's elastic energy ``(k/2) integral delta^2 dA`` (projected area) over its
-    patch: per clipped triangle ``c_t A_t (sum a_i^2 + sum_{i<j} a_i a_j) / 6``."""
-    a = patch.depths
+def _energy(p: Pressed, k: float) -> float:
+    """The pads' elastic energy ``(k/2) integral delta^2 dA`` (projected area) over their
+    patches: per clipped triangle ``c_t A_t (sum a_i^2 + sum_{i<j} a_i a_j) / 6``."""
+    a = p.depths
     quad = (a * a).sum(axis=1) + a[:, 0] * a[:, 1] + a[:, 1] * a[:, 2] + a[:, 0] * a[:, 2]
-    c = patch.normals @ patch.closing
-    return float(0.5 * k * np.sum(c * patch.areas * quad) / 6.0)
+    return float(0.5 * k * np.sum(p.cos * p.areas * quad) / 6.0)
 
 
-def _stiffness(patch: ContactPatch, grasp: ParallelJawGrasp, k: float) -> NDArray:
-    """``(6, 6)`` one pad's stiffness in the hand frame about its origin, with the pad
+def _stiffness(p: Pressed, k: float) -> NDArray:
+    """``(6, 6)`` the pads' stiffness in the hand frame about its origin, with each pad's
     force held at the closing force.
 
     Material part: a pad point's penetration changes by ``-(u . n) / c`` under an object
-    motion ``u = v + omega x x`` (``c = n . a``), so with ``J(x) = [n; x x n]``
+    motion ``u = v + omega x x`` (``c = n . a``), so with ``J(x) = [n; x x n]``, per jaw,
     ``K_m = k integral J J^T / c dA - m m^T / C``, ``m = k integral J dA``,
     ``C = k integral c dA`` (the second term: the jaw moves to keep its force). ``J J^T``
     is quadratic in ``x``, so the rule of the three edge midpoints (weights ``A / 3``)
@@ -386,31 +465,22 @@ def _stiffness(patch: ContactPatch, grasp: ParallelJawGrasp, k: float) -> NDArra
     i.e. ``K_g = -sum f_t ((p_t . n_t) I - n_t p_t^T)`` on rotations (symmetrised); on a
     pair of squeezed faces it is the squeeze times their distance. The change of the
     pressed area is left out (it is second order where the pads lie flat)."""
-    R, c0 = grasp.rotation, grasp.center
-    V = (patch.triangles - c0) @ R  # (m, 3, 3) corners, hand frame
-    n = patch.normals @ R
-    c = patch.normals @ patch.closing
-    A = k * patch.areas
-    Q = 0.5 * (V + V[:, [1, 2, 0]])  # edge midpoints
+    V, n, c = p.triangles, p.normals, p.cos
+    A = k * p.areas
+    Q = 0.5 * (V + V[:, [1, 2, 0]]).reshape(-1, 3)  # edge midpoints
     nq = np.repeat(n, 3, axis=0)
-    J = np.hstack([nq, cross(Q.reshape(-1, 3), nq)])  # (3 m, 6)
-    wq = np.repeat(A / (3.0 * np.maximum(c, 1e-6)), 3)
-    m = np.repeat(A / 3.0, 3) @ J
-    K = (J.T * wq) @ J - np.outer(m, m) / max(float(A @ c), 1e-300)
-    p = (patch.points - c0) @ R
-    f = patch.forces
-    G = float(f @ np.einsum("mi,mi->m", p, n)) * np.eye(3) - (n.T * f) @ p
+    J = np.hstack([nq, cross(Q, nq)])  # (3 m, 6)
+    K = (J.T * np.repeat(A / (3.0 * np.maximum(c, 1e-6)), 3)) @ J
+    jq = np.repeat(p.jaw, 3)
+    wq = np.repeat(A / 3.0, 3)
+    for j in (0, 1):
+        m = wq[jq == j] @ J[jq == j]
+        sel = p.jaw == j
+        K -= np.outer(m, m) / max(float(A[sel] @ c[sel]), 1e-300)
+    f = p.forces
+    G = float(f @ np.einsum("mi,mi->m", p.points, n)) * np.eye(3) - (n.T * f) @ p.points
     K[3:, 3:] -= 0.5 * (G + G.T)
     return K
-
-
-def _wrench(patch: ContactPatch, grasp: ParallelJawGrasp) -> NDArray:
-    """The pad's normal pressure wrench on the object, hand frame, about its origin."""
-    R = grasp.rotation
-    n = patch.normals @ R
-    p = (patch.points - grasp.center) @ R
-    f = patch.forces
-    return np.concatenate([f @ n, f @ cross(p, n)])
 
 
 def _state(
@@ -425,18 +495,10 @@ def _state(
     same force, starts the pads' depth search."""
     faces = None if surface is None else surface.faces
     local, src, s0, s1 = pad_surface(obj, grasp, gripper, faces)
-    corners = local @ grasp.rotation.T + grasp.center
-    guess = None if near is None else (near.patches[0].depth, near.patches[1].depth)
-    patches = patches_from_surface(obj, grasp, gripper, force, corners, src, s0, s1, guess)
-    k = gripper.stiffness
-    wrench = np.zeros(6)
-    K = np.zeros((6, 6))
-    energy = force * (s1 - s0)
-    for patch in patches:
-        wrench += _wrench(patch, grasp)
-        K += _stiffness(patch, grasp, k)
-        energy += _energy(patch, k) - force * patch.depth
-    return _State(grasp, patches, s0, s1, wrench, K, energy)
+    normals = -obj.face_normals[src] @ grasp.rotation
+    guess = None if near is None else near.pressed.depth
+    pressed = press(local, src, normals, s0, s1, gripper, force, guess)
+    return _State(grasp, pressed, gripper.stiffness)
 
 
 def _moved(grasp: ParallelJawGrasp, xi: NDArray) -> ParallelJawGrasp:
@@ -550,8 +612,8 @@ def close_jaws(
     length = float(np.hypot(gripper.pad_width, gripper.pad_height)) / 2
     margin = 0.5 * max(gripper.pad_width, gripper.pad_height)
     try:
-        surface = _Surface(obj, grasp, gripper, margin)
-        state = _state(obj, grasp, gripper, F, surface)
+        state = _state(obj, grasp, gripper, F, None)
+        surface = _Surface(obj, grasp, gripper, margin, (state.s0, state.s1))
     except JawCollisionError as exc:
         return _no_contact(grasp, grasp, "jaw_collision", str(exc), F, com)
     except NoContactError as exc:
@@ -566,7 +628,7 @@ def close_jaws(
     # holds it; then the pads press in to the full force, and it moves again if friction
     # no longer holds it there.
     def stuck(st: _State) -> bool:
-        return friction_holds(st.patches, mu, st.grasp.center)
+        return _pressed_holds(st.pressed, mu)
 
     steps = 0
     touch = _state(obj, grasp, gripper, TOUCH_FORCE * F, surface)
@@ -663,7 +725,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
         nonlocal surface
         grasp = _moved(base.grasp, S * step)
         if not surface.covers(grasp, length + 0.5 * (base.s1 - base.s0)):
-            surface = _Surface(obj, grasp, gripper, margin)
+            surface = _Surface(obj, grasp, gripper, margin, (base.s0, base.s1))
         try:
             return _state(obj, grasp, gripper, force, surface, base)
         except NoContactError:
@@ -731,11 +793,11 @@ def _cubic_minimum(e0: float, e1: float, d0: float, d1: float) -> float:
 
 def _finish(obj, commanded, gripper, state, outcome, reason, iterations, length) -> Closing:
     """The final collision checks and the result."""
-    p0, p1 = state.patches
-    faces = (state.s0 + p0.depth, state.s1 - p1.depth)  # the pad faces, grasp frame
+    d = state.pressed.depth
+    faces = (state.s0 + d[0], state.s1 - d[1])  # the pad faces, grasp frame
     hit = _body_collision(obj, state.grasp, gripper, faces)
     com = obj.com
-    F = p0.force
+    F = state.pressed.force
     if hit is not None:
         return _no_contact(commanded, state.grasp, hit, OUTCOMES[hit], F, com, iterations)
     width = faces[1] - faces[0]

@@ -54,12 +54,14 @@ __all__ = [
     "PATCH_METHODS",
     "ContactPatch",
     "JawCollisionError",
+    "Pressed",
     "clip_below",
     "contact_patches",
     "first_touch",
     "footprint_surface",
     "pad_surface",
     "patches_from_surface",
+    "press",
     "pressed_area_integral",
 ]
 
@@ -181,11 +183,17 @@ def pressed_area_integral(a: NDArray, presorted: bool = False) -> tuple[NDArray,
     return value, frac
 
 
-def _depth_for_force(
-    pad_area: NDArray, base: NDArray, force: float, max_depth: float, guess: float | None = None
-) -> tuple[float, bool]:
-    """The depth ``d`` at which ``sum pad_area * pressed_area_integral(base + d) = force``,
-    and whether the pad is saturated (even ``max_depth`` gives less; ``d = max_depth``).
+def _depths_for_force(
+    pad_area: NDArray,
+    base: NDArray,
+    jaw: NDArray,
+    force: float,
+    max_depth: float,
+    guess: NDArray | None = None,
+) -> tuple[NDArray, NDArray]:
+    """Each jaw's depth ``d_j`` at which ``sum_{t in j} pad_area_t *
+    pressed_area_integral(base_t + d_j) = force``, and whether it is saturated (even
+    ``max_depth`` gives less; ``d_j = max_depth``). Both jaws at once.
 
     The pad force is convex and increasing in ``d`` (an integral of positive parts of
     functions linear in ``d``), so Newton's method started above the root (at
@@ -193,28 +201,34 @@ def _depth_for_force(
     nearby pose's depth) lands above it in one step. Bisection guards the steps where the
     derivative vanishes."""
     s = np.sort(base, axis=1)
-    lo, hi = 0.0, max_depth
-    d = max_depth if guess is None or not 0.0 < guess < max_depth else guess
-    checked_max = False
+    lo, hi = np.zeros(2), np.full(2, max_depth)
+    d = np.full(2, max_depth)
+    if guess is not None:
+        g = np.asarray(guess, dtype=float)
+        d = np.where((g > 0.0) & (g < max_depth), g, max_depth)
+    checked = np.zeros(2, dtype=bool)
+    saturated = np.zeros(2, dtype=bool)
+    done = np.zeros(2, dtype=bool)
     for _ in range(60):
-        value, frac = pressed_area_integral(s + d, presorted=True)
-        excess = float(pad_area @ value) - force
-        if d == max_depth:
-            checked_max = True
-            if excess <= 0.0:
-                return max_depth, excess < -1e-9 * force
-        if abs(excess) <= 1e-10 * force:
+        value, frac = pressed_area_integral(s + d[jaw][:, None], presorted=True)
+        excess = np.bincount(jaw, weights=pad_area * value, minlength=2) - force
+        slope = np.bincount(jaw, weights=pad_area * frac, minlength=2)
+        at_max = d == max_depth
+        full = at_max & (excess <= 0.0) & ~done
+        saturated |= full & (excess < -1e-9 * force)
+        done |= full | (np.abs(excess) <= 1e-10 * force)
+        checked |= at_max
+        if done.all():
             break
-        slope = float(pad_area @ frac)
-        if excess < 0.0:
-            lo = d
-        else:
-            hi = d
-        step = d - excess / slope if slope > 0.0 else 0.5 * (lo + hi)
-        if step >= hi:  # above a point known to be too deep
-            step = max_depth if not checked_max and hi == max_depth else 0.5 * (lo + hi)
-        d = step if lo < step else 0.5 * (lo + hi)
-    return d, False
+        lo = np.where(excess < 0.0, d, lo)
+        hi = np.where(excess > 0.0, d, hi)
+        mid = 0.5 * (lo + hi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(slope > 0.0, d - excess / slope, mid)
+        step = np.where(step >= hi, np.where(~checked & (hi == max_depth), max_depth, mid), step)
+        step = np.where(step > lo, step, mid)
+        d = np.where(done, d, step)
+    return d, saturated
 
 
 def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -465,9 +479,8 @@ def contact_patches(
     local, src, s0, s1 = pad_surface(obj, grasp, gripper)
     if method == "csg":
         corners, src = _csg_surface(obj, grasp, gripper, s0, s1)
-    else:
-        corners = local @ grasp.rotation.T + grasp.center
-    return patches_from_surface(obj, grasp, gripper, F, corners, src, s0, s1)
+        local = (corners - grasp.center) @ grasp.rotation
+    return patches_from_surface(obj, grasp, gripper, F, local, src, s0, s1)
 
 
 def patches_from_surface(
@@ -475,22 +488,17 @@ def patches_from_surface(
     grasp: ParallelJawGrasp,
     gripper: ParallelJawGripper,
     force: float,
-    corners: NDArray,
+    local: NDArray,
     source: NDArray,
     s0: float,
     s1: float,
-    depths: tuple[float, float] | None = None,
+    depths: NDArray | None = None,
 ) -> tuple[ContactPatch, ContactPatch]:
-    """Both jaws' patches from the surface in their reach (object frame ``corners`` of
-    triangles from mesh faces ``source``) and their first touches ``s0, s1``;
+    """Both jaws' patches from the surface in their reach (``local``: triangles in the
+    grasp frame, from mesh faces ``source``) and their first touches ``s0, s1``;
     ``depths``, if given, are guesses of the pads' depths (a nearby pose's)."""
-    n_in = -obj.face_normals[source]
-    g0, g1 = (None, None) if depths is None else depths
-    areas = _areas(corners)
-    return (
-        _jaw_patch(0, grasp, gripper, force, corners, n_in, s0, g0, areas),
-        _jaw_patch(1, grasp, gripper, force, corners, n_in, -s1, g1, areas),
-    )
+    normals = -obj.face_normals[source] @ grasp.rotation
+    return press(local, source, normals, s0, s1, gripper, force, depths).patches(grasp)
 
 
 def _areas(tris: NDArray) -> NDArray:
@@ -499,67 +507,160 @@ def _areas(tris: NDArray) -> NDArray:
     return 0.5 * np.sqrt(np.einsum("mi,mi->m", c, c))
 
 
-def _jaw_patch(
-    jaw: int,
-    grasp: ParallelJawGrasp,
+@dataclass(frozen=True, eq=False)
+class Pressed:
+    """Both pads pressed into the surface, in the grasp frame (x: the closing axis; jaw 0
+    closes along +x, jaw 1 along -x). Per pressed (clipped) triangle ``t``:
+
+    Attributes:
+        jaw: ``(m,)`` 0 or 1.
+        triangles: ``(m, 3, 3)`` corners; depths: ``(m, 3)`` the pad's penetration there.
+        areas, forces: ``(m,)`` area and normal force; points, normals: ``(m, 3)`` the
+            pressure centroid and the inward unit normal.
+        cos: ``(m,)`` the normal's component along its jaw's closing direction.
+        source: ``(m,)`` the mesh face each came from.
+        force: the closing force per jaw; depth, elastic, saturated: ``(2,)`` per jaw.
+        s0, s1: the jaws' first touches along x.
+    """
+
+    jaw: NDArray
+    triangles: NDArray
+    depths: NDArray
+    areas: NDArray
+    forces: NDArray
+    points: NDArray
+    normals: NDArray
+    cos: NDArray
+    source: NDArray
+    force: float
+    depth: NDArray
+    elastic: NDArray
+    saturated: NDArray
+    s0: float
+    s1: float
+
+    @cached_property
+    def wrench(self) -> NDArray:
+        """``(6,)`` the net normal-pressure wrench on the object, grasp frame, about its
+        origin: ``sum_t f_t [n_t; p_t x n_t]``."""
+        f, n = self.forces, self.normals
+        return np.concatenate([f @ n, f @ cross(self.points, n)])
+
+    def patches(self, grasp: ParallelJawGrasp) -> tuple[ContactPatch, ContactPatch]:
+        """The two :class:`ContactPatch` es in the object frame."""
+        R, c = grasp.rotation, grasp.center
+        out = []
+        for j in (0, 1):
+            sel = self.jaw == j
+            tris = self.triangles[sel] @ R.T + c
+            normals = self.normals[sel] @ R.T
+            points = self.points[sel] @ R.T + c
+            forces = self.forces[sel]
+            a_dir = grasp.closing_direction(j)
+            centre = forces @ points / forces.sum()
+            z = forces @ normals
+            z = z / np.sqrt(z @ z)
+            hint = (
+                grasp.approach
+                if abs(grasp.approach @ z) < 0.99
+                else np.cross(a_dir, grasp.approach)
+            )
+            x = hint - (hint @ z) * z
+            x = x / np.sqrt(x @ x)
+            frame = np.column_stack([x, np.cross(z, x), z])  # contact_frame's, unchecked
+            out.append(
+                ContactPatch(
+                    jaw=j,
+                    triangles=tris,
+                    normals=normals,
+                    areas=self.areas[sel],
+                    depths=self.depths[sel],
+                    points=points,
+                    forces=forces,
+                    force=self.force,
+                    depth=float(self.depth[j]),
+                    elastic_force=float(self.elastic[j]),
+                    saturated=bool(self.saturated[j]),
+                    closing=a_dir,
+                    R=frame,
+                    p=centre,
+                )
+            )
+        return out[0], out[1]
+
+
+def press(
+    local: NDArray,
+    source: NDArray,
+    normals: NDArray,
+    s0: float,
+    s1: float,
     gripper: ParallelJawGripper,
     force: float,
-    corners: NDArray,
-    n_in: NDArray,
-    s0: float,
-    depth_guess: float | None = None,
-    areas_in: NDArray | None = None,
-) -> ContactPatch:
-    """Jaw ``jaw``'s patch: its first touch is at ``s0`` along its closing direction
-    (``areas_in``: the areas of ``corners``' triangles, if known)."""
-    a_dir = grasp.closing_direction(jaw)
-    cos = n_in @ a_dir
-    s = (corners - grasp.center) @ a_dir
-    base = s0 - s  # penetration at depth 0 (negative: not yet touched)
-    keep = (cos > _FACING) & (base.max(axis=1) + gripper.max_depth > 0.0)
-    if not np.any(keep):
-        raise NoContactError(f"jaw {jaw}: the pad touches no surface facing it")
-    corners, base, cos, normals = corners[keep], base[keep], cos[keep], n_in[keep]
-    area = areas_in[keep] if areas_in is not None else _areas(corners)
+    depths: NDArray | None = None,
+) -> Pressed:
+    """Press both pads into the surface until each carries ``force`` (module docstring).
+
+    Args:
+        local: ``(m, 3, 3)`` the surface in the pads' reach, grasp frame
+            (:func:`pad_surface`); source: its mesh faces.
+        normals: ``(m, 3)`` their inward unit normals, grasp frame.
+        s0, s1: the jaws' first touches.
+        gripper: pads' stiffness and largest depth.
+        force: closing force per jaw, newtons.
+        depths: guesses of the two depths (a nearby pose's), or ``None``.
+
+    Raises:
+        NoContactError: a pad touches no surface facing it, or carries no force.
+    """
+    s = local[:, :, 0]
+    c = normals[:, 0]
+    dmax = gripper.max_depth
+    base0, base1 = s0 - s, s - s1  # penetration at depth 0 (negative: not yet touched)
+    i0 = np.flatnonzero((c > _FACING) & (base0.max(axis=1) + dmax > 0.0))
+    i1 = np.flatnonzero((-c > _FACING) & (base1.max(axis=1) + dmax > 0.0))
+    for j, idx in ((0, i0), (1, i1)):
+        if not len(idx):
+            raise NoContactError(f"jaw {j}: the pad touches no surface facing it")
+    idx = np.concatenate([i0, i1])
+    jaw = np.repeat(np.array([0, 1]), [len(i0), len(i1)])
+    tris = local[idx]
+    base = np.concatenate([base0[i0], base1[i1]])
+    cos = np.concatenate([c[i0], -c[i1]])
     k = gripper.stiffness
-    pad_area = k * cos * area
-    depth, saturated = _depth_for_force(pad_area, base, force, gripper.max_depth, depth_guess)
-    tris, delta, src = clip_below(corners, base + depth)
-    areas = _areas(tris)
+    pad_area = k * cos * _areas(tris)
+    depth, saturated = _depths_for_force(pad_area, base, jaw, force, dmax, depths)
+    ctris, delta, src = clip_below(tris, base + depth[jaw][:, None])
+    areas = _areas(ctris)
     dsum = delta.sum(axis=1)
     forces = k * areas * dsum / 3.0
     ok = (forces > 0.0) & (areas > 0.0)
-    if not np.any(ok):
-        raise NoContactError(f"jaw {jaw}: the pad carries no force on the object")
-    tris, delta, src, areas, dsum, forces = (
-        x[ok] for x in (tris, delta, src, areas, dsum, forces)
+    ctris, delta, src, areas, dsum, forces = (
+        x[ok] for x in (ctris, delta, src, areas, dsum, forces)
     )
-    elastic = float(forces @ cos[src])  # the pad's force along the closing direction
-    forces = forces * (force / elastic)
-    points = (np.einsum("mi,mij->mj", delta, tris) + dsum[:, None] * tris.sum(axis=1)) / (
+    jaw, cos = jaw[src], cos[src]
+    elastic = np.bincount(jaw, weights=forces * cos, minlength=2)  # along each closing dir
+    if not np.all(elastic > 0.0):
+        j = int(np.argmin(elastic))
+        raise NoContactError(f"jaw {j}: the pad carries no force on the object")
+    forces = forces * (force / elastic)[jaw]
+    points = (np.einsum("mi,mij->mj", delta, ctris) + dsum[:, None] * ctris.sum(axis=1)) / (
         4.0 * dsum[:, None]
     )
-    normals = normals[src]
-    centre = forces @ points / forces.sum()
-    z = forces @ normals
-    z = z / np.sqrt(z @ z)
-    hint = grasp.approach if abs(grasp.approach @ z) < 0.99 else np.cross(a_dir, grasp.approach)
-    x = hint - (hint @ z) * z
-    x = x / np.sqrt(x @ x)
-    R = np.column_stack([x, np.cross(z, x), z])  # contact_frame's, without its checks
-    return ContactPatch(
+    return Pressed(
         jaw=jaw,
-        triangles=tris,
-        normals=normals,
-        areas=areas,
+        triangles=ctris,
         depths=delta,
-        points=points,
+        areas=areas,
         forces=forces,
+        points=points,
+        normals=normals[idx][src],
+        cos=cos,
+        source=source[idx][src],
         force=float(force),
-        depth=float(depth),
-        elastic_force=elastic,
-        saturated=bool(saturated),
-        closing=a_dir,
-        R=R,
-        p=centre,
+        depth=depth,
+        elastic=elastic,
+        saturated=saturated,
+        s0=float(s0),
+        s1=float(s1),
     )
