@@ -50,7 +50,8 @@ def test_a_tilted_box_settles_flat(deg, about_approach):
     assert c.width == pytest.approx(0.03 - sum(p.depth for p in c.patches), abs=1e-6)
     for p in c.patches:  # flat on the face: uniform pressure over the whole pad
         assert p.area == pytest.approx(4e-4, rel=1e-6)
-        assert np.ptp(p.pressures) < 2e-3 * p.pressures.max()  # within closing.RESIDUAL
+        # flat to within 0.01 deg: the pressure varies by k h theta / (k d) < 1 %
+        assert np.ptp(p.pressures) < 1e-2 * p.pressures.max()
 
 
 def test_friction_holds_a_thick_tilted_box():
