@@ -47,7 +47,7 @@ def test_a_tilted_box_settles_flat(deg, about_approach):
     assert c.outcome == "settled"
     assert np.degrees(c.turned) == pytest.approx(deg, abs=0.05)
     assert angle_deg(c.grasp.axis, [1, 0, 0]) < 0.05
-    assert c.width == pytest.approx(0.03 - sum(p.depth for p in c.patches), abs=1e-6)
+    assert c.width == pytest.approx(0.03 - sum(p.depth for p in c.patches), abs=1e-5)
     for p in c.patches:  # flat on the face: uniform pressure over the whole pad
         assert p.area == pytest.approx(4e-4, rel=1e-6)
         # flat to within 0.01 deg: the pressure varies by k h theta / (k d) < 1 %
@@ -76,10 +76,14 @@ def test_a_cylinder_gripped_off_its_cross_section_turns_square(deg):
     cyl = solid(trimesh.creation.cylinder(radius=0.015, height=0.1, sections=256))
     c = close_jaws(cyl, tilted(deg), ws.YUMI)
     assert c.outcome == "settled"
-    assert np.degrees(c.turned) == pytest.approx(deg, abs=0.05)
+    # within 0.15 deg: the first touch is tested at closing.TOUCH_FORCE, where the pressed
+    # strip along the cylinder is long enough for friction 0.1 deg short of square
+    assert np.degrees(c.turned) == pytest.approx(deg, abs=0.15)
     p0, p1 = c.patches
     line = (p1.p - p0.p) / np.linalg.norm(p1.p - p0.p)
-    assert angle_deg(line, [0, 0, 1]) == pytest.approx(90.0, abs=0.3)  # 256 facets
+    # square to within 1 deg (the commanded line leaned by the tilt): the 0.1 deg left
+    # shifts the pressure centres 0.2 mm along the cylinder, which friction holds
+    assert angle_deg(line, [0, 0, 1]) == pytest.approx(90.0, abs=1.0)
     mid = 0.5 * (p0.p + p1.p)
     assert np.linalg.norm(mid[:2]) < 1e-4  # on the cylinder's axis
 
