@@ -68,7 +68,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from .errors import NoContactError
-from .geometry import cross, so3_exp, so3_log
+from .geometry import cross, skew, so3_exp, so3_log
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -460,11 +460,13 @@ def _stiffness(p: Pressed, k: float) -> NDArray:
     ``K_m = k integral J J^T / c dA - m m^T / C``, ``m = k integral J dA``,
     ``C = k integral c dA`` (the second term: the jaw moves to keep its force). ``J J^T``
     is quadratic in ``x``, so the rule of the three edge midpoints (weights ``A / 3``)
-    integrates it exactly over each pressed triangle. Geometric part: the pressure turns
-    with the surface while it acts at the pad, ``d tau = sum f_t p_t x (omega x n_t)``,
-    i.e. ``K_g = -sum f_t ((p_t . n_t) I - n_t p_t^T)`` on rotations (symmetrised); on a
-    pair of squeezed faces it is the squeeze times their distance. The change of the
-    pressed area is left out (it is second order where the pads lie flat)."""
+    integrates it exactly over each pressed triangle. Geometric part (per triangle, at its
+    pressure centroid, integrated over the pad plane, which is fixed in the hand): the
+    surface point under a pad point slides along ``a`` by ``ds = (J . xi) / c`` and its
+    normal turns by ``omega x n``, so the force changes by
+    ``f (omega x n - n ((omega x n) . a) / c)`` and its torque also by
+    ``ds f (a x n)``; on a pair of squeezed faces this is the squeeze times their
+    distance. Symmetrised; the curvature of the surface (facets are flat) is left out."""
     V, n, c = p.triangles, p.normals, p.cos
     A = k * p.areas
     Q = 0.5 * (V + V[:, [1, 2, 0]]).reshape(-1, 3)  # edge midpoints
@@ -477,9 +479,21 @@ def _stiffness(p: Pressed, k: float) -> NDArray:
         m = wq[jq == j] @ J[jq == j]
         sel = p.jaw == j
         K -= np.outer(m, m) / max(float(A[sel] @ c[sel]), 1e-300)
-    f = p.forces
-    G = float(f @ np.einsum("mi,mi->m", p.points, n)) * np.eye(3) - (n.T * f) @ p.points
-    K[3:, 3:] -= 0.5 * (G + G.T)
+    # Geometric part, integrated over the fixed pad plane: under the motion xi the
+    # surface point under a pad point moves along the closing direction a by
+    # ds = (J . xi) / c, and its normal turns by omega x n, which changes the force
+    # f n / c per pad area by f (omega x n - n (omega x n) . a / c).
+    f, pt = p.forces, p.points
+    a = np.zeros_like(n)
+    a[:, 0] = 1.0 - 2.0 * p.jaw
+    na = cross(n, a)
+    J_t = np.hstack([n, cross(pt, n)])
+    D_fr = -f[:, None, None] * skew(n) - (f / c)[:, None, None] * n[:, :, None] * na[:, None, :]
+    D = np.zeros((6, 6))
+    D[:3, 3:] = D_fr.sum(axis=0)
+    D[3:, :] = np.einsum("m,mi,mj->ij", -f / c, na, J_t)  # (a x n) = -(n x a)
+    D[3:, 3:] += np.einsum("mij,mjk->ik", skew(pt), D_fr)
+    K -= 0.5 * (D + D.T)
     return K
 
 
