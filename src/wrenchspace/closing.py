@@ -718,10 +718,12 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
     step 3), in coordinates where rotations are arcs of the pad's half diagonal, until
     ``stuck(state)`` (friction holds the object) or the pressures balance.
 
-    A step that passes the minimum along its direction (the pressure wrench turns against
-    it) is cut back to the minimum of the energy's cubic fit along it, so that the object
-    does not jump over its equilibrium; a step that ends stuck is bisected back to the
-    first stuck pose along it (three halvings), where the turning object would stop.
+    While it lowers the energy, each step first tries :func:`_flat_step` (the turn that
+    lays the pressed faces flat). A step that passes the minimum along its direction (the
+    pressure wrench turns against it) is cut back to the minimum of the energy's cubic
+    fit along it, so that the object does not jump over its equilibrium; a step that ends
+    stuck is bisected back to the first stuck pose along it (three halvings), where the
+    turning object would stop.
 
     Returns:
         ``(state, status, steps, surface)`` with status ``"stuck"``, ``"balanced"``,
@@ -746,28 +748,38 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
             return None
 
     energies = [state.energy]
+    probing = True
     for it in range(budget):
         if _residual(state.wrench, force, length) <= RESIDUAL:
             return state, "balanced", it, surface
         if len(energies) > 4 and energies[-5] - energies[-1] < REST_ENERGY * force * length:
             return state, "rest", it, surface
         g = S * state.wrench
-        B = S[:, None] * state.K * S[None, :]
-        step = _trust_step(B, g, radius)
-        predicted = float(g @ step - 0.5 * step @ B @ step)
-        trial = at(state, step)
+        trial = None
+        if probing:  # first try turning the pressed faces flat against their pads
+            step = _flat_step(state.pressed) / S
+            probing = float(np.linalg.norm(step[3:])) > 1e-6 * length
+            if probing:
+                trial = at(state, step)
+                probing = trial is not None and trial.energy < state.energy
+                trial = trial if probing else None
         if trial is None:
-            radius *= 0.25
-            continue
-        ratio = (state.energy - trial.energy) / max(predicted, 1e-300)
-        if ratio > 0.75 and np.linalg.norm(step) > 0.99 * radius:
-            radius = min(2.0 * radius, MAX_STEP_ROTATION * length)
-        elif ratio < 0.25:
-            radius *= 0.25
-        if ratio <= 0.05:
-            if radius < 1e-9 * length:
-                return state, "rest", it + 1, surface
-            continue
+            B = S[:, None] * state.K * S[None, :]
+            step = _trust_step(B, g, radius)
+            predicted = float(g @ step - 0.5 * step @ B @ step)
+            trial = at(state, step)
+            if trial is None:
+                radius *= 0.25
+                continue
+            ratio = (state.energy - trial.energy) / max(predicted, 1e-300)
+            if ratio > 0.75 and np.linalg.norm(step) > 0.99 * radius:
+                radius = min(2.0 * radius, MAX_STEP_ROTATION * length)
+            elif ratio < 0.25:
+                radius *= 0.25
+            if ratio <= 0.05:
+                if radius < 1e-9 * length:
+                    return state, "rest", it + 1, surface
+                continue
         d0, d1 = float(g @ step), float((S * trial.wrench) @ step)
         if d1 < 0.0:  # past the minimum along the step: go back to it
             t = _cubic_minimum(state.energy, trial.energy, -d0, -d1)
@@ -789,6 +801,22 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
                     lo = 0.5 * (lo + hi)
             return state, "stuck", it + 1, surface
     return state, "stalled", budget, surface
+
+
+def _flat_step(p: Pressed) -> NDArray:
+    """The object's rotation (a hand-frame twist about its origin) that turns the pads'
+    mean pressed normals onto their closing directions, both jaws' rotations averaged:
+    one step onto the equilibrium of a pair of flat faces, whatever the tilt."""
+    omega = np.zeros(3)
+    for j, target in ((0, np.array([1.0, 0.0, 0.0])), (1, np.array([-1.0, 0.0, 0.0]))):
+        sel = p.jaw == j
+        nbar = p.forces[sel] @ p.normals[sel]
+        nbar = nbar / np.linalg.norm(nbar)
+        axis = np.cross(nbar, target)
+        sin = float(np.linalg.norm(axis))
+        if sin > 1e-12:
+            omega += 0.5 * axis / sin * float(np.arctan2(sin, nbar @ target))
+    return np.concatenate([np.zeros(3), omega])
 
 
 def _cubic_minimum(e0: float, e1: float, d0: float, d1: float) -> float:
