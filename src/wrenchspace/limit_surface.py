@@ -58,6 +58,11 @@ __all__ = [
 ]
 
 
+#: Smallest torque length (m) of a patch's friction (:class:`PatchFriction`): torques
+#: are divided by the patch radius, but by no less than this.
+MIN_TORQUE_LENGTH = 1e-4
+
+
 @dataclass(frozen=True, eq=False)
 class PatchFriction:
     """The frictional data of a patch in its own frame, at unit closing force.
@@ -82,7 +87,9 @@ class PatchFriction:
             patch.local_points,
             patch.local_normals,
             mu * patch.weights,
-            max(patch.radius, 1e-9),
+            # a patch pressed on a vertex can be a sliver a nanometre across: a torque
+            # scale that small would leave its fit's matrix with entries 1e24 apart
+            max(patch.radius, MIN_TORQUE_LENGTH),
         )
 
     @cached_property
@@ -207,8 +214,11 @@ class LimitSurface:
 
     @cached_property
     def sqrt(self) -> tuple[NDArray, NDArray]:
-        """``(A^{1/2}, A^{-1/2})``."""
+        """``(A^{1/2}, A^{-1/2})``. ``A`` is positive definite by construction; an
+        eigenvalue that rounding leaves at or below zero is lifted to ``1e-15`` of the
+        largest."""
         lam, Q = np.linalg.eigh(self.A)
+        lam = np.maximum(lam, 1e-15 * lam[-1])
         return (Q * np.sqrt(lam)) @ Q.T, (Q / np.sqrt(lam)) @ Q.T
 
     def support(self, d: ArrayLike) -> NDArray:
