@@ -275,6 +275,18 @@ def _add_closing_args(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_score_arg(p: argparse.ArgumentParser) -> None:
+    """``--score``: what a grasp's prediction is (for ranking: AP, ROC, Spearman)."""
+    p.add_argument(
+        "--score",
+        choices=("reliability", "margin"),
+        default="reliability",
+        help="reliability (default): the fraction of samples that hold, a grasp predicted "
+        "to hold at >= --threshold; margin: the mean load margin over the samples (how "
+        "many times the load the grasp holds, capped at 10), predicted to hold at >= 1",
+    )
+
+
 def _cmd_grasp(args: argparse.Namespace) -> int:
     from .contacts.area import area_model
     from .grasps import ParallelJawGrasp
@@ -569,6 +581,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             uncertainty=uncertainty,
             rng=object_seed(args.seed, obj.name),
             patch_method=args.patch,
+            settle=args.settle,
+            lift_accel=args.lift_accel,
             progress=lambda done, total: bar.update(task, completed=done, total=total),
         )
     out = plan.to_dict()
@@ -610,6 +624,8 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
             sigma_r=args.sigma_r,
             seed=args.seed,
             patch=args.patch,
+            settle=args.settle,
+            lift_accel=args.lift_accel,
             engine=args.engine,
             workers=args.workers,
             scheduler=args.scheduler,
@@ -808,6 +824,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         parameter_grid,
         predict,
         read_dataset,
+        score_thresholds,
         write_predictions,
     )
     from .robust import Uncertainty
@@ -828,6 +845,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     )
     dataset = read_dataset(args.dataset)
     n = len(dataset.grasps)
+    threshold, ar_t = score_thresholds(args.score)
+    if args.threshold is not None:
+        threshold = args.threshold
     bar, task = _progress(f"evaluating {n} grasps", n, args.json)
     with bar:
         scores = predict(
@@ -837,6 +857,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             uncertainty=Uncertainty(sigma_r=args.sigma_r),
             rng=args.seed,
             patch_method=args.patch,
+            settle=args.settle,
+            lift_accel=args.lift_accel,
+            score=args.score,
             progress=lambda done, total: bar.update(task, completed=done),
         )
         cv = {}
@@ -850,12 +873,15 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                     robust=args.robust,
                     rng=args.seed,
                     patch_method=args.patch,
+                    settle=args.settle,
+                    lift_accel=args.lift_accel,
+                    score=args.score,
                     progress=lambda done, total, t=task_cv: bar.update(t, completed=done * n),
                 )
-                cv[m.name] = cross_validate(
-                    dataset.labels, dataset.object_names, preds, args.threshold
-                )
-    metrics = evaluate(dataset.labels, scores, dataset.object_names, names, args.threshold)
+                cv[m.name] = cross_validate(dataset.labels, dataset.object_names, preds, threshold)
+    metrics = evaluate(
+        dataset.labels, scores, dataset.object_names, names, threshold, ar_thresholds=ar_t
+    )
     out: dict[str, Any] = {
         "dataset": str(args.dataset),
         "grasps": n,
@@ -865,8 +891,11 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             "robust": args.robust,
             "sigma_r": args.sigma_r,
             "seed": args.seed,
-            "threshold": args.threshold,
+            "threshold": threshold,
             "reach_k": args.reach_k,
+            "settle": args.settle,
+            "lift_accel": args.lift_accel,
+            "score": args.score,
         },
         "metrics": metrics,
     }
@@ -891,7 +920,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         return 0
     print(
         f"{n} grasps on {len(dataset.objects)} objects, {out['successes']} successes; "
-        f"{args.robust} samples per grasp, threshold {args.threshold}"
+        f"{args.robust} samples per grasp; settling {args.settle}, lift acceleration "
+        f"{args.lift_accel:g} m/s^2; score: {args.score}, holds at >= {threshold:g}"
     )
     print(
         f"{'model':<8} {'mAP':>6} {'mAR':>6} {'prec':>6} {'recall':>6} {'acc':>6} "
@@ -1101,7 +1131,7 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
 
 def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
     from .engine import read_results
-    from .evaluation import evaluate
+    from .evaluation import evaluate, score_thresholds
 
     params, results = read_results(args.results)
     names = [m for m in params.get("models", []) if m in results]
@@ -1112,7 +1142,11 @@ def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
             "(run 'wrenchspace label' to completion first)"
         )
     scores = np.array([[results[m][i] for m in names] for i in range(len(dataset.grasps))])
-    metrics = evaluate(dataset.labels, scores, dataset.object_names, names, args.threshold)
+    threshold, ar_t = score_thresholds(params.get("score", "reliability"))
+    threshold = threshold if args.threshold is None else args.threshold
+    metrics = evaluate(
+        dataset.labels, scores, dataset.object_names, names, threshold, ar_thresholds=ar_t
+    )
     out = {
         "dataset": str(args.dataset),
         "results": args.results,
@@ -1155,7 +1189,8 @@ def _evaluate_suction(args: argparse.Namespace) -> int:
             rng=args.seed,
             progress=lambda done, total: bar.update(task, completed=done),
         )
-    metrics = evaluate(dataset.labels, scores, dataset.object_names, names, args.threshold)
+    threshold = 0.5 if args.threshold is None else args.threshold
+    metrics = evaluate(dataset.labels, scores, dataset.object_names, names, threshold)
     out = {"dataset": str(args.dataset), "grasps": n, "gripper": "suction", "metrics": metrics}
     if args.predictions:
         out["predictions"] = str(write_predictions(args.predictions, dataset, names, scores))
@@ -1459,6 +1494,9 @@ def _cmd_label(args: argparse.Namespace) -> int:
             seed=args.seed,
             reach_k=args.reach_k,
             patch=args.patch,
+            settle=args.settle,
+            lift_accel=args.lift_accel,
+            score=args.score,
             cup=read_cup(args.cup) if args.cup else None,
             engine=args.engine,
             workers=args.workers,
@@ -1585,7 +1623,10 @@ def _add_plan_parsers(sub: Any) -> None:
     pl.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
     pl.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
     pl.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
-    pl.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
+    pl.add_argument(
+        "--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)"
+    )
+    _add_closing_args(pl)
     pl.add_argument("--seed", type=int, default=0, help="seed (sampling, perturbations, ties)")
     pl.add_argument("--plot", metavar="FILE", help="save the top grasps per pose as a figure")
     pl.add_argument("--json", action="store_true", help="print one JSON object")
@@ -1840,9 +1881,11 @@ def _add_plan_parsers(sub: Any) -> None:
     lb.add_argument(
         "--patch",
         choices=("csg", "clip"),
-        default="csg",
-        help="contact patches by manifold3d CSG or by clipping in numpy (csg)",
+        default="clip",
+        help="contact patches by clipping in numpy or by manifold3d CSG (clip)",
     )
+    _add_closing_args(lb)
+    _add_score_arg(lb)
     _add_engine_options(lb)
     lb.add_argument(
         "--chunk-size",
@@ -1909,8 +1952,8 @@ def _add_plan_parsers(sub: Any) -> None:
     ev.add_argument(
         "--threshold",
         type=float,
-        default=0.5,
-        help="reliability above which a grasp is predicted to hold (0.5)",
+        help="score at or above which a grasp is predicted to hold (reliability: 0.5, "
+        "margin: 1)",
     )
     ev.add_argument(
         "--reach-k",
@@ -1936,7 +1979,11 @@ def _add_plan_parsers(sub: Any) -> None:
     )
     ev.add_argument("--cv-modulus", metavar="LIST", help="pad moduli to choose from, Pa")
     ev.add_argument("--cv-sigma-r", metavar="LIST", help="sigma_r values to choose from, m")
-    ev.add_argument("--patch", choices=("csg", "clip"), default="csg", help="patch route")
+    ev.add_argument(
+        "--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)"
+    )
+    _add_closing_args(ev)
+    _add_score_arg(ev)
     ev.add_argument(
         "--gripper",
         choices=("jaws", "suction"),

@@ -16,8 +16,8 @@ one object a chunk. Both run on the same engines and store:
   scheduler by address. The objects (meshes) and the gripper go to every worker once (the
   local pool's initializer, a Dask worker plugin); a task carries only its grasps, so the
   workers need no shared file system.
-- **Determinism**: every grasp's random stream comes from the run's seed and the grasp's
-  row (:func:`~wrenchspace.evaluation.predict`), and every plan's from the seed and the
+- **Determinism**: every grasp's random stream comes from the run's seed and the grasp
+  itself (:func:`~wrenchspace.evaluation.predict`), and every plan's from the seed and the
   object's name, so results are the same whatever the engine, the number of workers and the
   chunk size.
 - **Results store**: an SQLite database in WAL mode, ``RESULTS/results.sqlite``. SQLite
@@ -441,6 +441,9 @@ def _run_chunk(
             uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
             rng=params["seed"],
             patch_method=params["patch"],
+            settle=params["settle"],
+            lift_accel=params["lift_accel"],
+            score=params["score"],
             timings=timings,
         )
     return start, q, time.perf_counter() - begin, timings
@@ -524,7 +527,10 @@ def label_dataset(
     sigma_r: float = 0.003,
     seed: int = 0,
     reach_k: int = 10,
-    patch: str = "csg",
+    patch: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
+    score: str = "reliability",
     cup: Any = None,
     engine: str = "local",
     workers: int | None = None,
@@ -541,6 +547,8 @@ def label_dataset(
             metrics (``pc3d``, ``ss``, ``wr``, ``rwr``; rows read as suction grasps, see
             :func:`~wrenchspace.evaluation.predict_suction`), not both.
         robust: Monte Carlo samples per grasp (RWR samples for suction).
+        settle, lift_accel, score: as for :func:`~wrenchspace.evaluation.predict`
+            (parallel jaws; ``score`` is what the store holds per grasp and model).
         cup: the :class:`~wrenchspace.grippers.SuctionCup` (suction only; default
             :data:`~wrenchspace.grippers.BELLOWS_20MM`).
         chunk_size: grasps per chunk; ``None``: up to :data:`CHUNK_SIZE`, smaller when
@@ -589,7 +597,14 @@ def label_dataset(
     if suction:
         params["cup"] = (BELLOWS_20MM if cup is None else cup).to_dict()
     else:
-        params.update(sigma_r=float(sigma_r), reach_k=int(reach_k), patch=patch)
+        params.update(
+            sigma_r=float(sigma_r),
+            reach_k=int(reach_k),
+            patch=patch,
+            settle=_validate.choice("settle", settle, ("quasi-static", "none")),
+            lift_accel=_validate.real("lift_accel", lift_accel, minimum=0.0),
+            score=_validate.choice("score", score, ("reliability", "margin")),
+        )
     store = ResultsStore(out)
     start = time.perf_counter()
     try:
@@ -823,6 +838,8 @@ def _plan_chunk(obj: Any, gripper: Any, params: dict[str, Any]) -> tuple[dict, f
         uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
         rng=object_seed(params["seed"], obj.name),
         patch_method=params["patch"],
+        settle=params["settle"],
+        lift_accel=params["lift_accel"],
     )
     return plan.to_dict(), time.perf_counter() - start
 
@@ -871,7 +888,9 @@ def plan_objects(
     robust: int = 10,
     sigma_r: float = 0.003,
     seed: int = 0,
-    patch: str = "csg",
+    patch: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
     engine: str = "local",
     workers: int | None = None,
     scheduler: str | None = None,
@@ -929,6 +948,8 @@ def plan_objects(
         "sigma_r": float(sigma_r),
         "seed": int(seed),
         "patch": patch,
+        "settle": _validate.choice("settle", settle, ("quasi-static", "none")),
+        "lift_accel": _validate.real("lift_accel", lift_accel, minimum=0.0),
     }
     store = ResultsStore(out)
     start = time.perf_counter()

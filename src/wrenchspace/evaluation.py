@@ -64,6 +64,7 @@ from .objects import DEFAULT_MU, GraspableObject, load_object
 
 __all__ = [
     "AR_THRESHOLDS",
+    "SCORES",
     "Dataset",
     "DatasetIndex",
     "LabelledGrasp",
@@ -74,6 +75,7 @@ __all__ = [
     "predict_suction",
     "read_dataset",
     "scan_dataset",
+    "score_thresholds",
     "write_dataset",
     "write_predictions",
 ]
@@ -397,6 +399,18 @@ def write_dataset(
 SCORES = ("reliability", "margin")
 
 
+def score_thresholds(score: str) -> tuple[float, NDArray]:
+    """The decision threshold and the AR thresholds of a :data:`SCORES` kind: a
+    reliability holds at ``>= 0.5`` (AR over 0.05, ..., 0.95), a load margin at ``>= 1``
+    (AR over the same fractions of :data:`~wrenchspace.quality.LOAD_MARGIN_CAP`)."""
+    from .quality import LOAD_MARGIN_CAP
+
+    _validate.choice("score", score, SCORES)
+    if score == "margin":
+        return 1.0, LOAD_MARGIN_CAP * AR_THRESHOLDS
+    return 0.5, AR_THRESHOLDS
+
+
 def predict(
     dataset: Dataset,
     models: Sequence[Any],
@@ -574,9 +588,13 @@ def evaluate(
     names: Sequence[str],
     threshold: float = 0.5,
     rng=0,
+    ar_thresholds: NDArray = AR_THRESHOLDS,
 ) -> dict[str, dict[str, Any]]:
     """Metrics of each model's scores (``(n, n_models)``) against ``labels`` (``(n,)``);
-    ``objects`` (``(n,)``) groups the grasps for the per-object averages.
+    ``objects`` (``(n,)``) groups the grasps for the per-object averages. ``threshold``
+    is where a score predicts "holds" (0.5 for reliabilities, 1 for load margins, see
+    :data:`SCORES`); AR averages the recall over ``ar_thresholds`` (reliabilities:
+    :data:`AR_THRESHOLDS`; margins: :func:`score_thresholds`).
 
     Returns:
         model name -> ``{"mAP", "mAR", "AP", "AR" (per object), "precision", "recall",
@@ -603,7 +621,7 @@ def evaluate(
             sel = objects == o
             if y[sel].any():
                 ap[str(o)] = float(average_precision_score(y[sel], q[sel]))
-                ar[str(o)] = average_recall(y[sel], q[sel])
+                ar[str(o)] = average_recall(y[sel], q[sel], ar_thresholds)
         pred = q >= threshold
         both = y.any() and (~y).any()
         rho = spearmanr(q, labels).statistic if np.ptp(q) > 0 and np.ptp(labels) > 0 else np.nan
@@ -697,10 +715,14 @@ def cv_predictions(
     *,
     robust: int = 10,
     rng=0,
-    patch_method: str = "csg",
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
+    score: str = "reliability",
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[tuple, NDArray]:
-    """Predictions of one model for each ``(mu, modulus, sigma_r)`` of ``grid``."""
+    """Predictions of one model for each ``(mu, modulus, sigma_r)`` of ``grid``
+    (:func:`predict`'s other arguments)."""
     from .robust import DEFAULT_UNCERTAINTY
 
     out = {}
@@ -720,6 +742,9 @@ def cv_predictions(
             gripper=gripper,
             rng=rng,
             patch_method=patch_method,
+            settle=settle,
+            lift_accel=lift_accel,
+            score=score,
         )[:, 0]
         if progress is not None:
             progress(k + 1, len(grid))
