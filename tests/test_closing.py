@@ -251,3 +251,61 @@ def test_friction_holds_agrees_with_the_cone_program():
             assert fast == exact
             verdicts.append(exact)
     assert any(verdicts) and not all(verdicts)  # both answers were reached
+
+
+# --------------------------------------------------------------- the examples
+
+
+def test_the_cereal_box_grasp_holds_once_settled():
+    # The dev set's cereal grasp 0 (numbers from its grasps.csv and JSON): a 75 x 22.5 x
+    # 112.5 mm box, 0.25 kg, mu 0.5, the closing axis 20 deg off the face normal, 8 N per
+    # jaw with the simulator's pads (k = 8 N / (0.4 mm x 400 mm^2)), gravity along the
+    # approach plus the lift's 1.8 m/s^2. The simulator holds it (success, settled 20 deg).
+    # At the commanded pose the pads press with their edges and the squeeze alone needs
+    # more friction than there is; settled, they lie flat and hold 2.4 times the load.
+    box = GraspableObject.from_mesh(
+        trimesh.creation.box([0.075, 0.0225, 0.1125]), mass=0.25, mu=0.5
+    )
+    pads = ParallelJawGripper(
+        pad_width=0.02, pad_height=0.02, pad_thickness=0.005, modulus=5e7 * 0.005,
+        max_depth=0.0025, max_opening=0.1, max_force=8.0, finger_thickness=0.006,
+        finger_length=0.06, palm_depth=0.01, palm_width=0.03,
+    )  # fmt: skip
+    approach = np.array([0.46232963, -0.06072803, 0.88462615])
+    grasp = ws.ParallelJawGrasp(
+        [-0.00595004, 1.93e-06, -0.01955407], [-0.26986102, 0.94069025, 0.20561342],
+        approach, opening=0.04391861,
+    )  # fmt: skip
+    settled = ws.resists_gravity(box, grasp, pads, "6dfc", gravity=9.81 * approach,
+                                 lift_accel=1.8, rng=0)  # fmt: skip
+    assert settled.resists and settled.closing.outcome == "settled"
+    assert np.degrees(settled.closing.turned) == pytest.approx(20.1, abs=0.5)  # simulated
+    assert settled.margin.margin > 2.0
+    fixed = ws.resists_gravity(box, grasp, pads, "6dfc", gravity=9.81 * approach,
+                               lift_accel=1.8, rng=0, settle="none")  # fmt: skip
+    assert not fixed.resists and fixed.margin.margin < 1e-6
+
+
+def test_a_prism_steeper_than_the_friction_angle_fails_at_any_mass():
+    for mass in (1e-6, 0.1):
+        wedge = GraspableObject(prism(40.0).mesh, mass, np.zeros(3), 0.5)
+        r = ws.resists_gravity(wedge, ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 1, 0]),
+                               ws.YUMI, "6dfc")  # fmt: skip
+        assert not r.resists and r.closing.outcome == "squeezed_out" and r.margin is None
+
+
+def test_the_bracket_and_mug_examples():
+    from wrenchspace.bundled import bundled
+
+    # A 5 deg tilt on the bracket's plate: not even a micro-gram holds at the commanded
+    # pose (the squeeze's own couple exceeds friction); the free bracket turns and holds.
+    bracket = GraspableObject(bundled("bracket").mesh, 1e-6, bundled("bracket").com, 0.5)
+    g = ws.ParallelJawGrasp([0.0326, 0.0103, 0.003], [0, -0.0872, 0.9962], [-1, 0, 0])
+    assert ws.resists_gravity(bracket, g, ws.YUMI, "6dfc", rng=0).resists
+    assert not ws.resists_gravity(bracket, g, ws.YUMI, "6dfc", rng=0, settle="none").resists
+    # On the mug's wall, with the far wall beyond the inner jaw: jaw 1 closes from its own
+    # side onto the inner surface.
+    mug = bundled("mug")
+    g = ws.ParallelJawGrasp([-0.0205, 0, 0.045], [1, 0, 0], [0, 0, -1])
+    c = close_jaws(mug, g, ws.YUMI)
+    assert c.ok and c.width < 0.006

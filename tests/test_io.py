@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+import trimesh
 
 import wrenchspace as ws
 from wrenchspace import io
@@ -102,3 +103,23 @@ def test_bundled_examples_load():
         assert f.mass is not None and f.description
     with pytest.raises(ws.InvalidInputError, match="unknown example"):
         io.example_path("nothing")
+
+
+def test_a_union_of_parts_touching_at_an_edge_loads(tmp_path):
+    # Two cubes sharing one edge, as a boolean union of convex parts writes them: merging
+    # their coincident vertices would glue them into a non-manifold mesh. Written with
+    # shared vertices (OBJ) the mesh is kept as it is; as a triangle soup (STL) manifold3d
+    # merges it without gluing the parts.
+    import manifold3d
+
+    a = manifold3d.Manifold.cube([0.02, 0.02, 0.02])
+    b = manifold3d.Manifold.cube([0.02, 0.02, 0.02]).translate([0.02, 0.02, 0.0])
+    m = (a + b).to_mesh()
+    mesh = trimesh.Trimesh(np.asarray(m.vert_properties)[:, :3], np.asarray(m.tri_verts),
+                           process=False)  # fmt: skip
+    for suffix in ("obj", "stl"):
+        path = tmp_path / f"parts.{suffix}"
+        mesh.export(path)
+        obj = ws.load_object(path)
+        assert obj.mesh.is_watertight and obj.mesh.volume == pytest.approx(1.6e-5, rel=1e-6)
+        _ = obj.manifold  # a valid solid for the patch Booleans

@@ -192,3 +192,24 @@ def test_stable_poses_of_a_faceted_cylinder_merge_into_families():
     for t in T:
         z = prism.mesh.vertices @ t[2, :3] + t[2, 3]
         assert z.min() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_centred_pinch_outranks_a_corner_grasp_once_settled():
+    # A 6 mm plate pinched across its thickness, robust to 3 mm and 1.7 deg: a centred
+    # pinch holds in every sample once the plate settles flat in the pads (rotations only
+    # tilt it), while a corner grasp with a quarter of each pad on the plate holds less
+    # (its weight acts 28 mm from the pads; some samples put the palm on it). Judged at the
+    # commanded pose instead, every tilted sample of the centred pinch fails and the
+    # corner grasp ranks first, the planner's old preference for edges and corners.
+    from wrenchspace.robust import reliability
+
+    plate = ws.GraspableObject.from_mesh(trimesh.creation.box([0.04, 0.04, 0.006]))
+    centred = ws.ParallelJawGrasp([0, 0, 0], [0, 0, 1], [1, 0, 0])
+    corner = ws.ParallelJawGrasp([0.02, 0.02, 0], [0, 0, 1], [1, 0, 0])
+    q = {
+        (name, settle): reliability(plate, g, ws.YUMI, "6dfc", n=20, rng=0, settle=settle).q[0, 0]
+        for name, g in (("centred", centred), ("corner", corner))
+        for settle in ("quasi-static", "none")
+    }
+    assert q["centred", "quasi-static"] == 1.0 > q["corner", "quasi-static"]
+    assert q["centred", "none"] < q["corner", "none"]

@@ -109,3 +109,29 @@ def test_bad_input():
         reliability(box(0.1, 0.5), X, ws.YUMI, gravity=[1, 2])
     with pytest.raises(InvalidInputError, match="n"):
         reliability(box(0.1, 0.5), X, ws.YUMI, n=0)
+
+
+def test_a_grasps_samples_depend_on_the_grasp_not_on_its_row_or_the_other_models():
+    from wrenchspace.evaluation import Dataset, LabelledGrasp, predict
+
+    obj = ws.GraspableObject.from_mesh(trimesh.creation.icosphere(3, radius=0.015), mass=0.4)
+    grasps = [
+        LabelledGrasp(
+            "ball",
+            ws.ParallelJawGrasp([0, 0, 0.002 * k], [1, 0, 0]),
+            1.0,
+            np.array([0, 0, -9.81]),
+            row=k + 1,
+        )
+        for k in range(3)
+    ]
+    ds = Dataset(None, ws.YUMI, {"ball": obj}, grasps)
+    u = Uncertainty(sigma_r=0.004, sigma_mu=0.15)
+    alone = predict(ds, ["6dfc"], robust=8, uncertainty=u, rng=5)[:, 0]
+    with_others = predict(ds, ["mfe", "point", "6dfc"], robust=8, uncertainty=u, rng=5)[:, 2]
+    np.testing.assert_array_equal(alone, with_others)
+    moved = Dataset(None, ws.YUMI, {"ball": obj}, grasps[::-1])
+    np.testing.assert_array_equal(
+        predict(moved, ["6dfc"], robust=8, uncertainty=u, rng=5)[::-1, 0], alone
+    )
+    assert alone.max() > 0.0 and alone.min() < 1.0  # the samples reach both outcomes

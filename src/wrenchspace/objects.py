@@ -156,8 +156,8 @@ class GraspableObject:
 
         solid = manifold3d.Manifold(
             manifold3d.Mesh64(
-                vert_properties=np.asarray(self.mesh.vertices, dtype=np.float64),
-                tri_verts=np.asarray(self.mesh.faces, dtype=np.uint64),
+                vert_properties=np.ascontiguousarray(self.vertices, dtype=np.float64),
+                tri_verts=np.ascontiguousarray(self.faces, dtype=np.uint64),
                 # Source face ids survive Booleans: patch triangles keep their face's normal.
                 face_id=np.arange(len(self.mesh.faces), dtype=np.uint64),
             )
