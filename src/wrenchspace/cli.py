@@ -335,7 +335,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
     if args.plot:
         from .plotting import grasp_figure
 
-        out["plot"] = str(grasp_figure(result, obj.mesh, args.plot))
+        out["plot"] = str(grasp_figure(result, obj.mesh, args.plot, gripper))
     if args.json:
         payload = {
             "mesh": str(args.mesh),
@@ -589,7 +589,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.plot:
         from .plotting import plan_figure
 
-        out["plot"] = str(plan_figure(plan, obj.mesh, gripper, args.plot))
+        out["plot"] = str(plan_figure(plan, obj.mesh, gripper, args.plot, obj))
     if args.json:
         print(json.dumps(out))
     else:
@@ -696,7 +696,7 @@ def demo_rows(
                 ),
             )
             seconds = time.perf_counter() - start
-            figures = [str(plan_figure(plan, obj.mesh, YUMI, out / f"{name}_plan.png"))]
+            figures = [str(plan_figure(plan, obj.mesh, YUMI, out / f"{name}_plan.png", obj))]
             best = [p.grasps["6dfc"][0] for p in plan.poses if p.grasps["6dfc"]]
             if best:
                 top = max(best, key=lambda x: (x.q, x.margin))
@@ -705,7 +705,8 @@ def demo_rows(
                 except ClosingFailed:  # held in some samples, not at the nominal grasp
                     jc = None
                 if jc is not None:
-                    figures.append(str(grasp_figure(jc, obj.mesh, out / f"{name}_patch.png")))
+                    figure = grasp_figure(jc, obj.mesh, out / f"{name}_patch.png", YUMI)
+                    figures.append(str(figure))
             for pose in plan.poses:
                 rows.append(
                     {
@@ -1623,9 +1624,7 @@ def _add_plan_parsers(sub: Any) -> None:
     pl.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
     pl.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
     pl.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
-    pl.add_argument(
-        "--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)"
-    )
+    pl.add_argument("--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)")
     _add_closing_args(pl)
     pl.add_argument("--seed", type=int, default=0, help="seed (sampling, perturbations, ties)")
     pl.add_argument("--plot", metavar="FILE", help="save the top grasps per pose as a figure")
@@ -1952,8 +1951,7 @@ def _add_plan_parsers(sub: Any) -> None:
     ev.add_argument(
         "--threshold",
         type=float,
-        help="score at or above which a grasp is predicted to hold (reliability: 0.5, "
-        "margin: 1)",
+        help="score at or above which a grasp is predicted to hold (reliability: 0.5, margin: 1)",
     )
     ev.add_argument(
         "--reach-k",
@@ -1979,9 +1977,7 @@ def _add_plan_parsers(sub: Any) -> None:
     )
     ev.add_argument("--cv-modulus", metavar="LIST", help="pad moduli to choose from, Pa")
     ev.add_argument("--cv-sigma-r", metavar="LIST", help="sigma_r values to choose from, m")
-    ev.add_argument(
-        "--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)"
-    )
+    ev.add_argument("--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)")
     _add_closing_args(ev)
     _add_score_arg(ev)
     ev.add_argument(

@@ -144,6 +144,9 @@ class Closing:
         residual: the net pressure wrench left at the end, relative to ``F`` (forces) and
             ``F`` times the pad's half diagonal (torques).
         com: the object's centre of mass, object frame (for :attr:`shift`).
+        pads: the two pad faces' coordinates along the settled grasp's axis after closing
+            (``None`` without patches): jaw 0's face at ``pads[0]``, jaw 1's at
+            ``pads[1]``.
     """
 
     outcome: str
@@ -156,6 +159,7 @@ class Closing:
     iterations: int = 0
     residual: float = float("nan")
     com: NDArray = field(default_factory=lambda: np.zeros(3))
+    pads: tuple[float, float] | None = None
 
     @property
     def ok(self) -> bool:
@@ -845,5 +849,15 @@ def _finish(obj, commanded, gripper, state, outcome, reason, iterations, length)
     width = faces[1] - faces[0]
     r = _residual(state.wrench, F, length)
     return Closing(
-        outcome, reason, commanded, state.grasp, state.patches, F, width, iterations, r, com
+        outcome,
+        reason,
+        commanded,
+        state.grasp,
+        state.patches,
+        F,
+        width,
+        iterations,
+        r,
+        com,
+        (float(faces[0]), float(faces[1])),
     )

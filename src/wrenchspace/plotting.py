@@ -146,28 +146,40 @@ def plot_friction_cone(
     return ax
 
 
-def grasp_figure(result: Any, mesh: Any, path: str | Path) -> Path:
-    """Save jaw 0's patch pressure map and, for ellipsoid models, its cone projection.
+def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) -> Path:
+    """Save the closing (with ``gripper``: the commanded and the settled gripper), jaw 0's
+    patch pressure map and, for ellipsoid models, its cone projection.
 
     Args:
         result: a :class:`~wrenchspace.jaws.JawResult` (or :class:`~wrenchspace.jaws.JawContacts`).
         mesh: the object's mesh.
         path: an image file (its suffix picks the format: .png, .pdf, .svg ...).
+        gripper: the gripper, to draw the closing panel.
     """
     from .contacts.area import EllipsoidCone
 
     plt = _pyplot()
     jc = getattr(result, "contacts", result)
-    cone = next((c.model for c in jc.grasp.contacts if isinstance(c.model, EllipsoidCone)), None)
-    fig = plt.figure(figsize=(11 if cone else 6, 5))
-    plot_patches(mesh, jc.patches[:1], fig.add_subplot(1, 2 if cone else 1, 1, projection="3d"))
-    if cone is not None:
-        plot_friction_cone(
-            cone.surface,
-            cone.normal_wrench,
-            cone.max_force,
-            ax=fig.add_subplot(1, 2, 2, projection="3d"),
+    closing = getattr(result, "closing", None) or getattr(jc, "closing", None)
+    panels = []
+    if gripper is not None and closing is not None:
+        panels.append("closing")
+    if jc is not None:
+        panels.append("patch")
+        cone = next(
+            (c.model for c in jc.grasp.contacts if isinstance(c.model, EllipsoidCone)), None
         )
+        if cone is not None:
+            panels.append("cone")
+    fig = plt.figure(figsize=(5.5 * max(len(panels), 1), 5))
+    for k, panel in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), k + 1, projection="3d")
+        if panel == "closing":
+            plot_closing(mesh, closing, gripper, ax)
+        elif panel == "patch":
+            plot_patches(mesh, jc.patches[:1], ax)
+        else:
+            plot_friction_cone(cone.surface, cone.normal_wrench, cone.max_force, ax=ax)
     fig.tight_layout()
     path = Path(path)
     try:
@@ -202,12 +214,13 @@ def plot_grasps(
     transform: NDArray | None = None,
     labels: Sequence[str] | None = None,
     ax: Any = None,
+    closings: Sequence[Any] | None = None,
 ) -> Any:
     """Draw the object (placed by ``transform``, e.g. a stable pose) and each grasp's open
-    gripper as wire boxes with its closing axis, best first in warmer colours."""
+    gripper as wire boxes with its closing axis, best first in warmer colours. With
+    ``closings`` (:class:`~wrenchspace.closing.Closing`, one per grasp), the commanded
+    gripper is dashed and the hand where it ends up once the object has settled solid."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-    from .sampling import gripper_corners
 
     plt = _pyplot()
     if ax is None:
@@ -219,21 +232,82 @@ def plot_grasps(
     )
     pts = [tri.reshape(-1, 3)]
     cmap = plt.get_cmap("autumn")
-    if grasps:
-        corners = gripper_corners(list(grasps), gripper) @ T[:3, :3].T + T[:3, 3]
-        for i, (g, C) in enumerate(zip(grasps, corners, strict=True)):
-            colour = cmap(i / max(len(grasps) - 1, 1))
-            for box in C:
-                for a, b in _BOX_EDGES:
-                    ax.plot(*zip(box[a], box[b], strict=True), color=colour, linewidth=0.8)
-            c = T[:3, :3] @ g.center + T[:3, 3]
-            half = 0.5 * gripper.max_opening * (T[:3, :3] @ g.axis)
-            ax.plot(*zip(c - half, c + half, strict=True), color=colour, linewidth=1.5)
-            if labels is not None:
-                ax.text(*(c + 0.6 * half), labels[i], color="k", fontsize=7)
-            pts.append(box.reshape(-1, 3))
+    for i, g in enumerate(grasps):
+        colour = cmap(i / max(len(grasps) - 1, 1))
+        closing = None if closings is None else closings[i]
+        edges = _gripper_edges(gripper, g, gripper.opening_for(g)) @ T[:3, :3].T + T[:3, 3]
+        style = "--" if closing is not None else "-"
+        for a, b in edges:
+            ax.plot(*zip(a, b, strict=True), color=colour, linewidth=0.7, linestyle=style)
+        pts.append(edges.reshape(-1, 3))
+        if closing is not None and closing.pads is not None:
+            x0, x1 = closing.pads
+            settled = _gripper_edges(gripper, closing.grasp, x1 - x0, 0.5 * (x0 + x1))
+            for a, b in settled @ T[:3, :3].T + T[:3, 3]:
+                ax.plot(*zip(a, b, strict=True), color=colour, linewidth=1.0)
+        c = T[:3, :3] @ g.center + T[:3, 3]
+        half = 0.5 * gripper.opening_for(g) * (T[:3, :3] @ g.axis)
+        ax.plot(*zip(c - half, c + half, strict=True), color=colour, linewidth=1.5)
+        if labels is not None:
+            ax.text(*(c + 0.6 * half), labels[i], color="k", fontsize=7)
+    if closings is not None:
+        ax.plot([], [], color="0.4", linestyle="--", linewidth=0.7, label="commanded")
+        ax.plot([], [], color="0.4", linewidth=1.0, label="settled")
+        ax.legend(loc="upper left", fontsize=6)
     P = np.vstack(pts)
     _equal_axes(ax, P.min(axis=0), P.max(axis=0), floor=True)
+    return ax
+
+
+def _gripper_edges(gripper: Any, grasp: Any, opening: float, offset: float = 0.0) -> NDArray:
+    """``(k, 2, 3)`` the edges of the gripper's boxes at ``opening`` (shifted ``offset``
+    along the axis) in the object frame of ``grasp``."""
+    segs = []
+    for lo, hi in gripper.named_boxes(opening).values():
+        shift = np.array([offset, 0.0, 0.0])
+        lo, hi = lo + shift, hi + shift
+        c = np.array(
+            [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+        )
+        segs.extend((c[a], c[b]) for a, b in _BOX_EDGES)
+    E = np.asarray(segs)
+    return E @ grasp.rotation.T + grasp.center
+
+
+def plot_closing(mesh: Any, closing: Any, gripper: Any, ax: Any = None) -> Any:
+    """Draw the object with the gripper as commanded (open, dashed grey) and where the hand
+    ends up once the jaws have closed and the object has settled (solid; pads at their
+    closed positions), both in the object frame, with the settled patches."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    plt = _pyplot()
+    if ax is None:
+        ax = plt.figure().add_subplot(projection="3d")
+    tri = np.asarray(mesh.triangles)
+    ax.add_collection3d(
+        Poly3DCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.1, alpha=0.4)
+    )
+    pts = [tri.reshape(-1, 3)]
+    g0 = closing.commanded
+    for a, b in _gripper_edges(gripper, g0, gripper.opening_for(g0)):
+        ax.plot(*zip(a, b, strict=True), color="0.45", linewidth=0.7, linestyle="--")
+    label = f"{closing.outcome}, turned {np.degrees(closing.turned):.1f} deg"
+    if closing.pads is not None:
+        x0, x1 = closing.pads
+        edges = _gripper_edges(gripper, closing.grasp, x1 - x0, 0.5 * (x0 + x1))
+        for a, b in edges:
+            ax.plot(*zip(a, b, strict=True), color="tab:red", linewidth=0.9)
+        pts.append(edges.reshape(-1, 3))
+        for p in closing.patches:
+            ax.add_collection3d(
+                Poly3DCollection(p.triangles, facecolor="tab:orange", edgecolor="none")
+            )
+    ax.plot([], [], color="0.45", linestyle="--", label="commanded (open)")
+    ax.plot([], [], color="tab:red", label="settled (closed)")
+    ax.legend(loc="upper left", fontsize=7)
+    ax.set_title(f"closing: {label}", fontsize=9)
+    P = np.vstack(pts)
+    _equal_axes(ax, P.min(axis=0), P.max(axis=0))
     return ax
 
 
@@ -266,9 +340,20 @@ def plot_suction(
     return ax
 
 
-def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path) -> Path:
-    """Save a grid of the plan's top grasps: a row per stable pose, a column per model."""
+def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path, obj: Any = None) -> Path:
+    """Save a grid of the plan's top grasps: a row per stable pose, a column per model;
+    with the object ``obj`` each grasp is also drawn where the hand ends up once the jaws
+    have closed on it (:func:`~wrenchspace.closing.close_jaws`, at its nominal pose)."""
     plt = _pyplot()
+    closing = None
+    if obj is not None:
+        from .closing import close_jaws
+
+        settings = getattr(plan, "settings", {}) or {}
+
+        def closing(g: Any) -> Any:
+            return close_jaws(obj, g, gripper, settle=settings.get("settle", "quasi-static"))
+
     rows, cols = len(plan.poses), len(plan.models)
     fig = plt.figure(figsize=(4.2 * cols, 3.8 * max(rows, 1)))
     for r, pose in enumerate(plan.poses):
@@ -282,6 +367,7 @@ def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path) -> Path:
                 pose.transform,
                 [f"Q={x.q:.2f}" for x in top],
                 ax,
+                None if closing is None else [closing(x.grasp) for x in top],
             )
             ax.set_title(
                 f"{plan.object}, pose {pose.index} (p={pose.probability:.2f}): {model}",
