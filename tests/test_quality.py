@@ -12,6 +12,7 @@ from scipy.spatial import ConvexHull
 import wrenchspace as ws
 from conftest import antipodal
 from wrenchspace import quality
+from wrenchspace.quality import LOAD_MARGIN_CAP, load_margin
 
 MU, GAMMA, FMAX, R = 0.5, 0.004, 10.0, 0.02
 SIDES = (0.99, 1.01)  # each bound is tested 1 % inside and 1 % outside
@@ -348,3 +349,50 @@ def test_intensity_of_a_pure_squeeze_and_with_a_load():
     assert ws.grasp_intensity(grasp, f, w=w).intensity == pytest.approx(r2.intensity)
     with pytest.raises(ws.InvalidInputError, match="contact_forces"):
         ws.grasp_intensity(grasp, [1.0, 2.0])
+
+
+# --------------------------------------------------------------------- load margin
+
+
+def test_load_margin_of_a_pinch():
+    # Two soft contacts pinching along x, their first cone edge along z: a weight along z
+    # is held up to 2 mu f_max (closed form, as in test_task_scale_of_a_pinch_under_gravity),
+    # so the margin of a weight m g is 2 mu f_max / (m g), linear cones and exact alike.
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R, axis=0, tangent=(0, 0, 1))
+    w = np.array([0, 0, -2.0, 0, 0, 0])
+    expected = 2 * MU * FMAX / 2.0
+    assert load_margin(grasp, w).margin == pytest.approx(expected, rel=1e-7)
+    assert load_margin(grasp.exact(), w).margin == pytest.approx(expected, rel=1e-6)
+    capped = load_margin(grasp, w / 100.0)
+    assert capped.capped and capped.margin == LOAD_MARGIN_CAP
+    # the margin and the resistance QP agree: s w is in the wrench set for s below the
+    # margin (residual 0) and outside it above (a positive residual; the QP's verdict has a
+    # tolerance of 1e-4 |w| in distance, which a direction grazing the set can stay under)
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(20):
+        v = rng.standard_normal(6) * [2, 2, 2, 0.02, 0.02, 0.02]
+        m = load_margin(grasp, v).margin
+        if 0.0 < m < LOAD_MARGIN_CAP:
+            checked += 1
+            assert ws.wrench_resistance(grasp, 0.99 * m * v).resists
+            outside = ws.wrench_resistance(grasp, 1.02 * m * v)
+            assert outside.relative_residual > 1e-12
+    assert checked > 5
+
+
+def test_load_margin_is_zero_when_the_squeeze_alone_cannot_be_held():
+    # MFE fixes each pad's load at the closing force: on a box tilted 20 deg in the pads and
+    # held there, the pads' couple needs more friction than there is, so not even a zero
+    # load is balanced (an infeasible program), which is a margin of 0, not a failure.
+    import trimesh
+
+    from wrenchspace.grasps import weight_wrench
+    from wrenchspace.jaws import jaw_contacts
+
+    box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.03, 0.06, 0.06]), mass=0.1)
+    t = np.radians(20)
+    g = ws.ParallelJawGrasp([0, 0, 0], [np.cos(t), 0, np.sin(t)], [0, 1, 0])
+    jc = jaw_contacts(box, g, ws.YUMI, "mfe", settle="none", rng=0)
+    r = load_margin(jc.grasp, weight_wrench(0.1, box.com, box.com))
+    assert r.margin == 0.0 and "infeasible" in r.solver

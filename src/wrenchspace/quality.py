@@ -37,7 +37,7 @@ from . import _validate
 from .contacts.base import Contact
 from .errors import InvalidInputError, SolverError
 from .grasps import ContactGrasp, as_grasp, weight_wrench
-from .solvers import QPProblem, solve_lp, solve_qp
+from .solvers import QPProblem, solve_lp, solve_qp, solve_qp_or_infeasible_cone
 from .tolerances import Tolerances, tol
 from .wrench import contact_generators, contact_transforms, gws_hull, gws_minkowski, gws_union
 
@@ -234,7 +234,9 @@ def load_margin(
     ``t w`` for every ``t`` in ``[0, margin]`` and for no larger ``t``; ``margin >= 1`` is
     :func:`wrench_resistance`'s verdict for ``w`` (up to its tolerance). An LP for
     polyhedral sets (DAQP's proximal iterations), a second-order cone program for exact
-    cones (Clarabel).
+    cones (Clarabel). When not even ``s = 0`` is feasible (contacts whose load is fixed,
+    as MFE's, pressing with a net wrench that friction cannot balance) the margin is 0,
+    on Clarabel's certificate of infeasibility.
 
     Args:
         grasp: a :class:`ContactGrasp` (or contacts).
@@ -266,11 +268,13 @@ def load_margin(
     )
     q = np.zeros(n + 1)
     q[-1] = -1.0
-    sol = solve_qp(
-        QPProblem(np.zeros((n + 1, n + 1)), q, F, h, E, e, cones),
-        solver=solver,
-        tolerances=tolerances,
-    )
+    problem = QPProblem(np.zeros((n + 1, n + 1)), q, F, h, E, e, cones)
+    if solver is None:
+        sol = solve_qp_or_infeasible_cone(problem, tolerances)
+        if sol is None:
+            return MarginResult(0.0, False, cap, w, "clarabel (infeasible)", 0.0)
+    else:
+        sol = solve_qp(problem, solver=solver, tolerances=tolerances)
     margin = float(np.clip(sol.x[-1], 0.0, cap))
     return MarginResult(margin, margin >= cap * (1 - 1e-9), cap, w, sol.solver, sol.solve_time)
 

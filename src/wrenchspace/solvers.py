@@ -46,6 +46,8 @@ __all__ = [
     "register_qp_solver",
     "solve_lp",
     "solve_qp",
+    "solve_qp_or_infeasible",
+    "solve_qp_or_infeasible_cone",
 ]
 
 
@@ -256,6 +258,21 @@ def solve_qp(
         failures.append(f"{backend.name}: {status}")
         backend = QP_SOLVERS.get(backend.fallback) if backend.fallback else None
     raise SolverError("QP failed: " + "; ".join(failures))
+
+
+def solve_qp_or_infeasible_cone(
+    problem: QPProblem, tolerances: Tolerances = tol
+) -> QPSolution | None:
+    """:func:`solve_qp`, but ``None`` when the problem (equalities and cones allowed) has
+    no feasible point, as Clarabel certifies; a failure without that certificate is still
+    a :class:`~wrenchspace.errors.SolverError`."""
+    try:
+        return solve_qp(problem, tolerances=tolerances)
+    except SolverError:
+        _, status = _clarabel_solve(problem, tolerances)
+        if status == "PrimalInfeasible":
+            return None
+        raise
 
 
 def solve_qp_or_infeasible(problem: QPProblem, tolerances: Tolerances = tol) -> QPSolution | None:
