@@ -269,14 +269,41 @@ def load_margin(
     q = np.zeros(n + 1)
     q[-1] = -1.0
     problem = QPProblem(np.zeros((n + 1, n + 1)), q, F, h, E, e, cones)
-    if solver is None:
-        sol = solve_qp_or_infeasible_cone(problem, tolerances)
-        if sol is None:
-            return MarginResult(0.0, False, cap, w, "clarabel (infeasible)", 0.0)
-    else:
-        sol = solve_qp(problem, solver=solver, tolerances=tolerances)
+    start = time.perf_counter()
+    try:
+        if solver is None:
+            sol = solve_qp_or_infeasible_cone(problem, tolerances)
+            if sol is None:
+                return MarginResult(0.0, False, cap, w, "clarabel (infeasible)", 0.0)
+        else:
+            sol = solve_qp(problem, solver=solver, tolerances=tolerances)
+    except SolverError:
+        # A program on the edge of infeasibility (a squeeze that friction only just
+        # balances) can defeat the LP back ends; the resistance QP is always feasible.
+        margin = _margin_by_bisection(grasp, w, cap, solver, tolerances)
+        seconds = time.perf_counter() - start
+        return MarginResult(margin, margin >= cap, cap, w, "bisection on the QP", seconds)
     margin = float(np.clip(sol.x[-1], 0.0, cap))
     return MarginResult(margin, margin >= cap * (1 - 1e-9), cap, w, sol.solver, sol.solve_time)
+
+
+def _margin_by_bisection(
+    grasp: ContactGrasp, w: NDArray, cap: float, solver: str | None, tolerances: Tolerances
+) -> float:
+    """The load margin by bisection on :func:`wrench_resistance` (to 1e-6 of ``cap``)."""
+
+    def holds(s: float) -> bool:
+        return wrench_resistance(grasp, s * w, solver=solver, tolerances=tolerances).resists
+
+    if holds(cap):
+        return cap
+    lo, hi = 0.0, cap
+    if not holds(1e-6 * cap):
+        return 0.0
+    while hi - lo > 1e-6 * cap:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if holds(mid) else (lo, mid)
+    return lo
 
 
 # -------------------------------------------------------------------- task scale
