@@ -7,8 +7,9 @@ density). MuJoCo collides a mesh through its **convex hull**, which would fill a
 inside; so a concave object (volume under 90 % of its hull's) is split into convex parts
 by V-HACD (``vhacdx``, installed with the ``sim`` extra; up to 24 parts, once per mesh),
 and its collision shape is their union (``SimSettings.collision``). The gripper is a fixed
-(mocap) palm with two fingers on slide joints, each a box pad of the gripper's size; a
-motor on each finger pushes it with the closing force. Pad contacts are soft (MuJoCo's
+(mocap) palm with two fingers on slide joints, each with a box pad of the gripper's size in
+front of a rigid finger box, and the palm box behind (the gripper's ``named_boxes``, at the
+grasp's opening); a motor on each finger pushes it with the closing force. Pad contacts are soft (MuJoCo's
 ``solref``/``solimp``: penetration grows with force, the analogue of the compliant layer)
 with ``condim = 6``: sliding friction ``mu``, torsional friction (a length: the spin
 torque of a uniform disc of the pad's area per newton, ``2/3 mu sqrt(A / pi)``) and a
@@ -18,8 +19,7 @@ A trial (:func:`simulate_grasp`):
 
 1. without gravity, the fingers close with the closing force, ramped up over ``ramp``
    seconds, at a limited speed, and settle for ``close_time`` seconds in all (the object
-   floats, so it may slide to centre itself between the pads, unlike the analytic models'
-   assumption that both jaws touch at once);
+   floats, so it turns and slides into the pads, as in :mod:`wrenchspace.closing`);
 2. gravity is switched on, along the row's direction in the object frame, for
    ``hold_time`` seconds, with the gripper held still (a slow lift);
 3. the grasp **holds** if the object moved less than ``max_translation`` and turned less
@@ -164,11 +164,17 @@ def _scene(
     # Inertia about the COM at the object's mass, in the grasp frame.
     J = R.T @ (mesh.moment_inertia * (obj.mass / max(mesh.mass, 1e-12))) @ R
     full = [J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]]
-    o, t = 0.5 * gripper.max_opening, gripper.pad_thickness
+    o, t = 0.5 * gripper.opening_for(grasp), gripper.pad_thickness
     w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
     torsion = (2.0 / 3.0) * mu * np.sqrt(gripper.pad_width * gripper.pad_height / np.pi)
     friction = f"{mu:.6g} {torsion:.6g} {settings.rolling:.6g}"
     solref = f"{settings.solref[0]:.6g} {settings.solref[1]:.6g}"
+    # The fingers behind the pads and the palm (ParallelJawGripper.named_boxes) collide
+    # with the object too; they are rigid, with the pads' friction.
+    f = gripper.finger_thickness
+    f_lo, f_hi = -h - gripper.finger_length, h + gripper.finger_tip
+    pw = 0.5 * (gripper.pad_width if gripper.palm_width is None else gripper.palm_width)
+    palm_lo = -gripper.palm_face - gripper.palm_depth
     fingers = []
     for j, sign in enumerate((-1.0, 1.0)):
         fingers.append(
@@ -179,8 +185,17 @@ def _scene(
         <geom name="pad{j}" type="box" size="{0.5 * t:.9g} {w:.9g} {h:.9g}"
               mass="{settings.finger_mass:.6g}" condim="6" friction="{friction}"
               solref="{solref}" solimp="0.95 0.99 0.001" priority="1"/>
+        <geom name="fingerbox{j}" type="box" size="{0.5 * f:.9g} {w:.9g} {0.5 * (f_hi - f_lo):.9g}"
+              pos="{sign * (0.5 * t + 0.5 * f):.9g} 0 {0.5 * (f_lo + f_hi):.9g}" mass="0"
+              condim="3" friction="{mu:.6g}"/>
       </body>"""
         )
+    palm = (
+        f"""
+      <geom name="palmbox" type="box" size="{o + t + f:.9g} {pw:.9g} """
+        f"""{0.5 * gripper.palm_depth:.9g}" pos="0 0 {palm_lo + 0.5 * gripper.palm_depth:.9g}" """
+        f"""condim="3" friction="{mu:.6g}"/>"""
+    )
     assets = "".join(
         f"""
     <mesh name="part{i}" vertex="{_fmt((p.vertices - c) @ R)}" face="{_fmt(p.faces)}"/>"""
@@ -204,7 +219,7 @@ def _scene(
       <inertial pos="{_fmt(com)}" mass="{obj.mass:.9g}" fullinertia="{_fmt(full)}"/>
 {geoms}
     </body>
-    <body name="palm" mocap="true" pos="0 0 0">{"".join(fingers)}
+    <body name="palm" mocap="true" pos="0 0 0">{palm}{"".join(fingers)}
     </body>
   </worldbody>
   <actuator>
