@@ -218,8 +218,8 @@ def _closing_text(c: dict[str, Any]) -> str:
         return (
             f"  closing: the object turned {c['turned_deg']:.3g} deg and moved "
             f"[{shift[0]:.2f}, {shift[1]:.2f}, {shift[2]:.2f}] mm in the hand into the pads' "
-            f"equilibrium ({c['iterations']} step{'s' if c['iterations'] != 1 else ''}); jaw width "
-            f"{1e3 * c['width']:.4g} mm"
+            f"equilibrium ({c['iterations']} step{'' if c['iterations'] == 1 else 's'}); "
+            f"jaw width {1e3 * c['width']:.4g} mm"
         )
     return f"  closing: {c['outcome'].replace('_', ' ')}: {c['reason']}"
 

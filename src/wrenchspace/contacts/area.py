@@ -57,6 +57,10 @@ __all__ = [
 ]
 
 _VARIABLES = ("fx", "fy", "fz", "tx", "ty", "tz")
+#: Smallest torsional coefficient of a soft point made from a patch, metres: the torsion a
+#: micrometre-wide contact resists is nil, and a smaller ``gamma`` scales the contact's
+#: constraint rows by ``1 / gamma`` beyond what the QP solvers handle.
+MIN_GAMMA = 1e-6
 
 
 class AreaModel(Protocol):
@@ -268,7 +272,7 @@ class SoftPointFromPatch:
         # A patch too small to twist (a sliver) still gets a torsion of 1 um: the model's
         # constraint rows scale with 1 / gamma, and QP solvers fail on 1e12.
         model = SoftPoint(
-            mu, max(gamma, 1e-6), max_force, self.edges, self.linearisation, self.planes
+            mu, max(gamma, MIN_GAMMA), max_force, self.edges, self.linearisation, self.planes
         )
         return (Contact(model, patch.R, patch.p),)
 
@@ -307,7 +311,9 @@ class Reach:
             idx = np.sort(np.argsort(patch.areas)[::-1][: self.k])
         w = patch.weights[idx]
         share = w / (w @ (patch.normals[idx] @ patch.closing))  # kept ones carry f_C,max
-        gamma = (2.0 / 3.0) * mu * np.sqrt(patch.areas[idx] / np.pi)
+        # floored as SoftPointFromPatch's: a sliver triangle carrying a vertex's whole
+        # force would give gamma ~ 1e-15 m, on which DAQP, PIQP and Clarabel all fail
+        gamma = np.maximum((2.0 / 3.0) * mu * np.sqrt(patch.areas[idx] / np.pi), MIN_GAMMA)
         n = patch.normals[idx]
         x_axis, y_axis = patch.R[:, 0], patch.R[:, 1]
         hint = np.where((np.abs(n @ x_axis) < 0.9)[:, None], x_axis, y_axis)

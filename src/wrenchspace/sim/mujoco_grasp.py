@@ -9,11 +9,11 @@ by V-HACD (``vhacdx``, installed with the ``sim`` extra; up to 24 parts, once pe
 and its collision shape is their union (``SimSettings.collision``). The gripper is a fixed
 (mocap) palm with two fingers on slide joints, each with a box pad of the gripper's size in
 front of a rigid finger box, and the palm box behind (the gripper's ``named_boxes``, at the
-grasp's opening); a motor on each finger pushes it with the closing force. Pad contacts are soft (MuJoCo's
-``solref``/``solimp``: penetration grows with force, the analogue of the compliant layer)
-with ``condim = 6``: sliding friction ``mu``, torsional friction (a length: the spin
-torque of a uniform disc of the pad's area per newton, ``2/3 mu sqrt(A / pi)``) and a
-small rolling friction.
+grasp's opening); a motor on each finger pushes it with the closing force. Pad contacts
+are soft (MuJoCo's ``solref``/``solimp``: penetration grows with force, the analogue of the
+compliant layer) with ``condim = 6``: sliding friction ``mu``, torsional friction (a
+length: the spin torque of a uniform disc of the pad's area per newton,
+``2/3 mu sqrt(A / pi)``) and a small rolling friction.
 
 A trial (:func:`simulate_grasp`):
 

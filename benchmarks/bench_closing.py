@@ -1,0 +1,94 @@
+"""Cost of closing the jaws on a free object (wrenchspace.closing), per grasp, one core.
+
+Run:  python benchmarks/bench_closing.py  [--grasps N] [--simgrasps DIR]
+
+For antipodal grasps on each bundled object (and, with ``--simgrasps``, the grasps of a
+simgrasps set with its own gripper): the median and mean milliseconds of
+``close_jaws(settle="quasi-static")``, of ``close_jaws(settle="none")`` (the commanded pose:
+first touch and patches only) and their difference, what settling adds; and how the
+closings ended. Prints Markdown (recorded in benchmarks/README.md).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import collections  # noqa: E402
+import platform  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import wrenchspace as ws  # noqa: E402
+from wrenchspace.bundled import bundled, bundled_names  # noqa: E402
+from wrenchspace.closing import close_jaws  # noqa: E402
+from wrenchspace.sampling import antipodal_grasps  # noqa: E402
+
+
+def timed(obj, grasp, gripper, settle) -> tuple[float, str]:
+    best = np.inf
+    for _ in range(2):
+        start = time.perf_counter()
+        c = close_jaws(obj, grasp, gripper, settle=settle)
+        best = min(best, time.perf_counter() - start)
+    return 1e3 * best, c.outcome
+
+
+def row(name, faces, jobs) -> None:
+    settled = [timed(o, g, gr, "quasi-static") for o, g, gr in jobs]
+    fixed = [timed(o, g, gr, "none")[0] for o, g, gr in jobs]
+    ms = np.array([t for t, _ in settled])
+    added = ms - np.array(fixed)
+    outcomes = collections.Counter(out for _, out in settled)
+    held = np.array([out == "held" for _, out in settled])
+    print(
+        f"| {name} | {faces} | {len(jobs)} | {np.median(ms):.1f} / {ms.mean():.1f} | "
+        f"{np.median(fixed):.1f} | {np.median(added):.1f} / {added.mean():.1f} | "
+        f"{np.median(ms[held]) if held.any() else float('nan'):.1f} | "
+        f"{', '.join(f'{k} {v}' for k, v in outcomes.most_common())} |"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grasps", type=int, default=40)
+    parser.add_argument("--simgrasps", type=Path, help="also time a simgrasps set's grasps")
+    args = parser.parse_args()
+    print(
+        f"Python {platform.python_version()}, numpy {np.__version__}, "
+        f"wrenchspace {ws.__version__}, {platform.machine()}, one BLAS thread\n"
+    )
+    print(
+        "| object | faces | grasps | settled ms (median / mean) | commanded ms | "
+        "added by settling | held ms | outcomes |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---|")
+    for name in bundled_names():
+        obj = bundled(name)
+        jobs = [(obj, g, ws.YUMI) for g in antipodal_grasps(obj, ws.YUMI, args.grasps, rng=0)]
+        row(name, len(obj.mesh.faces), jobs)
+    if args.simgrasps is not None:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from simgrasps_to_dataset import convert
+        from wrenchspace.evaluation import _with, read_dataset
+
+        with tempfile.TemporaryDirectory() as tmp:
+            ds = read_dataset(convert(args.simgrasps, Path(tmp)))
+        for name, obj in ds.objects.items():
+            jobs = [
+                (_with(obj, lg.mass, lg.com, lg.mu), lg.grasp, ds.gripper)
+                for lg in ds.grasps
+                if lg.object == name
+            ]
+            row(f"{name} (simgrasps)", len(obj.mesh.faces), jobs)
+
+
+if __name__ == "__main__":
+    main()
