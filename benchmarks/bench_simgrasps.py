@@ -42,9 +42,9 @@ from sklearn.metrics import average_precision_score  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from simgrasps_to_dataset import convert  # noqa: E402
 from wrenchspace.contacts.area import Reach, area_model  # noqa: E402
-from wrenchspace.evaluation import read_dataset  # noqa: E402
+from wrenchspace.evaluation import read_dataset, reliabilities  # noqa: E402
 from wrenchspace.jaws import warm_up  # noqa: E402
-from wrenchspace.robust import NOMINAL, Uncertainty, grasp_seed, reliability  # noqa: E402
+from wrenchspace.robust import NOMINAL, Uncertainty  # noqa: E402
 
 
 def mean_ap(y: np.ndarray, score: np.ndarray, objects: np.ndarray) -> float:
@@ -65,35 +65,23 @@ def classification(y: np.ndarray, pred: np.ndarray) -> tuple[float, float, float
 
 
 def run(ds, models, settle, n, uncertainty, lift_accel, seed=0):
+    """Every grasp's reliability and mean margin per model, and (one sample) how far the
+    object turned while the jaws closed and how the closing ended; seconds in all."""
     q = np.zeros((len(ds.grasps), len(models)))
     margin = np.zeros_like(q)
     turned = np.full(len(ds.grasps), np.nan)
     outcomes = []
     start = time.perf_counter()
-    for i, lg in enumerate(ds.grasps):
-        obj = ds.objects[lg.object]
-        from wrenchspace.evaluation import _with
-
-        obj = _with(obj, lg.mass, lg.com, lg.mu if lg.mu is not None else obj.mu)
-        r = reliability(
-            obj,
-            lg.grasp,
-            ds.gripper,
-            models,
-            uncertainty=uncertainty,
-            n=n,
-            gravity=lg.gravity,
-            lift_accel=lift_accel,
-            force=lg.force,
-            rng=grasp_seed(seed, lg.grasp, lg.object),
-            settle=settle,
-        )
+    runs = reliabilities(
+        ds, models, robust=n, uncertainty=uncertainty, rng=seed, settle=settle,
+        lift_accel=lift_accel,
+    )  # fmt: skip
+    for i, r in enumerate(runs):
         q[i], margin[i] = r.q[:, 0], r.margin[:, 0]
         if n == 1:
             turned[i] = r.turned[0]
             outcomes.append(next(iter(r.failures), "ok"))
-    seconds = time.perf_counter() - start
-    return q, margin, turned, outcomes, seconds
+    return q, margin, turned, outcomes, time.perf_counter() - start
 
 
 def main() -> None:

@@ -74,6 +74,7 @@ __all__ = [
     "predict",
     "predict_suction",
     "read_dataset",
+    "reliabilities",
     "scan_dataset",
     "score_thresholds",
     "write_dataset",
@@ -411,6 +412,47 @@ def score_thresholds(score: str) -> tuple[float, NDArray]:
     return 0.5, AR_THRESHOLDS
 
 
+def reliabilities(
+    dataset: Dataset,
+    models: Sequence[Any],
+    *,
+    robust: int = 10,
+    uncertainty: Any = None,
+    mu: float | None = None,
+    gripper: ParallelJawGripper | None = None,
+    rng=0,
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
+) -> Iterator[Any]:
+    """Each grasp's :class:`~wrenchspace.robust.Reliability` under ``models``, in row order
+    (the arguments as for :func:`predict`)."""
+    from .robust import DEFAULT_UNCERTAINTY, grasp_seed, reliability
+
+    uncertainty = DEFAULT_UNCERTAINTY if uncertainty is None else uncertainty
+    gripper = dataset.gripper if gripper is None else gripper
+    seed = int(np.random.default_rng(rng).integers(2**62))
+    for lg in dataset.grasps:
+        obj = dataset.objects[lg.object]
+        mu_i = lg.mu if lg.mu is not None else (mu if mu is not None else obj.mu)
+        if lg.mass is not None or lg.com is not None or mu_i != obj.mu:
+            obj = _with(obj, lg.mass, lg.com, mu_i)
+        yield reliability(
+            obj,
+            lg.grasp,
+            gripper,
+            list(models),
+            uncertainty=uncertainty,
+            n=robust,
+            gravity=lg.gravity,
+            lift_accel=lift_accel,
+            force=lg.force,
+            rng=grasp_seed(seed, lg.grasp, lg.object),
+            patch_method=patch_method,
+            settle=settle,
+        )
+
+
 def predict(
     dataset: Dataset,
     models: Sequence[Any],
@@ -439,32 +481,21 @@ def predict(
     given, accumulates seconds: ``"patch"`` (the closing and patches, shared by the
     models) and one entry per model name (its contacts and programs).
     """
-    from .robust import DEFAULT_UNCERTAINTY, grasp_seed, reliability
-
     _validate.choice("score", score, SCORES)
-    uncertainty = DEFAULT_UNCERTAINTY if uncertainty is None else uncertainty
-    gripper = dataset.gripper if gripper is None else gripper
-    seed = int(np.random.default_rng(rng).integers(2**62))
     out = np.zeros((len(dataset.grasps), len(models)))
-    for i, lg in enumerate(dataset.grasps):
-        obj = dataset.objects[lg.object]
-        mu_i = lg.mu if lg.mu is not None else (mu if mu is not None else obj.mu)
-        if lg.mass is not None or lg.com is not None or mu_i != obj.mu:
-            obj = _with(obj, lg.mass, lg.com, mu_i)
-        r = reliability(
-            obj,
-            lg.grasp,
-            gripper,
-            list(models),
-            uncertainty=uncertainty,
-            n=robust,
-            gravity=lg.gravity,
-            lift_accel=lift_accel,
-            force=lg.force,
-            rng=grasp_seed(seed, lg.grasp, lg.object),
-            patch_method=patch_method,
-            settle=settle,
-        )
+    runs = reliabilities(
+        dataset,
+        models,
+        robust=robust,
+        uncertainty=uncertainty,
+        mu=mu,
+        gripper=gripper,
+        rng=rng,
+        patch_method=patch_method,
+        settle=settle,
+        lift_accel=lift_accel,
+    )
+    for i, r in enumerate(runs):
         out[i] = r.q[:, 0] if score == "reliability" else r.margin[:, 0]
         if timings is not None:
             timings["patch"] = timings.get("patch", 0.0) + r.timings["patch"]

@@ -51,6 +51,15 @@ def _pyplot() -> Any:
     return plt
 
 
+def _draw_mesh(ax: Any, tri: NDArray, alpha: float) -> None:
+    """Draw ``(m, 3, 3)`` triangles in light grey on a 3D axes."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    ax.add_collection3d(
+        Poly3DCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.1, alpha=alpha)
+    )
+
+
 def _equal_axes(
     ax: Any, lo: NDArray, hi: NDArray, margin: float = 0.0, floor: bool = False
 ) -> None:
@@ -220,16 +229,13 @@ def plot_grasps(
     gripper as wire boxes with its closing axis, best first in warmer colours. With
     ``closings`` (:class:`~wrenchspace.closing.Closing`, one per grasp), the commanded
     gripper is dashed and the hand where it ends up once the object has settled solid."""
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     plt = _pyplot()
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     T = np.eye(4) if transform is None else np.asarray(transform, dtype=float)
     tri = np.asarray(mesh.triangles) @ T[:3, :3].T + T[:3, 3]
-    ax.add_collection3d(
-        Poly3DCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.1, alpha=0.5)
-    )
+    _draw_mesh(ax, tri, 0.5)
     pts = [tri.reshape(-1, 3)]
     cmap = plt.get_cmap("autumn")
     for i, g in enumerate(grasps):
@@ -284,9 +290,7 @@ def plot_closing(mesh: Any, closing: Any, gripper: Any, ax: Any = None) -> Any:
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     tri = np.asarray(mesh.triangles)
-    ax.add_collection3d(
-        Poly3DCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.1, alpha=0.4)
-    )
+    _draw_mesh(ax, tri, 0.4)
     pts = [tri.reshape(-1, 3)]
     g0 = closing.commanded
     for a, b in _gripper_edges(gripper, g0, gripper.opening_for(g0)):
@@ -316,7 +320,6 @@ def plot_suction(
 ) -> Any:
     """Draw the object, a suction target (the cup's ring of radius ``cup.radius`` at
     ``point``, normal to ``approach``) and the approach line, one cup height long."""
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     from .geometry import contact_frame
 
@@ -324,9 +327,7 @@ def plot_suction(
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     tri = np.asarray(mesh.triangles)
-    ax.add_collection3d(
-        Poly3DCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.1, alpha=0.5)
-    )
+    _draw_mesh(ax, tri, 0.5)
     p = np.asarray(point, dtype=float)
     a = np.asarray(approach, dtype=float)
     a = a / np.linalg.norm(a)
