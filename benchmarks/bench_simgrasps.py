@@ -146,8 +146,8 @@ def main() -> None:
         )
         for k, name in enumerate(names):
             pred = q[:, k] >= 0.5
-            fp = collections.Counter(modes[pred & ~y_nom])
-            fn = collections.Counter(np.array(outcomes)[~pred & y_nom])
+            fp = collections.Counter(str(m) for m in modes[pred & ~y_nom])
+            fn = collections.Counter(str(o) for o in np.array(outcomes)[~pred & y_nom])
             print(
                 f"- {name}: false positives by simulated failure {dict(fp)}; "
                 f"false negatives by predicted closing {dict(fn)}"

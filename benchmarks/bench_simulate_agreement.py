@@ -21,6 +21,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import collections  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -72,9 +73,18 @@ def main() -> None:
     print("|---|---|---:|---:|---:|---:|---:|")
     acc, prec, rec = classification(y, np.ones_like(y))
     print(f"| - | always holds | - | {acc:.3f} | {prec:.3f} | {rec:.3f} | - |")
+    notes = []
     for settle in ("quasi-static", "none"):
         for label, n, unc in (("nominal", 1, NOMINAL), (f"robust {args.robust}", args.robust, u)):
-            q, margin, _, _, secs = run(ds, models, settle, n, unc, 0.0)
+            q, margin, _, outcomes, secs = run(ds, models, settle, n, unc, 0.0)
+            if n == 1:
+                k6 = names.index("6dfc") if "6dfc" in names else 0
+                fn = collections.Counter(
+                    str(o)
+                    for o, p, t in zip(outcomes, q[:, k6] >= 0.5, y, strict=True)
+                    if t and not p
+                )
+                notes.append(f"- {settle}: {names[k6]}'s false negatives by closing {dict(fn)}")
             for k, name in enumerate(names):
                 acc, prec, rec = classification(y, q[:, k] >= 0.5)
                 m_ap = mean_ap(y, q[:, k] + 1e-9 * margin[:, k], obj_names)
@@ -82,6 +92,8 @@ def main() -> None:
                     f"| {settle}, {label} | {name} | {m_ap:.3f} | {acc:.3f} | {prec:.3f} "
                     f"| {rec:.3f} | {secs / len(y):.3f} |"
                 )
+    print()
+    print("\n".join(notes))
 
 
 if __name__ == "__main__":

@@ -278,6 +278,12 @@ def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
     return np.concatenate(out_t), np.concatenate(out_a), np.concatenate(out_s)
 
 
+#: Surface that reaches at most this far (m) into an open jaw touches its pad rather than
+#: overlapping the jaw: the open gripper may graze the object (as a sampler's collision
+#: test, by volume, lets it), and the pad then starts pressed by that much.
+OPEN_TOUCH = 1e-6
+
+
 class JawCollisionError(NoContactError):
     """The open gripper's jaw (its pad or the finger behind it) already overlaps the object
     along the closing line: the jaw would land on the object instead of closing on it."""
@@ -349,7 +355,7 @@ def first_touch(local: NDArray, opening: float, body: float) -> tuple[float, flo
         raise NoContactError("no object surface under the pads")
     s = local[:, :, 0]
     lo, hi = s.min(axis=1), s.max(axis=1)
-    eps = 1e-9 * max(opening, 1.0)
+    eps = OPEN_TOUCH
     in0 = (lo < -half - eps) & (hi > -half - body)
     in1 = (hi > half + eps) & (lo < half + body)
     if np.any(in0) or np.any(in1):
