@@ -121,6 +121,8 @@ REST_ENERGY = 1e-6
 #: Largest rotation (rad) and translation (in pad half-diagonals) of one settling step.
 MAX_STEP_ROTATION = 0.15
 MAX_STEP_TRANSLATION = 0.25
+#: Pressed normals within 1 deg of their mean make a flat patch (:func:`_flat_step`).
+FLAT_PATCH = float(np.cos(np.radians(1.0)))
 #: Friction cells per pad side in :func:`friction_holds`.
 FRICTION_CELLS = 5
 
@@ -278,6 +280,12 @@ def _holds(points, normals, forces, group, uv, mu, extra, length, scale, quick=T
     w = S * total
     if np.linalg.norm(w) <= 1e-9 * max(scale, 1e-12):
         return True
+    if quick:  # the exact set's support along -w, before any cells: not held if below
+        d = -S * w  # the direction -w of the scaled space, in raw wrench coordinates
+        u = d[:3] + cross(np.broadcast_to(d[3:], points.shape), points)
+        u -= np.einsum("mi,mi->m", u, n)[:, None] * n  # P_t (d_f + d_tau x p_t)
+        if w @ w > 1.0001 * mu * float(f @ np.sqrt(np.einsum("mi,mi->m", u, u))):
+            return False
     M, cap = _cell_maps(points, n, f, group, uv, mu)
     M = S[:, None] * M  # (6, 2 C)
     # Two cheap answers first. Not held if some direction d has -d.w above the set's
@@ -423,10 +431,10 @@ class _Surface:
         touches: tuple[float, float] | None = None,
     ):
         w, h = 0.5 * gripper.pad_width + margin, 0.5 * gripper.pad_height + margin
-        L = obj.max_edge
         local_v = (obj.vertices - grasp.center) @ grasp.rotation
-        near = (np.abs(local_v[:, 1]) <= w + L) & (np.abs(local_v[:, 2]) <= h + L)
-        faces = np.flatnonzero(near[obj.faces].all(axis=1))
+        yv, zv = local_v[:, 1], local_v[:, 2]
+        out = np.stack([yv < -w, yv > w, zv < -h, zv > h], axis=1)  # beside the pads
+        faces = np.flatnonzero(~out[obj.faces].all(axis=1).any(axis=1))
         if touches is not None:
             s = local_v[obj.faces[faces], 0]
             lo, hi = s.min(axis=1), s.max(axis=1)
@@ -753,6 +761,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
 
     energies = [state.energy]
     probing = True
+    secant = None  # (unit direction, curvature) measured along the last accepted step
     for it in range(budget):
         if _residual(state.wrench, force, length) <= RESIDUAL:
             return state, "balanced", it, surface
@@ -761,7 +770,8 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
         g = S * state.wrench
         trial = None
         if probing:  # first try turning the pressed faces flat against their pads
-            step = _flat_step(state.pressed) / S
+            flat = _flat_step(state.pressed)
+            step = np.zeros(6) if flat is None else flat / S
             probing = float(np.linalg.norm(step[3:])) > 1e-6 * length
             if probing:
                 trial = at(state, step)
@@ -769,6 +779,9 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
                 trial = trial if probing else None
         if trial is None:
             B = S[:, None] * state.K * S[None, :]
+            if secant is not None:  # the curvature the last step met, where K missed it
+                u, curv = secant
+                B = B + (curv - float(u @ B @ u)) * np.outer(u, u)
             step = _trust_step(B, g, radius)
             predicted = float(g @ step - 0.5 * step @ B @ step)
             trial = at(state, step)
@@ -790,6 +803,16 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
             back = at(state, t * step)
             if back is not None and back.energy < trial.energy:
                 trial, step = back, t * step
+        # the curvature of the energy along this step, from the change of its gradient
+        # (-w): where the pressed area grows as the object turns, well below K's
+        y = g - S * trial.wrench
+        length_s = float(np.linalg.norm(step))
+        if length_s > 0.0 and d1 >= 0.0:
+            u = step / length_s
+            model = float(u @ (S[:, None] * state.K * S[None, :]) @ u)
+            secant = (u, float(np.clip(y @ u / length_s, 0.01 * model, model)))
+        else:
+            secant = None
         previous, state = state, trial
         energies.append(state.energy)
         now_com = (obj.com - state.grasp.center) @ state.grasp.rotation
@@ -807,15 +830,19 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
     return state, "stalled", budget, surface
 
 
-def _flat_step(p: Pressed) -> NDArray:
+def _flat_step(p: Pressed) -> NDArray | None:
     """The object's rotation (a hand-frame twist about its origin) that turns the pads'
-    mean pressed normals onto their closing directions, both jaws' rotations averaged:
-    one step onto the equilibrium of a pair of flat faces, whatever the tilt."""
+    pressed faces onto their closing directions, both jaws' rotations averaged: one step
+    onto the equilibrium of a pair of flat faces, whatever the tilt. ``None`` unless each
+    pad presses one plane (normals within 1 deg): on a curved patch the pressed normals
+    move as the object turns, and Newton's steps do better."""
     omega = np.zeros(3)
     for j, target in ((0, np.array([1.0, 0.0, 0.0])), (1, np.array([-1.0, 0.0, 0.0]))):
         sel = p.jaw == j
         nbar = p.forces[sel] @ p.normals[sel]
         nbar = nbar / np.linalg.norm(nbar)
+        if float(np.min(p.normals[sel] @ nbar)) < FLAT_PATCH:
+            return None
         axis = np.cross(nbar, target)
         sin = float(np.linalg.norm(axis))
         if sin > 1e-12:

@@ -307,22 +307,21 @@ def footprint_surface(
         ``(local, source)``: ``(m, 3, 3)`` clipped triangles in the grasp frame and the
         index of the mesh face each came from.
     """
-    L = obj.max_edge
     R, c = grasp.rotation, grasp.center
     if faces is None:
         local_v = (obj.vertices - c) @ R
-        # A face that meets the rectangle has every corner within one edge length of it.
-        near = (
-            (local_v[:, 1] >= y[0] - L)
-            & (local_v[:, 1] <= y[1] + L)
-            & (local_v[:, 2] >= z[0] - L)
-            & (local_v[:, 2] <= z[1] + L)
-        )
-        idx = np.flatnonzero(near[obj.faces].all(axis=1))
+        # Cheap first: faces whose corners all lie to one side of the rectangle miss it.
+        yv, zv = local_v[:, 1], local_v[:, 2]
+        out = np.stack([yv < y[0], yv > y[1], zv < z[0], zv > z[1]], axis=1)
+        idx = np.flatnonzero(~out[obj.faces].all(axis=1).any(axis=1))
         tris = local_v[obj.faces[idx]]
     else:
         idx = np.asarray(faces, dtype=np.int64)
         tris = (obj.triangles[idx] - c) @ R
+        ty, tz = tris[:, :, 1], tris[:, :, 2]
+        hit = (ty.max(axis=1) >= y[0]) & (ty.min(axis=1) <= y[1])
+        hit &= (tz.max(axis=1) >= z[0]) & (tz.min(axis=1) <= z[1])
+        idx, tris = idx[hit], tris[hit]
     for axis, bound, sign in ((1, y[1], 1.0), (1, y[0], -1.0), (2, z[1], 1.0), (2, z[0], -1.0)):
         if not len(tris):
             break
