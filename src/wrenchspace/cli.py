@@ -1920,7 +1920,11 @@ def _add_plan_parsers(sub: Any) -> None:
     )
     rp.add_argument("results", metavar="RESULTS", help="results folder of 'wrenchspace label'")
     rp.add_argument("--out", default="report.html", metavar="FILE", help="the page (report.html)")
-    rp.add_argument("--threshold", type=float, default=0.5, help="decision threshold (0.5)")
+    rp.add_argument(
+        "--threshold",
+        type=float,
+        help="decision threshold (default: 0.5 for reliabilities, 1 for load margins)",
+    )
     rp.add_argument("--worst", type=int, default=3, help="worst cases shown per kind (3)")
     rp.add_argument("--json", action="store_true", help="print one JSON object")
     rp.set_defaults(func=_cmd_report)

@@ -43,11 +43,12 @@ def _table(header: list[str], rows: list[list[Any]], cls: str = "") -> str:
 
 
 def write_report(
-    results: str | Path, out: str | Path, threshold: float = 0.5, worst: int = 3
+    results: str | Path, out: str | Path, threshold: float | None = None, worst: int = 3
 ) -> Path:
-    """Write the report of the run stored in ``results`` to ``out`` (an ``.html`` file)."""
+    """Write the report of the run stored in ``results`` to ``out`` (an ``.html`` file);
+    ``threshold`` defaults to the stored score's (0.5 for reliabilities, 1 for margins)."""
     from .engine import read_run
-    from .evaluation import evaluate, read_dataset
+    from .evaluation import evaluate, read_dataset, score_thresholds
     from .plotting import _pyplot, evaluation_figure, plot_grasps, plot_suction
 
     run = read_run(results)
@@ -73,9 +74,14 @@ def write_report(
     else:
         settings = (
             f"parallel jaws, {params['robust']} Monte Carlo samples per grasp, "
-            f"sigma_r {params['sigma_r']} m, {params['patch']} patches"
+            f"sigma_r {params['sigma_r']} m, {params['patch']} patches, settling "
+            f"{params.get('settle', 'none')}, lift acceleration {params.get('lift_accel', 0.0)} "
+            f"m/s^2, score {params.get('score', 'reliability')}"
         )
-    metrics = evaluate(labels, scores, objects, names, threshold)
+    score = params.get("score", "reliability")
+    default, ar_thresholds = score_thresholds(score)
+    threshold = default if threshold is None else threshold
+    metrics = evaluate(labels, scores, objects, names, threshold, ar_thresholds=ar_thresholds)
     plt = _pyplot()
     tmp = Path(out).with_suffix(".curves.png")
     evaluation_figure(labels, scores, names, metrics, tmp)
@@ -176,7 +182,7 @@ img {{ max-width: 100%; height: auto; }}
 {len(ds.objects)} objects, {int(y.sum())} successes. Models {", ".join(names)}; {settings};
 seed {params["seed"]}; wrenchspace {html.escape(version)}.</p>
 <h2>Metrics</h2>{main}
-<p>{shared} Precision and recall at reliability {threshold}; mAP and mAR are the means of the
+<p>{shared} Precision and recall at {score} {threshold}; mAP and mAR are the means of the
 per-object average precision and recall (the 6DFC paper's Table I).</p>
 <img id="curves" alt="precision-recall and success curves" src="{curves}">
 <h2>Per object</h2>{per_obj}
