@@ -309,3 +309,22 @@ def test_the_bracket_and_mug_examples():
     g = ws.ParallelJawGrasp([-0.0205, 0, 0.045], [1, 0, 0], [0, 0, -1])
     c = close_jaws(mug, g, ws.YUMI)
     assert c.ok and c.width < 0.006
+
+
+def test_the_trust_region_step_is_the_best_step_within_the_radius():
+    # Brute force: no random point of the ball does better on the quadratic model, for PSD
+    # models with and without flat directions (and gradients along them).
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        A = rng.standard_normal((6, 6))
+        B = A @ A.T * rng.random()
+        if rng.random() < 0.5:
+            B[:, 0] = B[0, :] = 0.0
+        g = rng.standard_normal(6)
+        radius = abs(rng.standard_normal()) + 0.01
+        x = closing._trust_step(B, g, radius)
+        assert np.linalg.norm(x) <= radius * (1 + 1e-8)
+        best = g @ x - 0.5 * x @ B @ x
+        y = rng.standard_normal((50, 6))
+        y *= (radius * rng.random(50) / np.linalg.norm(y, axis=1))[:, None]
+        assert np.all(y @ g - 0.5 * np.einsum("ki,ij,kj->k", y, B, y) <= best + 1e-9)

@@ -450,7 +450,7 @@ class _Surface:
         """Whether points within ``radius`` of the hand origin have moved less than the
         margin since the faces were chosen."""
         R = self.grasp.rotation.T @ grasp.rotation
-        turn = float(np.linalg.norm(so3_log(R)))
+        turn = float(np.arccos(np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)))
         move = float(np.linalg.norm(grasp.center - self.grasp.center))
         return radius * turn + move < 0.5 * self.margin
 
@@ -703,26 +703,35 @@ def _failed(status, stuck, state, commanded, F, com, steps) -> Closing | None:
 def _trust_step(B: NDArray, g: NDArray, radius: float) -> NDArray:
     """The step ``x`` that maximises ``g . x - x^T B x / 2`` over ``||x|| <= radius``
     (``B`` symmetric PSD): the Newton step if it is short enough, else the boundary point
-    ``x = (B + sigma I)^-1 g`` with ``sigma > 0`` found by bisection on its length."""
+    ``x = (B + sigma I)^-1 g``, ``sigma > 0`` from Newton's method on the secular equation
+    ``1 / ||x(sigma)|| = 1 / radius`` (Moré and Sorensen 1983), which is concave in
+    ``sigma`` and so converges from below."""
     vals, vecs = np.linalg.eigh(0.5 * (B + B.T))
     vals = np.maximum(vals, 0.0)
     gp = vecs.T @ g
     top = max(float(vals[-1]), 1e-300)
-    live = (vals > 1e-9 * top) | (np.abs(gp) > 1e-12 * max(np.abs(gp).max(), 1e-300))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        newton = np.where(vals > 1e-9 * top, gp / vals, np.where(live, np.inf, 0.0))
-    if np.all(np.isfinite(newton)) and np.linalg.norm(newton) <= radius:
-        return vecs @ newton
-    lo, hi = 0.0, max(top, np.linalg.norm(gp) / radius)
-    while np.linalg.norm(gp / (vals + hi)) > radius:
-        hi *= 2.0
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if np.linalg.norm(gp / (vals + mid)) > radius:
-            lo = mid
-        else:
-            hi = mid
-    return vecs @ (gp / (vals + hi))
+    curved = vals > 1e-9 * top
+    flat_g = float(np.max(np.abs(gp[~curved]))) if np.any(~curved) else 0.0
+    if flat_g <= 1e-12 * max(float(np.max(np.abs(gp))), 1e-300):
+        newton = np.where(curved, gp / np.where(curved, vals, 1.0), 0.0)
+        if float(np.sqrt(newton @ newton)) <= radius:
+            return vecs @ newton
+    live = gp != 0.0
+    g2, lam = gp[live] * gp[live], vals[live]
+    # ||x(sigma)|| >= radius at this start, and falls as sigma grows
+    sigma = max(float(np.sqrt(g2.sum())) / radius - top, 1e-12 * top)
+    for _ in range(50):
+        d = lam + sigma
+        q = g2 / (d * d)
+        norm = float(np.sqrt(q.sum()))
+        if abs(norm - radius) <= 1e-10 * radius:
+            break
+        dnorm = -float((q / d).sum()) / norm  # d||x|| / d sigma
+        # Newton on phi(sigma) = 1 / ||x|| - 1 / radius
+        sigma = max(sigma - (1.0 / norm - 1.0 / radius) * norm * norm / dnorm * -1.0, 1e-300)
+    x = np.zeros_like(gp)
+    x[live] = gp[live] / (lam + sigma)
+    return vecs @ x
 
 
 def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, length, budget):
