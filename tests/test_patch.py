@@ -205,3 +205,32 @@ def test_csg_and_clipping_give_the_same_patches(shape, rng):
             continue
         b = contact_patches(o, g, YUMI, method="clip")
         np.testing.assert_allclose(_summary(b), _summary(a), rtol=1e-7, atol=1e-10)
+
+
+def test_pressing_several_grasps_at_once_equals_one_by_one():
+    # press_many (one vectorised pass over all grasps' surfaces, one depth search over all
+    # pads) against press per grasp, on a ball and three grasps of different widths.
+    from wrenchspace.patch import pad_surface, press, press_many
+
+    ball = obj(trimesh.creation.icosphere(3, radius=0.012))
+    grasps = [ParallelJawGrasp([0, 0, dz], [1, 0, 0], [0, 0, 1]) for dz in (0.0, 0.004, 0.007)]
+    parts, forces = [], np.array([20.0, 10.0, 5.0])
+    for g in grasps:
+        local, src, s0, s1 = pad_surface(ball, g, YUMI)
+        parts.append((local, src, -ball.face_normals[src] @ g.rotation, s0, s1))
+    req = np.concatenate([np.full(len(p[0]), k) for k, p in enumerate(parts)])
+    many = press_many(
+        np.concatenate([p[0] for p in parts]),
+        np.concatenate([p[1] for p in parts]),
+        np.concatenate([p[2] for p in parts]),
+        req,
+        np.array([p[3] for p in parts]),
+        np.array([p[4] for p in parts]),
+        YUMI,
+        forces,
+    )
+    for (local, src, normals, s0, s1), f, m in zip(parts, forces, many, strict=True):
+        one = press(local, src, normals, s0, s1, YUMI, f)
+        np.testing.assert_allclose(m.depth, one.depth, rtol=1e-12)
+        np.testing.assert_allclose(m.wrench, one.wrench, atol=1e-12)
+        assert m.force == f and len(m.forces) == len(one.forces)

@@ -636,7 +636,7 @@ def close_jaws(
     max_iterations = _validate.integer("max_iterations", max_iterations, minimum=0)
     com = obj.com
     length = float(np.hypot(gripper.pad_width, gripper.pad_height)) / 2
-    margin = 0.5 * max(gripper.pad_width, gripper.pad_height)
+    margin = 0.25 * max(gripper.pad_width, gripper.pad_height)
     try:
         state = _state(obj, grasp, gripper, F, None)
         surface = _Surface(obj, grasp, gripper, margin, (state.s0, state.s1))

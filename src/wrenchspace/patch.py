@@ -186,33 +186,35 @@ def pressed_area_integral(a: NDArray, presorted: bool = False) -> tuple[NDArray,
 def _depths_for_force(
     pad_area: NDArray,
     base: NDArray,
-    jaw: NDArray,
-    force: float,
+    seg: NDArray,
+    force: NDArray,
     max_depth: float,
     guess: NDArray | None = None,
 ) -> tuple[NDArray, NDArray]:
-    """Each jaw's depth ``d_j`` at which ``sum_{t in j} pad_area_t *
-    pressed_area_integral(base_t + d_j) = force``, and whether it is saturated (even
-    ``max_depth`` gives less; ``d_j = max_depth``). Both jaws at once.
+    """Each pad's depth ``d_j`` at which ``sum_{t in j} pad_area_t *
+    pressed_area_integral(base_t + d_j) = force_j``, and whether it is saturated (even
+    ``max_depth`` gives less; ``d_j = max_depth``); all pads (``seg``: each triangle's pad,
+    ``0 .. len(force) - 1``) at once.
 
     The pad force is convex and increasing in ``d`` (an integral of positive parts of
     functions linear in ``d``), so Newton's method started above the root (at
     ``max_depth``) descends monotonically onto it; one started below (at ``guess``, a
     nearby pose's depth) lands above it in one step. Bisection guards the steps where the
     derivative vanishes."""
+    n = len(force)
     s = np.sort(base, axis=1)
-    lo, hi = np.zeros(2), np.full(2, max_depth)
-    d = np.full(2, max_depth)
+    lo, hi = np.zeros(n), np.full(n, max_depth)
+    d = np.full(n, max_depth)
     if guess is not None:
         g = np.asarray(guess, dtype=float)
         d = np.where((g > 0.0) & (g < max_depth), g, max_depth)
-    checked = np.zeros(2, dtype=bool)
-    saturated = np.zeros(2, dtype=bool)
-    done = np.zeros(2, dtype=bool)
+    checked = np.zeros(n, dtype=bool)
+    saturated = np.zeros(n, dtype=bool)
+    done = np.zeros(n, dtype=bool)
     for _ in range(60):
-        value, frac = pressed_area_integral(s + d[jaw][:, None], presorted=True)
-        excess = np.bincount(jaw, weights=pad_area * value, minlength=2) - force
-        slope = np.bincount(jaw, weights=pad_area * frac, minlength=2)
+        value, frac = pressed_area_integral(s + d[seg][:, None], presorted=True)
+        excess = np.bincount(seg, weights=pad_area * value, minlength=n) - force
+        slope = np.bincount(seg, weights=pad_area * frac, minlength=n)
         at_max = d == max_depth
         full = at_max & (excess <= 0.0) & ~done
         saturated |= full & (excess < -1e-9 * force)
@@ -289,6 +291,23 @@ class JawCollisionError(NoContactError):
     along the closing line: the jaw would land on the object instead of closing on it."""
 
 
+def _clip_rect(
+    tris: NDArray, tags: NDArray, y: tuple[float, float], z: tuple[float, float]
+) -> tuple[NDArray, NDArray]:
+    """Triangles (grasp frame) clipped to ``y[0] <= y <= y[1]``, ``z[0] <= z <= z[1]``,
+    each with the tag of the triangle it came from."""
+    ty, tz = tris[:, :, 1], tris[:, :, 2]
+    hit = (ty.max(axis=1) >= y[0]) & (ty.min(axis=1) <= y[1])
+    hit &= (tz.max(axis=1) >= z[0]) & (tz.min(axis=1) <= z[1])
+    tris, tags = tris[hit], tags[hit]
+    for axis, bound, sign in ((1, y[1], 1.0), (1, y[0], -1.0), (2, z[1], 1.0), (2, z[0], -1.0)):
+        if not len(tris):
+            break
+        tris, _, src = clip_below(tris, sign * (bound - tris[:, :, axis]))
+        tags = tags[src]
+    return tris, tags
+
+
 def footprint_surface(
     obj: GraspableObject,
     grasp: ParallelJawGrasp,
@@ -318,16 +337,39 @@ def footprint_surface(
     else:
         idx = np.asarray(faces, dtype=np.int64)
         tris = (obj.triangles[idx] - c) @ R
-        ty, tz = tris[:, :, 1], tris[:, :, 2]
-        hit = (ty.max(axis=1) >= y[0]) & (ty.min(axis=1) <= y[1])
-        hit &= (tz.max(axis=1) >= z[0]) & (tz.min(axis=1) <= z[1])
-        idx, tris = idx[hit], tris[hit]
-    for axis, bound, sign in ((1, y[1], 1.0), (1, y[0], -1.0), (2, z[1], 1.0), (2, z[0], -1.0)):
-        if not len(tris):
-            break
-        tris, _, src = clip_below(tris, sign * (bound - tris[:, :, axis]))
-        idx = idx[src]
-    return tris, idx
+    return _clip_rect(tris, idx, y, z)
+
+
+#: :func:`first_touches`' answers per grasp.
+TOUCHED, IN_JAW_0, IN_JAW_1, NOT_UNDER, NOT_BETWEEN = range(5)
+
+
+def first_touches(
+    local: NDArray, req: NDArray, openings: NDArray, body: float
+) -> tuple[NDArray, NDArray, NDArray]:
+    """:func:`first_touch` for several grasps at once: ``local`` holds every grasp's
+    surface over the footprint, ``req`` each triangle's grasp, ``openings`` each grasp's
+    opening. Returns ``(s0, s1, status)`` per grasp, ``status`` one of :data:`TOUCHED`,
+    :data:`IN_JAW_0`, :data:`IN_JAW_1` (the open jaw overlaps the object),
+    :data:`NOT_UNDER` (no surface under the pads) or :data:`NOT_BETWEEN`."""
+    n = len(openings)
+    half = 0.5 * np.asarray(openings, dtype=float)
+    s = local[:, :, 0]
+    lo, hi = s.min(axis=1), s.max(axis=1)
+    h = half[req]
+    eps = OPEN_TOUCH
+    in0 = (lo < -h - eps) & (hi > -h - body)
+    in1 = (hi > h + eps) & (lo < h + body)
+    between = (lo >= -h - eps) & (hi <= h + eps)
+    s0, s1 = np.full(n, np.inf), np.full(n, -np.inf)
+    np.minimum.at(s0, req[between], lo[between])
+    np.maximum.at(s1, req[between], hi[between])
+    status = np.full(n, TOUCHED)
+    status[np.isinf(s0)] = NOT_BETWEEN
+    status[np.bincount(req, minlength=n) == 0] = NOT_UNDER
+    status[np.bincount(req, weights=in1, minlength=n) > 0] = IN_JAW_1
+    status[np.bincount(req, weights=in0, minlength=n) > 0] = IN_JAW_0
+    return s0, s1, status
 
 
 def first_touch(local: NDArray, opening: float, body: float) -> tuple[float, float]:
@@ -349,23 +391,28 @@ def first_touch(local: NDArray, opening: float, body: float) -> tuple[float, flo
         JawCollisionError: the surface enters a jaw's body.
         NoContactError: there is no surface between the open jaws.
     """
-    half = 0.5 * opening
-    if not len(local):
-        raise NoContactError("no object surface under the pads")
-    s = local[:, :, 0]
-    lo, hi = s.min(axis=1), s.max(axis=1)
-    eps = OPEN_TOUCH
-    in0 = (lo < -half - eps) & (hi > -half - body)
-    in1 = (hi > half + eps) & (lo < half + body)
-    if np.any(in0) or np.any(in1):
-        raise JawCollisionError(
+    s0, s1, status = first_touches(local, np.zeros(len(local), dtype=np.int64), [opening], body)
+    _raise_touch(int(status[0]), opening)
+    return float(s0[0]), float(s1[0])
+
+
+def _touch_error(status: int, opening: float) -> NoContactError | None:
+    if status in (IN_JAW_0, IN_JAW_1):
+        return JawCollisionError(
             f"the object does not fit between the open jaws (opening {opening:g} m): it "
-            f"reaches into jaw {0 if np.any(in0) else 1}, which would land on it"
+            f"reaches into jaw {0 if status == IN_JAW_0 else 1}, which would land on it"
         )
-    between = (lo >= -half - eps) & (hi <= half + eps)
-    if not np.any(between):
-        raise NoContactError("no object surface between the open jaws")
-    return float(lo[between].min()), float(hi[between].max())
+    if status == NOT_UNDER:
+        return NoContactError("no object surface under the pads")
+    if status == NOT_BETWEEN:
+        return NoContactError("no object surface between the open jaws")
+    return None
+
+
+def _raise_touch(status: int, opening: float) -> None:
+    error = _touch_error(status, opening)
+    if error is not None:
+        raise error
 
 
 def _miss(grasp: ParallelJawGrasp, gripper: ParallelJawGripper, why: str) -> NoContactError:
@@ -403,10 +450,18 @@ def pad_surface(
         ) from None
     except NoContactError as exc:
         raise _miss(grasp, gripper, str(exc)) from None
-    s = local[:, :, 0]
-    keep = (s.min(axis=1) <= s0 + gripper.max_depth) | (s.max(axis=1) >= s1 - gripper.max_depth)
-    keep &= (s.min(axis=1) >= s0 - 1e-12) & (s.max(axis=1) <= s1 + 1e-12)
+    keep = _in_reach(local, np.array([s0]), np.array([s1]), np.zeros(len(local), int), gripper)
     return local[keep], src[keep], s0, s1
+
+
+def _in_reach(local: NDArray, s0: NDArray, s1: NDArray, req: NDArray, gripper) -> NDArray:
+    """Which triangles lie between their grasp's first touches and within the pads'
+    largest depth of one of them."""
+    s = local[:, :, 0]
+    lo, hi = s.min(axis=1), s.max(axis=1)
+    a, b = s0[req], s1[req]
+    keep = (lo <= a + gripper.max_depth) | (hi >= b - gripper.max_depth)
+    return keep & (lo >= a - 1e-12) & (hi <= b + 1e-12)
 
 
 def _csg_surface(
@@ -618,54 +673,103 @@ def press(
     Raises:
         NoContactError: a pad touches no surface facing it, or carries no force.
     """
+    out = press_many(
+        local,
+        source,
+        normals,
+        np.zeros(len(local), dtype=np.int64),
+        np.array([s0]),
+        np.array([s1]),
+        gripper,
+        np.array([float(force)]),
+        None if depths is None else np.asarray(depths, dtype=float)[None, :],
+    )[0]
+    if isinstance(out, NoContactError):
+        raise out
+    return out
+
+
+def press_many(
+    local: NDArray,
+    source: NDArray,
+    normals: NDArray,
+    req: NDArray,
+    s0: NDArray,
+    s1: NDArray,
+    gripper: ParallelJawGripper,
+    forces: NDArray,
+    depths: NDArray | None = None,
+) -> list[Pressed | NoContactError]:
+    """:func:`press` for several grasps at once, one vectorised pass: ``req`` gives each
+    triangle's grasp, ``s0, s1, forces`` (and ``depths``, ``(n, 2)`` guesses) are per grasp.
+    Returns a :class:`Pressed` per grasp, or the :class:`NoContactError` that grasp met."""
+    n = len(forces)
     s = local[:, :, 0]
     c = normals[:, 0]
     dmax = gripper.max_depth
-    base0, base1 = s0 - s, s - s1  # penetration at depth 0 (negative: not yet touched)
+    base0, base1 = s0[req][:, None] - s, s - s1[req][:, None]  # penetration at depth 0
     i0 = np.flatnonzero((c > _FACING) & (base0.max(axis=1) + dmax > 0.0))
     i1 = np.flatnonzero((-c > _FACING) & (base1.max(axis=1) + dmax > 0.0))
-    for j, idx in ((0, i0), (1, i1)):
-        if not len(idx):
-            raise NoContactError(f"jaw {j}: the pad touches no surface facing it")
     idx = np.concatenate([i0, i1])
     jaw = np.repeat(np.array([0, 1]), [len(i0), len(i1)])
+    seg = 2 * req[idx] + jaw  # one segment per grasp and jaw
+    errors: list[NoContactError | None] = [None] * n
+    facing = np.bincount(seg, minlength=2 * n).reshape(n, 2)
+    for k in np.flatnonzero((facing == 0).any(axis=1)):
+        j = int(np.argmin(facing[k]))
+        errors[k] = NoContactError(f"jaw {j}: the pad touches no surface facing it")
     tris = local[idx]
     base = np.concatenate([base0[i0], base1[i1]])
     cos = np.concatenate([c[i0], -c[i1]])
-    k = gripper.stiffness
-    pad_area = k * cos * _areas(tris)
-    depth, saturated = _depths_for_force(pad_area, base, jaw, force, dmax, depths)
-    ctris, delta, src = clip_below(tris, base + depth[jaw][:, None])
+    k_pad = gripper.stiffness
+    pad_area = k_pad * cos * _areas(tris)
+    seg_force = np.repeat(np.asarray(forces, dtype=float), 2)
+    guess = None if depths is None else np.asarray(depths, dtype=float).reshape(-1)
+    depth, saturated = _depths_for_force(pad_area, base, seg, seg_force, dmax, guess)
+    ctris, delta, src = clip_below(tris, base + depth[seg][:, None])
     areas = _areas(ctris)
     dsum = delta.sum(axis=1)
-    forces = k * areas * dsum / 3.0
-    ok = (forces > 0.0) & (areas > 0.0)
-    ctris, delta, src, areas, dsum, forces = (
-        x[ok] for x in (ctris, delta, src, areas, dsum, forces)
-    )
-    jaw, cos = jaw[src], cos[src]
-    elastic = np.bincount(jaw, weights=forces * cos, minlength=2)  # along each closing dir
-    if not np.all(elastic > 0.0):
-        j = int(np.argmin(elastic))
-        raise NoContactError(f"jaw {j}: the pad carries no force on the object")
-    forces = forces * (force / elastic)[jaw]
+    fn = k_pad * areas * dsum / 3.0
+    ok = (fn > 0.0) & (areas > 0.0)
+    ctris, delta, src, areas, dsum, fn = (x[ok] for x in (ctris, delta, src, areas, dsum, fn))
+    seg, jaw, cos = seg[src], jaw[src], cos[src]
+    elastic = np.bincount(seg, weights=fn * cos, minlength=2 * n)  # along each closing dir
+    for k in np.flatnonzero((elastic.reshape(n, 2) <= 0.0).any(axis=1)):
+        if errors[k] is None:
+            j = int(np.argmin(elastic.reshape(n, 2)[k]))
+            errors[k] = NoContactError(f"jaw {j}: the pad carries no force on the object")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fn = fn * (seg_force / elastic)[seg]
     points = (np.einsum("mi,mij->mj", delta, ctris) + dsum[:, None] * ctris.sum(axis=1)) / (
         4.0 * dsum[:, None]
     )
-    return Pressed(
-        jaw=jaw,
-        triangles=ctris,
-        depths=delta,
-        areas=areas,
-        forces=forces,
-        points=points,
-        normals=normals[idx][src],
-        cos=cos,
-        source=source[idx][src],
-        force=float(force),
-        depth=depth,
-        elastic=elastic,
-        saturated=saturated,
-        s0=float(s0),
-        s1=float(s1),
-    )
+    which = seg // 2
+    order = np.argsort(which, kind="stable")
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(which, minlength=n))])
+    kept = idx[src]
+    out: list[Pressed | NoContactError] = []
+    for k in range(n):
+        if errors[k] is not None:
+            out.append(errors[k])
+            continue
+        sel = order[bounds[k] : bounds[k + 1]]
+        out.append(
+            Pressed(
+                jaw=jaw[sel],
+                triangles=ctris[sel],
+                depths=delta[sel],
+                areas=areas[sel],
+                forces=fn[sel],
+                points=points[sel],
+                normals=normals[kept[sel]],
+                cos=cos[sel],
+                source=source[kept[sel]],
+                force=float(forces[k]),
+                depth=depth[2 * k : 2 * k + 2],
+                elastic=elastic[2 * k : 2 * k + 2],
+                saturated=saturated[2 * k : 2 * k + 2],
+                s0=float(s0[k]),
+                s1=float(s1[k]),
+            )
+        )
+    return out
