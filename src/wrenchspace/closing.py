@@ -29,20 +29,24 @@ axis, z the approach):
    at first touch, in the limit of vanishing force, which is the two-finger test of
    Brost (1988) and Nguyen (1988) — the squeeze line within both friction cones — on
    the pads' contact sets, and again at the full force ``F``.
-3. *Otherwise it settles.* The object turns and slides into the equilibrium of the pads:
-   the minimum, over the object's pose in the hand, of the potential energy
+3. *Otherwise it settles.* The object turns and slides towards the equilibrium of the
+   pads: the minimum, over the object's pose in the hand, of the potential energy
    ``V = sum_jaws (k/2) integral delta^2 dA + F (W - d_0 - d_1)`` (the pads' elastic
    energy and the work of the two closing forces; ``d_j`` the pads' depths, each set so
-   that its pad carries ``F``). Its gradient is the net pressure wrench, its Hessian the
-   pads' stiffness ``K = sum_t (k A_t / c_t) J_t J_t^T - m m^T / C`` per jaw
-   (``J_t = [n_t; p_t x n_t]``, ``c_t = n_t . a``; the second term keeps the jaw force
-   constant), so a damped Newton method with a line search on ``V`` finds it. As the
-   force goes to zero, ``V / F`` becomes the width ``W``: this is the frictionless
-   squeeze of Goldberg (1993), which turns a part to a local minimum of its width, made
-   smooth by the pads' compliance. Friction is assumed not to stop a slipping object
-   before the equilibrium: for a tilted flat face the Winkler pads' couple stays larger
-   than friction at every tilt until the pad lies flat (the pressure centre of a pressed
-   edge sits a third of the contact length from it), and simulated grasps settle flat.
+   that its pad carries ``F``). Its gradient is the net pressure wrench and its Hessian
+   the pads' stiffness (:func:`_stiffness`: a material part
+   ``sum_t (k A_t / c_t) J_t J_t^T - m m^T / C`` per jaw, ``J_t = [n_t; p_t x n_t]``,
+   ``c_t = n_t . a``, the second term keeping the jaw force constant, and a geometric
+   part), so a trust-region Newton method finds it (:func:`_descend`). As the force
+   goes to zero, ``V / F`` becomes the width ``W``: this is the frictionless squeeze of
+   Goldberg (1993), which turns a part to a local minimum of its width, made smooth by
+   the pads' compliance. The object stops at the first pose on this path where friction
+   holds it: first at the vanishing force (the pads' force ramps up from zero, so this is
+   where a quasi-static closing decides the turn), then, pressed to the full force, where
+   friction holds the full pressures. For a tilted flat face this is the flat pose: the
+   Winkler pads' couple on a pressed edge stays above friction until the pad lies flat
+   (the pressure centre of an edge contact sits a third of the contact length from the
+   edge, and at a vanishing force that length vanishes).
 4. *Checks.* The object escapes sideways (``squeezed_out``: it keeps sliding, as a wedge
    steeper than the friction angle does, or a pad loses it); a finger (below its pad) or
    the palm meets the object.
@@ -110,7 +114,7 @@ SETTLE_MODES = ("quasi-static", "none")
 #: press a single facet's corner of a tessellated surface, whose face normals, not the
 #: surface's, then decide (a point contact resists no twist), and coarse meshes turn
 #: where smooth ones would not. ``benchmarks/README.md`` records the dev-set agreement at
-#: 1e-2, 1e-3 and 1e-4.
+#: 1e-3 and 1e-4.
 TOUCH_FORCE = 1e-3
 #: Convergence: net pressure force below this fraction of ``F``, torque below it times
 #: ``F`` times the pad's half diagonal.
@@ -118,9 +122,9 @@ RESIDUAL = 2e-3
 #: A settling object is at rest when four steps lower the pads' energy by less than this
 #: fraction of ``F`` times the pad's half diagonal (a minimum where the energy has a kink).
 REST_ENERGY = 1e-6
-#: Largest rotation (rad) and translation (in pad half-diagonals) of one settling step.
+#: Largest step of the settling descent: a rotation (rad), or a translation of this many
+#: pad half diagonals.
 MAX_STEP_ROTATION = 0.15
-MAX_STEP_TRANSLATION = 0.25
 #: Pressed normals within 1 deg of their mean make a flat patch (:func:`_flat_step`).
 FLAT_PATCH = float(np.cos(np.radians(1.0)))
 #: Friction cells per pad side in :func:`friction_holds`.
