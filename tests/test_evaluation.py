@@ -164,3 +164,28 @@ def test_evaluate_cli(dataset, tmp_path, capsys):
     code = cli.main(["evaluate", str(dataset)])
     err = capsys.readouterr().err
     assert code == 2 and "crate" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_opening_column(tmp_path):
+    # An optional per-row opening (the jaws' opening before they close), in metres; one
+    # wider than the dataset's gripper opens is an error naming the row.
+    import trimesh
+
+    from wrenchspace.evaluation import read_dataset, write_dataset
+
+    box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.02] * 3), mass=0.1)
+    rows = [
+        LabelledGrasp(
+            "box",
+            ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1], o),
+            1.0,
+            np.array([0, 0, -9.81]),
+        )
+        for o in (0.03, None)
+    ]
+    ds = read_dataset(write_dataset(tmp_path / "ok", {"box": box}, rows))
+    assert [g.grasp.opening for g in ds.grasps] == [0.03, None]
+    wide = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1], 0.2)
+    bad = [LabelledGrasp("box", wide, 1.0, np.array([0, 0, -9.81]))]
+    with pytest.raises(InvalidInputError, match="row 1: opening: must be <="):
+        read_dataset(write_dataset(tmp_path / "bad", {"box": box}, bad))

@@ -304,7 +304,19 @@ def read_dataset(path: str | Path) -> Dataset:
     grasps = [
         _parse_row(r, i, f"{csv_path} row {i}", scales[r["object"].strip()]) for i, r in rows
     ]
+    for lg in grasps:
+        _check_opening(lg, gripper, f"{csv_path} row {lg.row}")
     return Dataset(root, gripper, objects, grasps)
+
+
+def _check_opening(lg: LabelledGrasp, gripper: ParallelJawGripper, where: str) -> None:
+    """A row's opening must fit the dataset's gripper."""
+    opening = lg.grasp.opening
+    if opening is not None and opening > gripper.max_opening * (1 + 1e-12):
+        raise InvalidInputError(
+            f"{where}: opening: must be <= the gripper's max_opening "
+            f"({gripper.max_opening:g} m), got {opening:g}"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -349,7 +361,7 @@ def scan_dataset(path: str | Path) -> DatasetIndex:
         for i, r in reader:
             where = f"{csv_path} row {i}"
             name = _row_scale(r, where, scales)
-            _parse_row(r, i, where, scales[name])
+            _check_opening(_parse_row(r, i, where, scales[name]), gripper, where)
             if runs and runs[-1][0] == name:
                 runs[-1] = (name, runs[-1][1], i)
             else:
