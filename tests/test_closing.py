@@ -328,3 +328,33 @@ def test_the_trust_region_step_is_the_best_step_within_the_radius():
         y = rng.standard_normal((50, 6))
         y *= (radius * rng.random(50) / np.linalg.norm(y, axis=1))[:, None]
         assert np.all(y @ g - 0.5 * np.einsum("ki,ij,kj->k", y, B, y) <= best + 1e-9)
+
+
+def test_a_pad_that_slides_off_a_ridge_drops_onto_the_surface_beyond():
+    # Geometry: a 24 mm block (x in [-12, 12] mm) with a ridge 10 mm tall on its -x face at
+    # y in [8, 14] mm, partly under jaw 0's 20 mm pad (y in [-10, 10] mm). Jaw 0 first
+    # touches the ridge's top at x = -22 mm, so the faces chosen to settle on (within the
+    # pad's depth plus a margin of 5 mm of the touch) leave out the block's -x face at
+    # x = -12 mm. Moving the hand 2.2 mm along -y (within the margin's half) takes the
+    # ridge out from under the pad: the pad must then land on the block's face, exactly
+    # as when all faces are searched (the brute-force answer).
+    block = trimesh.creation.box([0.024, 0.06, 0.04])
+    ridge = trimesh.creation.box([0.01, 0.006, 0.04])
+    ridge.apply_translation([-0.017, 0.011, 0.0])
+    obj = solid(trimesh.boolean.union([block, ridge], engine="manifold"))
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
+    gripper = ws.YUMI
+    F = gripper.max_force
+    first = closing._state(obj, g, gripper, F, None)
+    assert first.s0 == pytest.approx(-0.022) and first.s1 == pytest.approx(0.012)
+    margin = 0.25 * gripper.pad_width
+    surface = closing._Surface(obj, g, gripper, margin, (first.s0, first.s1))
+    moved = ws.ParallelJawGrasp([0, -0.0022, 0], [1, 0, 0], [0, 0, 1])
+    assert surface.covers(moved, 0.0) and not surface.misses(g, first.s0, first.s1)
+    _, _, s0, s1 = closing.pad_surface(obj, moved, gripper, surface.faces)
+    assert s0 == pytest.approx(0.012) and surface.misses(moved, s0, s1)  # only the far face
+    state = closing._state(obj, moved, gripper, F, surface)
+    truth = closing._state(obj, moved, gripper, F, None)
+    assert state.s0 == pytest.approx(-0.012) and state.s0 == pytest.approx(truth.s0)
+    np.testing.assert_allclose(state.wrench, truth.wrench, atol=1e-9)
+    assert state.energy == pytest.approx(truth.energy)

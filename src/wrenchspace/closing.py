@@ -424,7 +424,9 @@ class _State:
 class _Surface:
     """The object's faces that can come under the pads while it settles near a pose: those
     within ``margin`` of the pads' footprint and, once the first touches ``s0, s1`` are
-    known, within ``margin`` of the pads' reach along the axis."""
+    known, within ``margin`` of the pads' reach along the axis. The faces left out by the
+    reach are kept to check that none has come into reach (:meth:`misses`): a pad that
+    slides off a ridge drops onto surface far from its first touch."""
 
     def __init__(
         self,
@@ -434,21 +436,33 @@ class _Surface:
         margin: float,
         touches: tuple[float, float] | None = None,
     ):
+        self.obj, self.gripper, self.margin = obj, gripper, margin
+        self._choose(grasp, touches)
+
+    def _choose(self, grasp: ParallelJawGrasp, touches: tuple[float, float] | None) -> None:
+        gripper, margin = self.gripper, self.margin
         w, h = 0.5 * gripper.pad_width + margin, 0.5 * gripper.pad_height + margin
-        local_v = (obj.vertices - grasp.center) @ grasp.rotation
+        local_v = (self.obj.vertices - grasp.center) @ grasp.rotation
         yv, zv = local_v[:, 1], local_v[:, 2]
         out = np.stack([yv < -w, yv > w, zv < -h, zv > h], axis=1)  # beside the pads
-        faces = np.flatnonzero(~out[obj.faces].all(axis=1).any(axis=1))
+        faces = np.flatnonzero(~out[self.obj.faces].all(axis=1).any(axis=1))
+        self.left_out = faces[:0]
         if touches is not None:
-            s = local_v[obj.faces[faces], 0]
+            s = local_v[self.obj.faces[faces], 0]
             lo, hi = s.min(axis=1), s.max(axis=1)
             d = gripper.max_depth + margin
             s0, s1 = touches
             reach = ((lo <= s0 + d) & (hi >= s0 - margin)) | ((lo <= s1 + margin) & (hi >= s1 - d))
-            faces = faces[reach]
+            faces, self.left_out = faces[reach], faces[~reach]
         self.faces = faces
         self.grasp = grasp
-        self.margin = margin
+
+    def refresh(self, grasp: ParallelJawGrasp) -> None:
+        """Choose the faces again about ``grasp``, from its first touches on all faces
+        beside the pads (raises as :func:`~wrenchspace.patch.pad_surface`)."""
+        self._choose(grasp, None)
+        _, _, s0, s1 = pad_surface(self.obj, grasp, self.gripper, self.faces)
+        self._choose(grasp, (s0, s1))
 
     def covers(self, grasp: ParallelJawGrasp, radius: float) -> bool:
         """Whether points within ``radius`` of the hand origin have moved less than the
@@ -457,6 +471,31 @@ class _Surface:
         turn = float(np.arccos(np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)))
         move = float(np.linalg.norm(grasp.center - self.grasp.center))
         return radius * turn + move < 0.5 * self.margin
+
+    def misses(self, grasp: ParallelJawGrasp, s0: float, s1: float) -> bool:
+        """Whether a left-out face lies under a pad at ``grasp``, between the open jaws or
+        in a jaw's body, within the pads' largest depth of the touches ``s0, s1`` found
+        on the chosen faces (or nearer the jaw): the touches, or what the pads press,
+        would then be wrong. Face bounds first, then the exact clip of the few left."""
+        if not len(self.left_out):
+            return False
+        gripper = self.gripper
+        w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+        half = 0.5 * gripper.opening_for(grasp)
+        body, d = gripper.jaw_thickness, gripper.max_depth
+
+        def near(lo: NDArray, hi: NDArray) -> NDArray:
+            return ((lo <= s0 + d) & (hi >= -half - body)) | ((hi >= s1 - d) & (lo <= half + body))
+
+        tris = (self.obj.triangles[self.left_out] - grasp.center) @ grasp.rotation
+        lo, hi = tris.min(axis=1), tris.max(axis=1)
+        under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
+        suspects = self.left_out[under & near(lo[:, 0], hi[:, 0])]
+        if not len(suspects):
+            return False
+        local, _ = footprint_surface(self.obj, grasp, (-w, w), (-h, h), suspects)
+        s = local[:, :, 0]
+        return bool(np.any(near(s.min(axis=1), s.max(axis=1))))
 
 
 def _energy(p: Pressed, k: float) -> float:
@@ -523,8 +562,19 @@ def _state(
 ) -> _State:
     """The pads at the object pose ``grasp``; ``near``, a state at a nearby pose at the
     same force, starts the pads' depth search."""
-    faces = None if surface is None else surface.faces
-    local, src, s0, s1 = pad_surface(obj, grasp, gripper, faces)
+    if surface is None:
+        local, src, s0, s1 = pad_surface(obj, grasp, gripper)
+    else:
+        try:
+            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces)
+            stale = surface.misses(grasp, s0, s1)
+        except NoContactError:  # perhaps only on the chosen faces
+            stale = len(surface.left_out) > 0
+            if not stale:
+                raise
+        if stale:
+            surface.refresh(grasp)
+            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces)
     normals = -obj.face_normals[src] @ grasp.rotation
     guess = None if near is None else near.pressed.depth
     pressed = press(local, src, normals, s0, s1, gripper, force, guess)
