@@ -72,7 +72,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from .errors import NoContactError
-from .geometry import cross, skew, so3_exp, so3_log
+from .geometry import corner_bounds, cross, skew, so3_exp, so3_log
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -449,7 +449,7 @@ class _Surface:
         self.left_out = faces[:0]
         if touches is not None:
             s = local_v[self.obj.faces[faces], 0]
-            lo, hi = s.min(axis=1), s.max(axis=1)
+            lo, hi = corner_bounds(s)
             d = gripper.max_depth + margin
             s0, s1 = touches
             reach = ((lo <= s0 + d) & (hi >= s0 - margin)) | ((lo <= s1 + margin) & (hi >= s1 - d))
@@ -488,14 +488,14 @@ class _Surface:
             return ((lo <= s0 + d) & (hi >= -half - body)) | ((hi >= s1 - d) & (lo <= half + body))
 
         tris = (self.obj.triangles[self.left_out] - grasp.center) @ grasp.rotation
-        lo, hi = tris.min(axis=1), tris.max(axis=1)
+        lo, hi = corner_bounds(tris)
         under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
         suspects = self.left_out[under & near(lo[:, 0], hi[:, 0])]
         if not len(suspects):
             return False
         local, _ = footprint_surface(self.obj, grasp, (-w, w), (-h, h), suspects)
         s = local[:, :, 0]
-        return bool(np.any(near(s.min(axis=1), s.max(axis=1))))
+        return bool(np.any(near(*corner_bounds(s))))
 
 
 def _energy(p: Pressed, k: float) -> float:
@@ -609,8 +609,8 @@ def _hits(
     local, _ = footprint_surface(obj, grasp, (lo[1], hi[1]), (lo[2], hi[2]))
     if not len(local):
         return False
-    s = local[:, :, 0]
-    return bool(np.any((s.max(axis=1) > lo[0]) & (s.min(axis=1) < hi[0])))
+    s_lo, s_hi = corner_bounds(local[:, :, 0])
+    return bool(np.any((s_hi > lo[0]) & (s_lo < hi[0])))
 
 
 def _body_collision(
@@ -631,8 +631,7 @@ def _body_collision(
         lo1 = np.array([faces[1] + t, lo1[1], lo1[2]])
     local, _ = footprint_surface(obj, grasp, (lo0[1], hi0[1]), (lo0[2], hi0[2]))
     if len(local):
-        s = local[:, :, 0]
-        lo, hi = s.min(axis=1), s.max(axis=1)
+        lo, hi = corner_bounds(local[:, :, 0])
         if np.any((hi > lo0[0]) & (lo < hi0[0])) or np.any((hi > lo1[0]) & (lo < hi1[0])):
             return "finger_collision"
     if _hits(obj, grasp, *boxes["palm"]):

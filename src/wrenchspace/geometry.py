@@ -66,6 +66,15 @@ def cross(a: NDArray, b: NDArray) -> NDArray[np.float64]:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
+def corner_bounds(a: NDArray) -> tuple[NDArray, NDArray]:
+    """The least and greatest of each triangle's three corner values, ``a`` ``(m, 3)`` or
+    ``(m, 3, k)`` (three elementwise comparisons: a numpy reduction over the short axis
+    costs ten times more)."""
+    lo = np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
+    hi = np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
+    return lo, hi
+
+
 def skew(v: ArrayLike) -> NDArray[np.float64]:
     """Skew-symmetric matrix ``[v]x`` with ``[v]x u = v x u``.
 

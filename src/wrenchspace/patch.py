@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 
 from . import _validate
 from .errors import NoContactError
-from .geometry import cross
+from .geometry import corner_bounds, cross
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -244,40 +244,34 @@ def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
         at their corners and the index of the input triangle each came from.
     """
     inside = a > 0.0
-    count = inside.sum(axis=1)
-    idx = np.arange(len(a))
-    partial = (count == 1) | (count == 2)
-    if not partial.any():  # nothing to cut (the common case on a fine mesh)
-        keep = count == 3
-        return tris[keep], a[keep], idx[keep]
-    out_t = [tris[count == 3]]
-    out_a = [a[count == 3]]
-    out_s = [idx[count == 3]]
-    for n_in in (1, 2):
-        sel = idx[count == n_in]
-        if not len(sel):
-            continue
-        # Roll so that the odd corner (inside for n_in = 1, outside for 2) comes first.
-        first = np.argmax(inside[sel], axis=1) if n_in == 1 else np.argmin(inside[sel], axis=1)
-        order = (first[:, None] + np.arange(3)) % 3
-        v = tris[sel[:, None], order]
-        f = a[sel[:, None], order]
-        t1 = (f[:, 0] / (f[:, 0] - f[:, 1]))[:, None]
-        t2 = (f[:, 0] / (f[:, 0] - f[:, 2]))[:, None]
-        q1 = v[:, 0] + t1 * (v[:, 1] - v[:, 0])
-        q2 = v[:, 0] + t2 * (v[:, 2] - v[:, 0])
-        zero = np.zeros(len(sel))
-        if n_in == 1:
-            out_t.append(np.stack([v[:, 0], q1, q2], axis=1))
-            out_a.append(np.column_stack([f[:, 0], zero, zero]))
-            out_s.append(sel)
-        else:
-            out_t.append(np.stack([v[:, 1], v[:, 2], q2], axis=1))
-            out_a.append(np.column_stack([f[:, 1], f[:, 2], zero]))
-            out_t.append(np.stack([v[:, 1], q2, q1], axis=1))
-            out_a.append(np.column_stack([f[:, 1], zero, zero]))
-            out_s.extend([sel, sel])
-    return np.concatenate(out_t), np.concatenate(out_a), np.concatenate(out_s)
+    count = inside[:, 0].astype(np.int8) + inside[:, 1] + inside[:, 2]
+    full = np.flatnonzero(count == 3)
+    cut = np.flatnonzero((count == 1) | (count == 2))
+    if not len(cut):  # nothing to cut (the common case on a fine mesh)
+        return tris[full], a[full], full
+    # Roll each cut triangle so that its odd corner (the one inside when one is, the one
+    # outside when two are) comes first; the two edges from it cross a = 0 at q1, q2.
+    one = count[cut] == 1
+    odd = np.where(one[:, None], inside[cut], ~inside[cut])
+    order = (np.argmax(odd, axis=1)[:, None] + np.arange(3)) % 3
+    v = tris[cut[:, None], order]
+    f = a[cut[:, None], order]
+    t = f[:, :1] / (f[:, :1] - f[:, 1:])  # (k, 2)
+    q1 = v[:, 0] + t[:, :1] * (v[:, 1] - v[:, 0])
+    q2 = v[:, 0] + t[:, 1:] * (v[:, 2] - v[:, 0])
+    i1, i2 = np.flatnonzero(one), np.flatnonzero(~one)
+    n3, n1, n2 = len(full), len(i1), len(i2)
+    out_t = np.empty((n3 + n1 + 2 * n2, 3, 3))
+    out_a = np.zeros((n3 + n1 + 2 * n2, 3))
+    out_t[:n3], out_a[:n3] = tris[full], a[full]
+    b, c = n3 + n1, n3 + n1 + n2
+    out_t[n3:b, 0], out_t[n3:b, 1], out_t[n3:b, 2] = v[i1, 0], q1[i1], q2[i1]
+    out_a[n3:b, 0] = f[i1, 0]
+    out_t[b:c, 0], out_t[b:c, 1], out_t[b:c, 2] = v[i2, 1], v[i2, 2], q2[i2]
+    out_a[b:c, 0], out_a[b:c, 1] = f[i2, 1], f[i2, 2]
+    out_t[c:, 0], out_t[c:, 1], out_t[c:, 2] = v[i2, 1], q2[i2], q1[i2]
+    out_a[c:, 0] = f[i2, 1]
+    return out_t, out_a, np.concatenate([full, cut[i1], cut[i2], cut[i2]])
 
 
 #: Surface that reaches at most this far (m) into an open jaw touches its pad rather than
@@ -296,16 +290,17 @@ def _clip_rect(
 ) -> tuple[NDArray, NDArray]:
     """Triangles (grasp frame) clipped to ``y[0] <= y <= y[1]``, ``z[0] <= z <= z[1]``,
     each with the tag of the triangle it came from."""
-    ty, tz = tris[:, :, 1], tris[:, :, 2]
-    hit = (ty.max(axis=1) >= y[0]) & (ty.min(axis=1) <= y[1])
-    hit &= (tz.max(axis=1) >= z[0]) & (tz.min(axis=1) <= z[1])
-    tris, tags = tris[hit], tags[hit]
+    lo, hi = corner_bounds(tris[:, :, 1:])
+    hit = (hi[:, 0] >= y[0]) & (lo[:, 0] <= y[1]) & (hi[:, 1] >= z[0]) & (lo[:, 1] <= z[1])
+    inside = (lo[:, 0] >= y[0]) & (hi[:, 0] <= y[1]) & (lo[:, 1] >= z[0]) & (hi[:, 1] <= z[1])
+    cut = hit & ~inside  # only the triangles across the rectangle's edges need cutting
+    part, part_tags = tris[cut], tags[cut]
     for axis, bound, sign in ((1, y[1], 1.0), (1, y[0], -1.0), (2, z[1], 1.0), (2, z[0], -1.0)):
-        if not len(tris):
+        if not len(part):
             break
-        tris, _, src = clip_below(tris, sign * (bound - tris[:, :, axis]))
-        tags = tags[src]
-    return tris, tags
+        part, _, src = clip_below(part, sign * (bound - part[:, :, axis]))
+        part_tags = part_tags[src]
+    return np.concatenate([tris[inside], part]), np.concatenate([tags[inside], part_tags])
 
 
 def footprint_surface(
@@ -355,7 +350,7 @@ def first_touches(
     n = len(openings)
     half = 0.5 * np.asarray(openings, dtype=float)
     s = local[:, :, 0]
-    lo, hi = s.min(axis=1), s.max(axis=1)
+    lo, hi = corner_bounds(s)
     h = half[req]
     eps = OPEN_TOUCH
     in0 = (lo < -h - eps) & (hi > -h - body)
@@ -458,7 +453,7 @@ def _in_reach(local: NDArray, s0: NDArray, s1: NDArray, req: NDArray, gripper) -
     """Which triangles lie between their grasp's first touches and within the pads'
     largest depth of one of them."""
     s = local[:, :, 0]
-    lo, hi = s.min(axis=1), s.max(axis=1)
+    lo, hi = corner_bounds(s)
     a, b = s0[req], s1[req]
     keep = (lo <= a + gripper.max_depth) | (hi >= b - gripper.max_depth)
     return keep & (lo >= a - 1e-12) & (hi <= b + 1e-12)
@@ -708,8 +703,8 @@ def press_many(
     c = normals[:, 0]
     dmax = gripper.max_depth
     base0, base1 = s0[req][:, None] - s, s - s1[req][:, None]  # penetration at depth 0
-    i0 = np.flatnonzero((c > _FACING) & (base0.max(axis=1) + dmax > 0.0))
-    i1 = np.flatnonzero((-c > _FACING) & (base1.max(axis=1) + dmax > 0.0))
+    i0 = np.flatnonzero((c > _FACING) & (corner_bounds(base0)[1] + dmax > 0.0))
+    i1 = np.flatnonzero((-c > _FACING) & (corner_bounds(base1)[1] + dmax > 0.0))
     idx = np.concatenate([i0, i1])
     jaw = np.repeat(np.array([0, 1]), [len(i0), len(i1)])
     seg = 2 * req[idx] + jaw  # one segment per grasp and jaw
