@@ -350,11 +350,43 @@ def test_a_pad_that_slides_off_a_ridge_drops_onto_the_surface_beyond():
     margin = 0.25 * gripper.pad_width
     surface = closing._Surface(obj, g, gripper, margin, (first.s0, first.s1))
     moved = ws.ParallelJawGrasp([0, -0.0022, 0], [1, 0, 0], [0, 0, 1])
-    assert surface.covers(moved, 0.0) and not surface.misses(g, first.s0, first.s1)
+    jaws, body = closing._closing_from(None, g, gripper)  # the open jaws
+    assert jaws == (-0.025, 0.025) and body == gripper.jaw_thickness
+    assert surface.covers(moved, 0.0) and not surface.misses(g, first.s0, first.s1, jaws, body)
     _, _, s0, s1 = closing.pad_surface(obj, moved, gripper, surface.faces)
-    assert s0 == pytest.approx(0.012) and surface.misses(moved, s0, s1)  # only the far face
+    assert s0 == pytest.approx(0.012) and surface.misses(moved, s0, s1, jaws, body)
     state = closing._state(obj, moved, gripper, F, surface)
     truth = closing._state(obj, moved, gripper, F, None)
     assert state.s0 == pytest.approx(-0.012) and state.s0 == pytest.approx(truth.s0)
     np.testing.assert_allclose(state.wrench, truth.wrench, atol=1e-9)
     assert state.energy == pytest.approx(truth.energy)
+
+
+def test_a_far_wall_behind_a_closed_jaw_is_behind_it():
+    # Geometry: a U channel, a 4 mm wall at x in [-2, 2] mm grasped square by 20 mm pads
+    # opening 50 mm (jaw bodies 11 mm thick: the open jaw 0's body spans x in [-36, -25]
+    # mm), and a far wall whose face is at x = -36.8 mm, just behind it. Turning the
+    # object by 8 deg about the approach tilts the far wall's face over the 20 mm wide
+    # footprint by 10 tan 8 deg = 1.4 mm, into where the open jaw's body was; but the jaw
+    # has closed onto the near wall at x = -2 mm, so the far wall is behind it and the
+    # pads press the near wall alone (the brute-force answer: the channel without the far
+    # wall). From the open gripper the same pose is an overlap.
+    near_wall = trimesh.creation.box([0.004, 0.06, 0.06])
+    far_wall = trimesh.creation.box([0.004, 0.06, 0.06])
+    far_wall.apply_translation([-0.0388, 0.0, 0.0])
+    base = trimesh.creation.box([0.0428, 0.06, 0.006])
+    base.apply_translation([-0.0184, 0.0, -0.033])
+    channel = solid(trimesh.boolean.union([near_wall, far_wall, base], engine="manifold"))
+    wall = solid(trimesh.boolean.union([near_wall, base], engine="manifold"))
+    gripper, F = ws.YUMI, ws.YUMI.max_force
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
+    first = closing._state(channel, g, gripper, F, None)
+    assert (first.s0, first.s1) == pytest.approx((-0.002, 0.002))
+    t = np.radians(8.0)
+    turned = ws.ParallelJawGrasp([0, 0, 0], [np.cos(t), np.sin(t), 0], [0, 0, 1])
+    with pytest.raises(closing.JawCollisionError):
+        closing._state(channel, turned, gripper, F, None)
+    state = closing._state(channel, turned, gripper, F, None, first)
+    truth = closing._state(wall, turned, gripper, F, None, first)
+    assert state.s0 == pytest.approx(truth.s0) and state.s1 == pytest.approx(truth.s1)
+    np.testing.assert_allclose(state.wrench, truth.wrench, atol=1e-9)

@@ -19,7 +19,11 @@ axis, z the approach):
    (:func:`wrenchspace.patch.first_touch`); a free object is pushed along the axis by the
    first jaw until the second touches, so both touch at once, at the object's width
    ``W = s1 - s0`` over the pads' footprint. An open jaw that already overlaps the object,
-   or no surface between the jaws, ends the closing there.
+   or no surface between the jaws, ends the closing there. Once closed, the force-driven
+   jaws stay on the object as it moves: surface that comes under a pad up to a jaw's
+   body thickness behind its face pushes the jaw back, and surface farther behind (a
+   mug's far wall behind a pad closed inside it) is behind the jaw, wherever the open
+   jaw was.
 2. *Does friction hold it where it is?* The pads are Winkler beds (:mod:`wrenchspace.patch`:
    pressure ``p = k delta`` normal to the surface). Their normal pressures give the object
    a net wrench ``w_N`` (zero along the axis, as both jaws push with ``F``); the object
@@ -457,11 +461,12 @@ class _Surface:
         self.faces = faces
         self.grasp = grasp
 
-    def refresh(self, grasp: ParallelJawGrasp) -> None:
+    def refresh(self, grasp: ParallelJawGrasp, jaws: tuple[float, float], body: float) -> None:
         """Choose the faces again about ``grasp``, from its first touches on all faces
-        beside the pads (raises as :func:`~wrenchspace.patch.pad_surface`)."""
+        beside the pads with the jaws closing from ``jaws`` (:func:`_closing_from`;
+        raises as :func:`~wrenchspace.patch.pad_surface`)."""
         self._choose(grasp, None)
-        _, _, s0, s1 = pad_surface(self.obj, grasp, self.gripper, self.faces)
+        _, _, s0, s1 = pad_surface(self.obj, grasp, self.gripper, self.faces, jaws, body)
         self._choose(grasp, (s0, s1))
 
     def covers(self, grasp: ParallelJawGrasp, radius: float) -> bool:
@@ -472,20 +477,28 @@ class _Surface:
         move = float(np.linalg.norm(grasp.center - self.grasp.center))
         return radius * turn + move < 0.5 * self.margin
 
-    def misses(self, grasp: ParallelJawGrasp, s0: float, s1: float) -> bool:
-        """Whether a left-out face lies under a pad at ``grasp``, between the open jaws or
-        in a jaw's body, within the pads' largest depth of the touches ``s0, s1`` found
-        on the chosen faces (or nearer the jaw): the touches, or what the pads press,
-        would then be wrong. Face bounds first, then the exact clip of the few left."""
+    def misses(
+        self,
+        grasp: ParallelJawGrasp,
+        s0: float,
+        s1: float,
+        jaws: tuple[float, float],
+        body: float,
+    ) -> bool:
+        """Whether a left-out face lies under a pad at ``grasp``, between the jaws (their
+        faces at ``jaws``, :func:`_closing_from`) or in a jaw's ``body``, within the
+        pads' largest depth of the touches ``s0, s1`` found on the chosen faces (or nearer
+        the jaw): the touches, or what the pads press, would then be wrong. Face bounds
+        first, then the exact clip of the few left."""
         if not len(self.left_out):
             return False
         gripper = self.gripper
         w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
-        half = 0.5 * gripper.opening_for(grasp)
-        body, d = gripper.jaw_thickness, gripper.max_depth
+        d = gripper.max_depth
+        a0, a1 = jaws
 
         def near(lo: NDArray, hi: NDArray) -> NDArray:
-            return ((lo <= s0 + d) & (hi >= -half - body)) | ((hi >= s1 - d) & (lo <= half + body))
+            return ((lo <= s0 + d) & (hi >= a0 - body)) | ((hi >= s1 - d) & (lo <= a1 + body))
 
         tris = (self.obj.triangles[self.left_out] - grasp.center) @ grasp.rotation
         lo, hi = corner_bounds(tris)
@@ -560,25 +573,55 @@ def _state(
     surface: _Surface | None,
     near: _State | None = None,
 ) -> _State:
-    """The pads at the object pose ``grasp``; ``near``, a state at a nearby pose at the
-    same force, starts the pads' depth search."""
+    """The pads at the object pose ``grasp``. ``near``, a state at a nearby pose, starts
+    the pads' depth search, and the jaws close from where they were there
+    (:func:`_closing_from`) rather than from the open gripper."""
+    jaws, body = _closing_from(near, grasp, gripper)
     if surface is None:
-        local, src, s0, s1 = pad_surface(obj, grasp, gripper)
+        local, src, s0, s1 = pad_surface(obj, grasp, gripper, None, jaws, body)
     else:
         try:
-            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces)
-            stale = surface.misses(grasp, s0, s1)
+            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
+            stale = surface.misses(grasp, s0, s1, jaws, body)
         except NoContactError:  # perhaps only on the chosen faces
             stale = len(surface.left_out) > 0
             if not stale:
                 raise
         if stale:
-            surface.refresh(grasp)
-            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces)
+            surface.refresh(grasp, jaws, body)
+            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
     normals = -obj.face_normals[src] @ grasp.rotation
     guess = None if near is None else near.pressed.depth
     pressed = press(local, src, normals, s0, s1, gripper, force, guess)
     return _State(grasp, pressed, gripper.stiffness)
+
+
+def _closing_from(
+    near: _State | None, grasp: ParallelJawGrasp, gripper: ParallelJawGripper
+) -> tuple[tuple[float, float], float]:
+    """Where the jaw faces close from along the axis at the object pose ``grasp``, and how
+    far behind them a surface means the object has run into a jaw: at the commanded pose
+    (``near`` is ``None``) the open gripper's faces ``-+opening / 2`` and the jaws' body
+    thickness (:func:`~wrenchspace.patch.first_touch`). While the object settles the
+    jaws are closed on it, at the touches of the nearby state ``near``: surface that
+    comes to lie up to a body's thickness behind a pad face (plus ``gap``, the farthest
+    a point of the box between the touches and under the pads moves from ``near``'s
+    pose to ``grasp``; a rigid motion's displacement is affine, so its largest norm over
+    the box is at a corner) pushes that force-driven jaw back; surface farther behind is
+    behind the jaw (a far wall of a mug behind a pad closed inside it), and only surface
+    across that plane has run into it. The open faces bound both."""
+    half = 0.5 * gripper.opening_for(grasp)
+    if near is None:
+        return (-half, half), gripper.jaw_thickness
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    corners = np.array(
+        [[s, y, z] for s in (near.s0, near.s1) for y in (-w, w) for z in (-h, h)], dtype=float
+    )
+    Ra, ca = near.grasp.rotation, near.grasp.center
+    Rb, cb = grasp.rotation, grasp.center
+    moved = (corners @ Ra.T + (ca - cb)) @ Rb  # the same object points at the new pose
+    back = float(np.max(np.linalg.norm(moved - corners, axis=1))) + gripper.jaw_thickness
+    return (max(near.s0 - back, -half), min(near.s1 + back, half)), 0.0
 
 
 def _moved(grasp: ParallelJawGrasp, xi: NDArray) -> ParallelJawGrasp:
@@ -727,7 +770,7 @@ def close_jaws(
         failed = _failed(status, stuck, touch, grasp, F, com, steps)
         if failed is not None:
             return failed
-        state = _state(obj, touch.grasp, gripper, F, surface)
+        state = _state(obj, touch.grasp, gripper, F, surface, touch)
     if not stuck(state):
         state, status, more, surface = _descend(
             obj, grasp, gripper, F, stuck, state, surface, margin, length, max_iterations

@@ -340,22 +340,24 @@ TOUCHED, IN_JAW_0, IN_JAW_1, NOT_UNDER, NOT_BETWEEN = range(5)
 
 
 def first_touches(
-    local: NDArray, req: NDArray, openings: NDArray, body: float
+    local: NDArray, req: NDArray, openings: NDArray, body: float, jaws: NDArray | None = None
 ) -> tuple[NDArray, NDArray, NDArray]:
     """:func:`first_touch` for several grasps at once: ``local`` holds every grasp's
     surface over the footprint, ``req`` each triangle's grasp, ``openings`` each grasp's
-    opening. Returns ``(s0, s1, status)`` per grasp, ``status`` one of :data:`TOUCHED`,
+    opening (or ``jaws``, ``(n, 2)``: where each grasp's two jaw faces close from, along
+    the axis). Returns ``(s0, s1, status)`` per grasp, ``status`` one of :data:`TOUCHED`,
     :data:`IN_JAW_0`, :data:`IN_JAW_1` (the open jaw overlaps the object),
     :data:`NOT_UNDER` (no surface under the pads) or :data:`NOT_BETWEEN`."""
-    n = len(openings)
-    half = 0.5 * np.asarray(openings, dtype=float)
-    s = local[:, :, 0]
-    lo, hi = corner_bounds(s)
-    h = half[req]
+    if jaws is None:
+        half = 0.5 * np.asarray(openings, dtype=float)
+        jaws = np.column_stack([-half, half])
+    n = len(jaws)
+    lo, hi = corner_bounds(local[:, :, 0])
+    a0, a1 = jaws[req, 0], jaws[req, 1]
     eps = OPEN_TOUCH
-    in0 = (lo < -h - eps) & (hi > -h - body)
-    in1 = (hi > h + eps) & (lo < h + body)
-    between = (lo >= -h - eps) & (hi <= h + eps)
+    in0 = (lo < a0 - eps) & (hi > a0 - body)
+    in1 = (hi > a1 + eps) & (lo < a1 + body)
+    between = (lo >= a0 - eps) & (hi <= a1 + eps)
     s0, s1 = np.full(n, np.inf), np.full(n, -np.inf)
     np.minimum.at(s0, req[between], lo[between])
     np.maximum.at(s1, req[between], hi[between])
@@ -367,12 +369,15 @@ def first_touches(
     return s0, s1, status
 
 
-def first_touch(local: NDArray, opening: float, body: float) -> tuple[float, float]:
+def first_touch(
+    local: NDArray, opening: float, body: float, jaws: tuple[float, float] | None = None
+) -> tuple[float, float]:
     """Where each jaw first touches the object, closing from its own side.
 
     ``local`` is the object surface over the pads' footprint in the grasp frame
-    (:func:`footprint_surface`). Jaw 0's pad face starts at ``s = -opening / 2`` and moves
-    along ``+s``, jaw 1's at ``+opening / 2`` along ``-s``; each jaw's body (pad and finger)
+    (:func:`footprint_surface`). Jaw 0's pad face starts at ``s = -opening / 2`` (or
+    ``jaws[0]``) and moves along ``+s``, jaw 1's at ``+opening / 2`` (``jaws[1]``) along
+    ``-s``; each jaw's body (pad and finger)
     is ``body`` thick behind its face. Surface beyond a jaw's body is never met by it (a
     mug's far wall behind a pad that closes inside the cup); surface inside a jaw's body
     means the open jaw already overlaps the object. Each jaw first touches the surface
@@ -386,7 +391,9 @@ def first_touch(local: NDArray, opening: float, body: float) -> tuple[float, flo
         JawCollisionError: the surface enters a jaw's body.
         NoContactError: there is no surface between the open jaws.
     """
-    s0, s1, status = first_touches(local, np.zeros(len(local), dtype=np.int64), [opening], body)
+    req = np.zeros(len(local), dtype=np.int64)
+    at = None if jaws is None else np.array([jaws], dtype=float)
+    s0, s1, status = first_touches(local, req, [opening], body, at)
     _raise_touch(int(status[0]), opening)
     return float(s0[0]), float(s1[0])
 
@@ -423,8 +430,12 @@ def pad_surface(
     grasp: ParallelJawGrasp,
     gripper: ParallelJawGripper,
     faces: NDArray | None = None,
+    jaws: tuple[float, float] | None = None,
+    body: float | None = None,
 ) -> tuple[NDArray, NDArray, float, float]:
-    """The surface under the pads between the open jaws, and the first touches.
+    """The surface under the pads between the open jaws, and the first touches
+    (``faces``: only those mesh faces; ``jaws``, ``body``: the jaw faces close from these
+    axis coordinates, with bodies this thick behind them, instead of the open gripper's).
 
     Returns:
         ``(local, source, s0, s1)``: the clipped triangles in the grasp frame that lie
@@ -437,7 +448,8 @@ def pad_surface(
     opening = gripper.opening_for(grasp)
     local, src = footprint_surface(obj, grasp, (-w, w), (-h, h), faces)
     try:
-        s0, s1 = first_touch(local, opening, gripper.jaw_thickness)
+        body = gripper.jaw_thickness if body is None else body
+        s0, s1 = first_touch(local, opening, body, jaws)
     except JawCollisionError as exc:
         raise JawCollisionError(
             f"grasp: {exc} along the closing line through {grasp.center.tolist()} "
