@@ -630,7 +630,7 @@ def _moved(grasp: ParallelJawGrasp, xi: NDArray) -> ParallelJawGrasp:
     Rw = so3_exp(xi[3:])
     G = grasp.rotation @ Rw.T
     c = grasp.center - G @ xi[:3]
-    return ParallelJawGrasp.from_frame(G, c, grasp.opening)
+    return ParallelJawGrasp._of_rotation(G, c, grasp.opening)
 
 
 def _residual(wrench: NDArray, force: float, length: float) -> float:

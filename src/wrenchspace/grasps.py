@@ -163,6 +163,22 @@ class ParallelJawGrasp:
         R = np.asarray(R, dtype=float)
         return cls(np.asarray(center, dtype=float), R[:, 0], R[:, 2], opening)
 
+    @classmethod
+    def _of_rotation(cls, R: NDArray, center: NDArray, opening: float | None) -> ParallelJawGrasp:
+        """:meth:`from_frame` without the checks, for a rotation ``R`` known to be proper
+        and orthonormal (products of rotations in the closing's inner loop, where the
+        checks cost more than the step)."""
+        grasp = object.__new__(cls)
+        for name, value in (
+            ("center", center),
+            ("axis", R[:, 0].copy()),
+            ("approach", R[:, 2].copy()),
+            ("opening", opening),
+        ):
+            object.__setattr__(grasp, name, value)
+        grasp.__dict__["rotation"] = R
+        return grasp
+
     @cached_property
     def rotation(self) -> NDArray:
         """``(3, 3)`` grasp frame: columns axis (x), approach x axis (y), approach (z)."""
