@@ -390,3 +390,36 @@ def test_a_far_wall_behind_a_closed_jaw_is_behind_it():
     truth = closing._state(wall, turned, gripper, F, None, first)
     assert state.s0 == pytest.approx(truth.s0) and state.s1 == pytest.approx(truth.s1)
     np.testing.assert_allclose(state.wrench, truth.wrench, atol=1e-9)
+
+
+def test_closing_several_grasps_together_gives_each_its_own_answer():
+    # close_jaws_many steps the closings in lockstep and computes each round's pressed
+    # states in one batch; each grasp must get exactly what close_jaws gives it alone
+    # (independent value: the one-grasp run), whatever the other grasps do. Perturbed
+    # copies of sampled mug grasps settle, slide out or hit a finger, so the batch shrinks
+    # as closings end at different rounds.
+    from wrenchspace.bundled import bundled
+    from wrenchspace.closing import close_jaws_many
+    from wrenchspace.robust import Uncertainty, _samples
+    from wrenchspace.sampling import antipodal_grasps
+
+    mug = bundled("mug")
+    grasps, mus = [], []
+    for g in antipodal_grasps(mug, ws.YUMI, 3, rng=0):
+        for s in _samples(mug, g, Uncertainty(sigma_r=0.003, sigma_mu=0.1), 4, 1):
+            grasps.append(s.grasp)
+            mus.append(s.mu)
+    together = close_jaws_many(mug, grasps, ws.YUMI, mu=mus)
+    alone = [close_jaws(mug, g, ws.YUMI, mu=m) for g, m in zip(grasps, mus, strict=True)]
+    assert len({c.outcome for c in alone}) > 1 and len({c.iterations for c in alone}) > 2
+    for a, b in zip(alone, together, strict=True):
+        assert (a.outcome, a.iterations, a.reason) == (b.outcome, b.iterations, b.reason)
+        assert np.array_equal(a.grasp.rotation, b.grasp.rotation)
+        assert np.array_equal(a.grasp.center, b.grasp.center)
+        if a.ok:
+            assert all(
+                np.array_equal(p.triangles, q.triangles) and np.array_equal(p.forces, q.forces)
+                for p, q in zip(a.patches, b.patches, strict=True)
+            )
+    with pytest.raises(ws.InvalidInputError, match="mu: expected one per grasp"):
+        close_jaws_many(mug, grasps[:2], ws.YUMI, mu=[0.5])

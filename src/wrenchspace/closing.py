@@ -67,6 +67,7 @@ K. Y. Goldberg, "Orienting polygonal parts without sensors", Algorithmica 10, 19
 
 from __future__ import annotations
 
+from collections.abc import Generator, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
@@ -75,18 +76,23 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
-from .errors import NoContactError
+from .errors import InvalidInputError, NoContactError
 from .geometry import corner_bounds, cross, skew, so3_exp, so3_log
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
 from .patch import (
+    TOUCHED,
     ContactPatch,
     JawCollisionError,
     Pressed,
+    _clip_rect,
+    _in_reach,
+    first_touches,
     footprint_surface,
     pad_surface,
     press,
+    press_many,
 )
 
 __all__ = [
@@ -94,6 +100,7 @@ __all__ = [
     "SETTLE_MODES",
     "Closing",
     "close_jaws",
+    "close_jaws_many",
     "friction_holds",
 ]
 
@@ -488,27 +495,50 @@ class _Surface:
         """Whether a left-out face lies under a pad at ``grasp``, between the jaws (their
         faces at ``jaws``, :func:`_closing_from`) or in a jaw's ``body``, within the
         pads' largest depth of the touches ``s0, s1`` found on the chosen faces (or nearer
-        the jaw): the touches, or what the pads press, would then be wrong. Face bounds
-        first, then the exact clip of the few left."""
-        if not len(self.left_out):
-            return False
-        gripper = self.gripper
-        w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
-        d = gripper.max_depth
-        a0, a1 = jaws
+        the jaw): the touches, or what the pads press, would then be wrong
+        (:func:`_misses`)."""
+        out = _misses([self], [grasp], np.array([s0]), np.array([s1]), np.array([jaws]), [body])
+        return bool(out[0])
 
-        def near(lo: NDArray, hi: NDArray) -> NDArray:
-            return ((lo <= s0 + d) & (hi >= a0 - body)) | ((hi >= s1 - d) & (lo <= a1 + body))
 
-        tris = (self.obj.triangles[self.left_out] - grasp.center) @ grasp.rotation
-        lo, hi = corner_bounds(tris)
-        under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
-        suspects = self.left_out[under & near(lo[:, 0], hi[:, 0])]
-        if not len(suspects):
-            return False
-        local, _ = footprint_surface(self.obj, grasp, (-w, w), (-h, h), suspects)
-        s = local[:, :, 0]
-        return bool(np.any(near(*corner_bounds(s))))
+def _misses(
+    surfaces: Sequence[_Surface],
+    grasps: Sequence[ParallelJawGrasp],
+    s0: NDArray,
+    s1: NDArray,
+    jaws: NDArray,
+    body: ArrayLike,
+) -> NDArray:
+    """:meth:`_Surface.misses` of several surfaces (of one object and gripper) at once:
+    the left-out faces' bounds first, all together, then the exact clip of the few left
+    for the surfaces that have any."""
+    out = np.zeros(len(surfaces), dtype=bool)
+    counts = [len(sf.left_out) for sf in surfaces]
+    if not sum(counts):
+        return out
+    obj, gripper = surfaces[0].obj, surfaces[0].gripper
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    d = gripper.max_depth
+    body = np.broadcast_to(np.asarray(body, dtype=float), (len(surfaces),))
+    faces = np.concatenate([sf.left_out for sf in surfaces])
+    of = np.repeat(np.arange(len(surfaces)), counts)
+    R = np.stack([g.rotation for g in grasps])
+    c = np.stack([g.center for g in grasps])
+
+    def near(lo: NDArray, hi: NDArray, k: NDArray) -> NDArray:
+        return ((lo <= s0[k] + d) & (hi >= jaws[k, 0] - body[k])) | (
+            (hi >= s1[k] - d) & (lo <= jaws[k, 1] + body[k])
+        )
+
+    lo, hi = corner_bounds(_to_hand(obj.triangles[faces] - c[of][:, None, :], R[of]))
+    under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
+    suspect = under & near(lo[:, 0], hi[:, 0], of)
+    for k in np.unique(of[suspect]):
+        local, _ = footprint_surface(obj, grasps[k], (-w, w), (-h, h), faces[suspect & (of == k)])
+        if len(local):
+            s_lo, s_hi = corner_bounds(local[:, :, 0])
+            out[k] = bool(np.any(near(s_lo, s_hi, np.full(len(local), k))))
+    return out
 
 
 def _energy(p: Pressed, k: float) -> float:
@@ -565,6 +595,18 @@ def _stiffness(p: Pressed, k: float) -> NDArray:
     return K
 
 
+@dataclass(frozen=True, eq=False)
+class _Request:
+    """A pressed state that a closing asks for (:func:`_states`): the pads pressed with
+    ``force`` at the object pose ``grasp``, on ``surface``'s faces (``None``: the whole
+    mesh), near the state ``near``."""
+
+    grasp: ParallelJawGrasp
+    force: float
+    surface: _Surface | None
+    near: _State | None = None
+
+
 def _state(
     obj: GraspableObject,
     grasp: ParallelJawGrasp,
@@ -573,26 +615,118 @@ def _state(
     surface: _Surface | None,
     near: _State | None = None,
 ) -> _State:
-    """The pads at the object pose ``grasp``. ``near``, a state at a nearby pose, starts
-    the pads' depth search, and the jaws close from where they were there
-    (:func:`_closing_from`) rather than from the open gripper."""
+    """The pads at the object pose ``grasp`` (:func:`_states` of one request; raises its
+    :class:`~wrenchspace.errors.NoContactError`)."""
+    out = _states(obj, gripper, [_Request(grasp, force, surface, near)])[0]
+    if isinstance(out, NoContactError):
+        raise out
+    return out
+
+
+def _states(
+    obj: GraspableObject, gripper: ParallelJawGripper, requests: Sequence[_Request]
+) -> list[_State | NoContactError]:
+    """The pressed states of several requests at once, each a :class:`_State` or the
+    :class:`~wrenchspace.errors.NoContactError` it meets. ``near``, a state at a nearby
+    pose, starts the pads' depth search, and the jaws close from where they were there
+    (:func:`_closing_from`) rather than from the open gripper.
+
+    The requests on a chosen surface go through one clip, one first-touch search and one
+    depth solve for all of them (the per-triangle arithmetic does not depend on which
+    other requests share the batch, so one request's answer is the same alone or in a
+    batch); a request on the whole mesh, one whose chosen faces no longer cover its
+    touches (:meth:`_Surface.misses`) or one that meets no contact is answered alone
+    (:func:`_state_alone`)."""
+    out: list[_State | NoContactError | None] = [None] * len(requests)
+    batch = [i for i, r in enumerate(requests) if r.surface is not None and len(r.surface.faces)]
+    for i in set(range(len(requests))) - set(batch):
+        out[i] = _state_alone(obj, gripper, requests[i])
+    if not batch:
+        return out  # type: ignore[return-value]
+    reqs = [requests[i] for i in batch]
+    closing_from = [_closing_from(r.near, r.grasp, gripper) for r in reqs]
+    jaws = np.array([c[0] for c in closing_from], dtype=float)
+    body = np.array([c[1] for c in closing_from], dtype=float)
+    faces = np.concatenate([r.surface.faces for r in reqs])
+    of = np.repeat(np.arange(len(reqs)), [len(r.surface.faces) for r in reqs])
+    R = np.stack([r.grasp.rotation for r in reqs])
+    c = np.stack([r.grasp.center for r in reqs])
+    tris = _to_hand(obj.triangles[faces] - c[of][:, None, :], R[of])
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    local, at = _clip_rect(tris, np.arange(len(faces)), (-w, w), (-h, h))
+    req, src = of[at], faces[at]
+    s0, s1, status = first_touches(local, req, None, body, jaws)
+    alone = status != TOUCHED
+    ok = np.flatnonzero(~alone)
+    alone[ok] = _misses(
+        [reqs[k].surface for k in ok],
+        [reqs[k].grasp for k in ok],
+        s0[ok],
+        s1[ok],
+        jaws[ok],
+        body[ok],
+    )
+    keep = _in_reach(local, s0, s1, req, gripper) & ~alone[req]
+    local, req, src = local[keep], req[keep], src[keep]
+    # Renumber the batched requests so that the depth solve sees only them.
+    use = np.flatnonzero(~alone)
+    index = np.full(len(reqs), -1)
+    index[use] = np.arange(len(use))
+    req = index[req]
+    normals = -_to_hand(obj.face_normals[src][:, None, :], R[use][req])[:, 0, :]
+    guess = np.array(
+        [[np.nan, np.nan] if reqs[k].near is None else reqs[k].near.pressed.depth for k in use],
+        dtype=float,
+    ).reshape(-1, 2)
+    forces = np.array([reqs[k].force for k in use], dtype=float)
+    pressed = press_many(local, src, normals, req, s0[use], s1[use], gripper, forces, guess)
+    for k, p in zip(use, pressed, strict=True):
+        out[batch[k]] = (
+            p if isinstance(p, NoContactError) else _State(reqs[k].grasp, p, gripper.stiffness)
+        )
+    for k in np.flatnonzero(alone):
+        out[batch[k]] = _state_alone(obj, gripper, reqs[k])
+    return out  # type: ignore[return-value]
+
+
+def _to_hand(d: NDArray, R: NDArray) -> NDArray:
+    """``d @ R`` per row of ``(m, v, 3)`` points with ``(m, 3, 3)`` rotations, written out
+    elementwise so that each row's answer does not depend on the others."""
+    return (
+        d[..., 0:1] * R[:, None, 0, :]
+        + d[..., 1:2] * R[:, None, 1, :]
+        + d[..., 2:3] * R[:, None, 2, :]
+    )
+
+
+def _state_alone(
+    obj: GraspableObject, gripper: ParallelJawGripper, request: _Request
+) -> _State | NoContactError:
+    """One request of :func:`_states` on its own: the first touches on the chosen faces,
+    chosen again when a face left out has come into reach (or none touches), else on the
+    whole mesh."""
+    grasp, surface, near = request.grasp, request.surface, request.near
     jaws, body = _closing_from(near, grasp, gripper)
-    if surface is None:
-        local, src, s0, s1 = pad_surface(obj, grasp, gripper, None, jaws, body)
-    else:
-        try:
-            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
-            stale = surface.misses(grasp, s0, s1, jaws, body)
-        except NoContactError:  # perhaps only on the chosen faces
-            stale = len(surface.left_out) > 0
-            if not stale:
-                raise
-        if stale:
-            surface.refresh(grasp, jaws, body)
-            local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
-    normals = -obj.face_normals[src] @ grasp.rotation
-    guess = None if near is None else near.pressed.depth
-    pressed = press(local, src, normals, s0, s1, gripper, force, guess)
+    try:
+        if surface is None:
+            local, src, s0, s1 = pad_surface(obj, grasp, gripper, None, jaws, body)
+        else:
+            try:
+                local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
+                stale = surface.misses(grasp, s0, s1, jaws, body)
+            except NoContactError:  # perhaps only on the chosen faces
+                stale = len(surface.left_out) > 0
+                if not stale:
+                    raise
+            if stale:
+                surface.refresh(grasp, jaws, body)
+                local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
+        R = np.broadcast_to(grasp.rotation, (len(src), 3, 3))
+        normals = -_to_hand(obj.face_normals[src][:, None, :], R)[:, 0, :]
+        guess = None if near is None else near.pressed.depth
+        pressed = press(local, src, normals, s0, s1, gripper, request.force, guess)
+    except NoContactError as exc:
+        return exc
     return _State(grasp, pressed, gripper.stiffness)
 
 
@@ -722,6 +856,66 @@ def close_jaws(
         InvalidInputError: bad arguments.
         SolverError: a friction test failed to solve.
     """
+    return close_jaws_many(
+        obj, [grasp], gripper, force, mu=mu, settle=settle, max_iterations=max_iterations
+    )[0]
+
+
+def close_jaws_many(
+    obj: GraspableObject,
+    grasps: Sequence[ParallelJawGrasp],
+    gripper: ParallelJawGripper,
+    force: float | None = None,
+    *,
+    mu: float | Sequence[float] | None = None,
+    settle: str = "quasi-static",
+    max_iterations: int = 40,
+) -> list[Closing]:
+    """:func:`close_jaws` for several grasps on one object (``mu``: one friction
+    coefficient or one per grasp), the same answers: the closings step in lockstep and each
+    round's pressed states are computed together (:func:`_states`), which is what costs
+    (a Monte Carlo run's perturbed samples of one grasp)."""
+    mus = [mu] * len(grasps) if mu is None or np.ndim(mu) == 0 else list(mu)
+    if len(mus) != len(grasps):
+        raise InvalidInputError(f"mu: expected one per grasp ({len(grasps)}), got {len(mus)}")
+    steps = [
+        _closing(obj, g, gripper, force, m, settle, max_iterations)
+        for g, m in zip(grasps, mus, strict=True)
+    ]
+    out: list[Closing | None] = [None] * len(steps)
+    pending: dict[int, _Request] = {}
+    for i, gen in enumerate(steps):
+        try:
+            pending[i] = next(gen)
+        except StopIteration as stop:
+            out[i] = stop.value
+    while pending:
+        keys = list(pending)
+        answers = _states(obj, gripper, [pending[i] for i in keys])
+        for i, answer in zip(keys, answers, strict=True):
+            try:
+                if isinstance(answer, NoContactError):
+                    pending[i] = steps[i].throw(answer)
+                else:
+                    pending[i] = steps[i].send(answer)
+            except StopIteration as stop:
+                out[i] = stop.value
+                del pending[i]
+    return out  # type: ignore[return-value]
+
+
+def _closing(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    force: float | None,
+    mu: float | None,
+    settle: str,
+    max_iterations: int,
+) -> Generator[_Request, _State, Closing]:
+    """:func:`close_jaws`' steps: yields each pressed state it needs as a
+    :class:`_Request`, is sent the :class:`_State` (or thrown the
+    :class:`~wrenchspace.errors.NoContactError` it met) and returns the :class:`Closing`."""
     F = (
         gripper.max_force
         if force is None
@@ -734,7 +928,7 @@ def close_jaws(
     length = float(np.hypot(gripper.pad_width, gripper.pad_height)) / 2
     margin = 0.25 * max(gripper.pad_width, gripper.pad_height)
     try:
-        state = _state(obj, grasp, gripper, F, None)
+        state = yield _Request(grasp, F, None)
         surface = _Surface(obj, grasp, gripper, margin, (state.s0, state.s1))
     except JawCollisionError as exc:
         return _no_contact(grasp, grasp, "jaw_collision", str(exc), F, com)
@@ -753,9 +947,9 @@ def close_jaws(
         return _pressed_holds(st.pressed, mu)
 
     steps = 0
-    touch = _state(obj, grasp, gripper, TOUCH_FORCE * F, surface)
+    touch = yield _Request(grasp, TOUCH_FORCE * F, surface)
     if not stuck(touch):
-        touch, status, steps, surface = _descend(
+        touch, status, steps, surface = yield from _descend(
             obj,
             grasp,
             gripper,
@@ -770,9 +964,9 @@ def close_jaws(
         failed = _failed(status, stuck, touch, grasp, F, com, steps)
         if failed is not None:
             return failed
-        state = _state(obj, touch.grasp, gripper, F, surface, touch)
+        state = yield _Request(touch.grasp, F, surface, touch)
     if not stuck(state):
-        state, status, more, surface = _descend(
+        state, status, more, surface = yield from _descend(
             obj, grasp, gripper, F, stuck, state, surface, margin, length, max_iterations
         )
         steps += more
@@ -833,7 +1027,8 @@ def _trust_step(B: NDArray, g: NDArray, radius: float) -> NDArray:
 def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, length, budget):
     """Trust-region Newton descent of the pads' energy at ``force`` (module docstring,
     step 3), in coordinates where rotations are arcs of the pad's half diagonal, until
-    ``stuck(state)`` (friction holds the object) or the pressures balance.
+    ``stuck(state)`` (friction holds the object) or the pressures balance; a generator of
+    the pressed states it needs, as :func:`_closing`.
 
     While it lowers the energy, each step first tries :func:`_flat_step` (the turn that
     lays the pressed faces flat). A step that passes the minimum along its direction (the
@@ -854,13 +1049,13 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
     start_com = (obj.com - commanded.center) @ commanded.rotation
     radius = MAX_STEP_ROTATION * length
 
-    def at(base: _State, step: NDArray) -> _State | None:
+    def at(base: _State, step: NDArray) -> Generator[_Request, _State, _State | None]:
         nonlocal surface
         grasp = _moved(base.grasp, S * step)
         if not surface.covers(grasp, length + 0.5 * (base.s1 - base.s0)):
             surface = _Surface(obj, grasp, gripper, margin, (base.s0, base.s1))
         try:
-            return _state(obj, grasp, gripper, force, surface, base)
+            return (yield _Request(grasp, force, surface, base))
         except NoContactError:
             return None
 
@@ -879,7 +1074,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
             step = np.zeros(6) if flat is None else flat / S
             probing = float(np.linalg.norm(step[3:])) > 1e-6 * length
             if probing:
-                trial = at(state, step)
+                trial = yield from at(state, step)
                 probing = trial is not None and trial.energy < state.energy
                 trial = trial if probing else None
         if trial is None:
@@ -889,7 +1084,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
                 B = B + (curv - float(u @ B @ u)) * np.outer(u, u)
             step = _trust_step(B, g, radius)
             predicted = float(g @ step - 0.5 * step @ B @ step)
-            trial = at(state, step)
+            trial = yield from at(state, step)
             if trial is None:
                 radius *= 0.25
                 continue
@@ -905,7 +1100,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
         d0, d1 = float(g @ step), float((S * trial.wrench) @ step)
         if d1 < 0.0:  # past the minimum along the step: go back to it
             t = _cubic_minimum(state.energy, trial.energy, -d0, -d1)
-            back = at(state, t * step)
+            back = yield from at(state, t * step)
             if back is not None and back.energy < trial.energy:
                 trial, step = back, t * step
         # the curvature of the energy along this step, from the change of its gradient
@@ -926,7 +1121,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
         if stuck(state):
             lo, hi = 0.0, 1.0
             for _ in range(3):
-                mid = at(previous, 0.5 * (lo + hi) * step)
+                mid = yield from at(previous, 0.5 * (lo + hi) * step)
                 if mid is not None and stuck(mid):
                     hi, state = 0.5 * (lo + hi), mid
                 else:

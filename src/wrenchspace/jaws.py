@@ -15,6 +15,7 @@ closing and a timing breakdown.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _validate
-from .closing import Closing, close_jaws
+from .closing import Closing, close_jaws_many
 from .contacts.area import AreaModel, area_model
 from .errors import NoContactError
 from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
@@ -105,13 +106,34 @@ def settled_patches(
     its patches cut by ``patch_method``: ``"clip"`` keeps the closing's own (numpy
     clipping), ``"csg"`` recuts them at the settled grasp with manifold3d (the same
     surface, REACH's construction)."""
-    closing = close_jaws(obj, grasp, gripper, force, mu=mu, settle=settle)
-    if closing.ok and patch_method == "csg":
-        patches = contact_patches(obj, closing.grasp, gripper, closing.force, method="csg")
-        closing = closing.with_patches(patches)
-    elif patch_method not in ("clip", "csg"):
-        _validate.choice("patch_method", patch_method, ("clip", "csg"))
-    return closing
+    return settled_patches_many(
+        obj, [grasp], gripper, force, mu=mu, settle=settle, patch_method=patch_method
+    )[0]
+
+
+def settled_patches_many(
+    obj: GraspableObject,
+    grasps: Sequence[ParallelJawGrasp],
+    gripper: ParallelJawGripper,
+    force: float | None = None,
+    *,
+    mu: float | Sequence[float] | None = None,
+    settle: str = "quasi-static",
+    patch_method: str = "clip",
+) -> list[Closing]:
+    """:func:`settled_patches` of several grasps on one object (``mu``: one or one per
+    grasp), the closings computed together
+    (:func:`~wrenchspace.closing.close_jaws_many`)."""
+    _validate.choice("patch_method", patch_method, ("clip", "csg"))
+    closings = close_jaws_many(obj, grasps, gripper, force, mu=mu, settle=settle)
+    if patch_method == "csg":
+        closings = [
+            c.with_patches(contact_patches(obj, c.grasp, gripper, c.force, method="csg"))
+            if c.ok
+            else c
+            for c in closings
+        ]
+    return closings
 
 
 def jaw_contacts(

@@ -340,23 +340,29 @@ TOUCHED, IN_JAW_0, IN_JAW_1, NOT_UNDER, NOT_BETWEEN = range(5)
 
 
 def first_touches(
-    local: NDArray, req: NDArray, openings: NDArray, body: float, jaws: NDArray | None = None
+    local: NDArray,
+    req: NDArray,
+    openings: NDArray | None,
+    body: float | NDArray,
+    jaws: NDArray | None = None,
 ) -> tuple[NDArray, NDArray, NDArray]:
     """:func:`first_touch` for several grasps at once: ``local`` holds every grasp's
     surface over the footprint, ``req`` each triangle's grasp, ``openings`` each grasp's
     opening (or ``jaws``, ``(n, 2)``: where each grasp's two jaw faces close from, along
-    the axis). Returns ``(s0, s1, status)`` per grasp, ``status`` one of :data:`TOUCHED`,
-    :data:`IN_JAW_0`, :data:`IN_JAW_1` (the open jaw overlaps the object),
-    :data:`NOT_UNDER` (no surface under the pads) or :data:`NOT_BETWEEN`."""
+    the axis), ``body`` the jaws' body thickness (or one per grasp). Returns ``(s0, s1,
+    status)`` per grasp, ``status`` one of :data:`TOUCHED`, :data:`IN_JAW_0`,
+    :data:`IN_JAW_1` (the open jaw overlaps the object), :data:`NOT_UNDER` (no surface
+    under the pads) or :data:`NOT_BETWEEN`."""
     if jaws is None:
         half = 0.5 * np.asarray(openings, dtype=float)
         jaws = np.column_stack([-half, half])
     n = len(jaws)
     lo, hi = corner_bounds(local[:, :, 0])
     a0, a1 = jaws[req, 0], jaws[req, 1]
+    b = np.broadcast_to(np.asarray(body, dtype=float), (n,))[req]
     eps = OPEN_TOUCH
-    in0 = (lo < a0 - eps) & (hi > a0 - body)
-    in1 = (hi > a1 + eps) & (lo < a1 + body)
+    in0 = (lo < a0 - eps) & (hi > a0 - b)
+    in1 = (hi > a1 + eps) & (lo < a1 + b)
     between = (lo >= a0 - eps) & (hi <= a1 + eps)
     s0, s1 = np.full(n, np.inf), np.full(n, -np.inf)
     np.minimum.at(s0, req[between], lo[between])

@@ -323,7 +323,7 @@ def reliability(
     Raises:
         SolverError: a QP or LP failed.
     """
-    from .jaws import jaw_load, settled_patches
+    from .jaws import jaw_load, settled_patches_many
     from .quality import load_margin
 
     n = _validate.integer("n", n, minimum=1)
@@ -346,20 +346,30 @@ def reliability(
     failures: dict[str, int] = {}
     t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
     per_model = np.zeros(len(models))
-    closings: dict[tuple, Any] = {}
+    # The samples' closings, computed together; samples that move nothing share one.
+    keys = [(i if uncertainty.moves_pose else 0, float(s.mu)) for i, s in enumerate(samples)]
+    first: dict[tuple, int] = {}
+    for i, key in enumerate(keys):
+        first.setdefault(key, i)
+    t0 = time.perf_counter()
+    closings = settled_patches_many(
+        obj,
+        [samples[i].grasp for i in first.values()],
+        gripper,
+        F,
+        mu=[samples[i].mu for i in first.values()],
+        settle=settle,
+        patch_method=patch_method,
+    )
+    closing_of = dict(zip(first, closings, strict=True))
+    t["patch"] += time.perf_counter() - t0
     cache: dict[tuple, ContactGrasp] = {}
+    previous = None
     for i, s in enumerate(samples):
-        t0 = time.perf_counter()
-        key = (i if uncertainty.moves_pose else 0, float(s.mu))
-        closing = closings.get(key)
-        if closing is None:
-            closing = settled_patches(
-                obj, s.grasp, gripper, F, mu=s.mu, settle=settle, patch_method=patch_method
-            )
-            closings = {key: closing}  # the next sample reuses it when nothing moved
+        closing = closing_of[keys[i]]
+        if closing is not previous:  # the same patches and friction give the same contacts
             cache.clear()
-        t1 = time.perf_counter()
-        t["patch"] += t1 - t0
+            previous = closing
         if not closing.ok:
             failures[closing.outcome] = failures.get(closing.outcome, 0) + 1
             continue
