@@ -5,7 +5,9 @@ Run:  python benchmarks/bench_closing.py  [--grasps N] [--simgrasps DIR]
 For antipodal grasps on each bundled object (and, with ``--simgrasps``, the grasps of a
 simgrasps set with its own gripper): the median and mean milliseconds of
 ``close_jaws(settle="quasi-static")``, of ``close_jaws(settle="none")`` (the commanded pose:
-first touch and patches only) and their difference, what settling adds; and how the
+first touch and patches only) and their difference, what settling adds; the same grasps
+closed together by ``close_jaws_many`` (lockstep, each round's pressed states computed in
+one batch: what a Monte Carlo run does with a grasp's samples), per grasp; and how the
 closings ended. Prints Markdown (recorded in benchmarks/README.md).
 """
 
@@ -28,7 +30,7 @@ import numpy as np  # noqa: E402
 
 import wrenchspace as ws  # noqa: E402
 from wrenchspace.bundled import bundled, bundled_names  # noqa: E402
-from wrenchspace.closing import close_jaws  # noqa: E402
+from wrenchspace.closing import close_jaws, close_jaws_many  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402
 
 
@@ -41,6 +43,22 @@ def timed(obj, grasp, gripper, settle) -> tuple[float, str]:
     return 1e3 * best, c.outcome
 
 
+def together(jobs) -> float:
+    """Milliseconds per grasp of closing ``jobs`` (one mesh and gripper) together, those
+    with the same centre of mass (which the closing uses) in one call each."""
+    groups = collections.defaultdict(list)
+    for o, g, gr in jobs:
+        groups[tuple(o.com)].append((o, g, gr))
+    best = np.inf
+    for _ in range(2):
+        start = time.perf_counter()
+        for group in groups.values():
+            mus = [o.mu for o, _, _ in group]
+            close_jaws_many(group[0][0], [g for _, g, _ in group], group[0][2], mu=mus)
+        best = min(best, time.perf_counter() - start)
+    return 1e3 * best / len(jobs)
+
+
 def row(name, faces, jobs) -> None:
     settled = [timed(o, g, gr, "quasi-static") for o, g, gr in jobs]
     fixed = [timed(o, g, gr, "none")[0] for o, g, gr in jobs]
@@ -51,7 +69,7 @@ def row(name, faces, jobs) -> None:
     print(
         f"| {name} | {faces} | {len(jobs)} | {np.median(ms):.1f} / {ms.mean():.1f} | "
         f"{np.median(fixed):.1f} | {np.median(added):.1f} / {added.mean():.1f} | "
-        f"{np.median(ms[held]) if held.any() else float('nan'):.1f} | "
+        f"{np.median(ms[held]) if held.any() else float('nan'):.1f} | {together(jobs):.1f} | "
         f"{', '.join(f'{k} {v}' for k, v in outcomes.most_common())} |"
     )
 
@@ -67,9 +85,9 @@ def main() -> None:
     )
     print(
         "| object | faces | grasps | settled ms (median / mean) | commanded ms | "
-        "added by settling | held ms | outcomes |"
+        "added by settling | held ms | together ms | outcomes |"
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---|")
     for name in bundled_names():
         obj = bundled(name)
         jobs = [(obj, g, ws.YUMI) for g in antipodal_grasps(obj, ws.YUMI, args.grasps, rng=0)]
