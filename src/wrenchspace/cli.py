@@ -2172,9 +2172,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     gp.add_argument(
         "--model",
-        choices=("point", "reach", "mfe", "6dfc"),
+        choices=("point", "reach", "mfe", "6dfc", "6dfc-exact"),
         default="6dfc",
-        help="contact model (default 6dfc)",
+        help="contact model (default 6dfc; 6dfc-exact: the patches' exact Coulomb "
+        "wrench sets, one cone per triangle piece, solved by Clarabel)",
     )
     gp.add_argument("--gripper", metavar="FILE", help="gripper JSON (default: YuMi-like)")
     gp.add_argument(

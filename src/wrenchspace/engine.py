@@ -68,7 +68,7 @@ _STORE = "results.sqlite"
 _OWN = {_STORE, _STORE + "-wal", _STORE + "-shm", "predictions.csv"}
 _WORKER_CACHE: dict[str, Any] = {}
 
-JAW_MODELS = ("point", "reach", "mfe", "6dfc")
+JAW_MODELS = ("point", "reach", "mfe", "6dfc", "6dfc-exact")
 #: The default (largest automatic) chunk: Dask costs ~2 ms a task, a 6DFC grasp ~40 ms.
 CHUNK_SIZE = 100
 

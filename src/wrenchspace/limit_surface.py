@@ -51,6 +51,7 @@ __all__ = [
     "ellipsoid_error",
     "fit_ellipsoid",
     "limit_surface",
+    "refined_patch",
     "sample_6dfc",
     "sample_dense",
     "tangent_planes",
@@ -80,9 +81,12 @@ class PatchFriction:
     length: float
 
     @classmethod
-    def from_patch(cls, patch: ContactPatch, mu: float) -> PatchFriction:
-        """The friction of ``patch`` with coefficient ``mu``."""
+    def from_patch(cls, patch: ContactPatch, mu: float, refine: bool = True) -> PatchFriction:
+        """The friction of ``patch`` with coefficient ``mu``, its triangles subdivided
+        (:func:`refined_patch`) unless ``refine`` is false."""
         mu = _validate.real("mu", mu, minimum=0.0, strict=True)
+        if refine:
+            patch = refined_patch(patch)
         return cls(
             patch.local_points,
             patch.local_normals,
@@ -134,6 +138,68 @@ class PatchFriction:
     def spin_torque(self) -> float:
         """Largest torque about the patch normal (pure spin), N m per N of closing force."""
         return float(self.support(np.array([[0, 0, 0, 0, 0, 1.0]]))[0])
+
+
+#: A patch's friction is integrated over its triangles by subdividing them
+#: (:func:`refined_patch`) until halving the longest edge changes the friction of a set
+#: of probe rotations by at most this fraction; it is then within about 1.3 times it of
+#: the continuous patch's (each halving cuts the error about four times).
+TORSION_TOLERANCE = 0.005
+
+#: :func:`refined_patch` stops before a subdivision that could pass this many pieces
+#: (the cost of every friction model grows with them; 2,048 pieces of a 20 mm pad are
+#: 0.4 mm across).
+MAX_FRICTION_PIECES = 2048
+
+
+def _probe_supports(patch: ContactPatch) -> NDArray:
+    """The friction support ``h`` (per unit ``mu`` and closing force) of the patch's
+    triangles for rigid rotations that tell a disc from a ring: about the normal through
+    the pressure centre and through points half a radius and a radius from it along the
+    frame's x and y, and about the two tangent axes through the centre (a curved
+    patch's resistance to rolling). ``(11,)``."""
+    n, p, w = patch.local_normals, patch.local_points, patch.weights
+    r = max(patch.radius, 1e-9)
+    ez, ex, ey = np.eye(3)[2], np.eye(3)[0], np.eye(3)[1]
+    centres = [np.zeros(3)] + [f * r * e for f in (0.5, 1.0) for e in (ex, -ex, ey, -ey)]
+    omegas = [ez] * len(centres) + [ex, ey]
+    centres += [np.zeros(3), np.zeros(3)]
+    omega, c = np.array(omegas), np.array(centres)
+    # the velocity omega x (p - c) of each piece, for each rotation: (k, m, 3)
+    u = np.cross(omega[:, None, :], p[None, :, :] - c[:, None, :])
+    u -= np.einsum("kmi,mi->km", u, n)[:, :, None] * n[None]
+    return np.sqrt(np.einsum("kmi,kmi->km", u, u)) @ w
+
+
+def refined_patch(patch: ContactPatch, tolerance: float = TORSION_TOLERANCE) -> ContactPatch:
+    """``patch`` with its triangles subdivided so that its friction, each piece's force
+    at its own point, is that of the continuous pressure over the facets.
+
+    A triangle's friction acts at its pressure centroid, so a coarse facet loses the
+    torsion of its own area: the two triangles of a plain box's face give 0.62 of the
+    closed-form torsion of the pad's square, and a disc meshed as a fan of thin sectors
+    puts all its friction on a ring at two thirds of its radius (the right pure spin,
+    the wrong resistance to a force and a torque at once). The patch is split by
+    :meth:`~wrenchspace.patch.ContactPatch.subdivided` with the longest edge halved
+    each round, and the last subdivision before the one that changes every probe
+    rotation's friction (:func:`_probe_supports`) by at most ``tolerance`` of it (or of
+    the pure spin's, if larger) is kept: a fine mesh comes back as it is. At most
+    :data:`MAX_FRICTION_PIECES` pieces."""
+    tolerance = _validate.real("tolerance", tolerance, minimum=0.0, strict=True)
+    V = patch.triangles
+    edge = float(np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1).max())
+    best, h = patch, _probe_supports(patch)
+    for _ in range(16):
+        edge *= 0.5
+        if 4 * best.n_triangles > MAX_FRICTION_PIECES:
+            break
+        finer = best.subdivided(edge)
+        finer_h = _probe_supports(finer)
+        scale = np.maximum(finer_h, finer_h[0])
+        if np.all(np.abs(finer_h - h) <= tolerance * np.maximum(scale, 1e-300)):
+            return best
+        best, h = finer, finer_h
+    return best
 
 
 def sample_6dfc(

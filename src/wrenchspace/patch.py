@@ -36,7 +36,7 @@ projected on the tangent plane.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -156,6 +156,72 @@ class ContactPatch:
     def radius(self) -> float:
         """Largest distance from the pressure centre to a patch corner, metres."""
         return float(np.max(np.linalg.norm(self.triangles - self.p, axis=-1)))
+
+    def subdivided(self, max_edge: float) -> ContactPatch:
+        """The same patch with its triangles split until no edge is longer than
+        ``max_edge`` (longest-edge bisection: a sliver is cut across, into pieces about
+        ``max_edge`` long, not into ``n^2`` slivers), each piece with its share of the
+        pressure.
+
+        The pad's penetration is linear over a facet, so each piece's corner depths,
+        force ``f_t (A_piece sum of its corner depths) / (A_t sum of the triangle's)``
+        and pressure centroid (module docstring) are exact: the pieces' forces sum to
+        the triangle's and so do their force moments (the normal wrench is unchanged).
+        What changes is friction: each piece's friction acts at its own point, so a
+        coarse facet resists the torsion its area gives, not that of a point at its
+        centroid.
+        """
+        max_edge = _validate.real("max_edge", max_edge, minimum=0.0, strict=True)
+        V, D = self.triangles, self.depths
+        rep = np.arange(len(V))
+        done: list[tuple[NDArray, NDArray, NDArray]] = []
+        for _ in range(64):  # each round halves the longest edge of every long triangle
+            lengths = np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1)  # edge i: corner i to i+1
+            top = lengths.max(axis=1)
+            # the first of the edges as long as the longest up to rounding: the same
+            # split whatever the patch's pose (an isosceles facet has two)
+            longest = np.argmax(lengths >= top[:, None] * (1.0 - 1e-9), axis=1)
+            split = top > max_edge * (1.0 + 1e-9)  # an edge of exactly max_edge stays
+            done.append((V[~split], D[~split], rep[~split]))
+            if not split.any():
+                break
+            # Rotate each cut triangle's corners so that its longest edge is 0 -> 1.
+            order = (longest[split][:, None] + np.arange(3)) % 3
+            Vc = np.take_along_axis(V[split], order[:, :, None], axis=1)
+            Dc = np.take_along_axis(D[split], order, axis=1)
+            mid, dmid = 0.5 * (Vc[:, 0] + Vc[:, 1]), 0.5 * (Dc[:, 0] + Dc[:, 1])
+            V = np.concatenate(
+                [np.stack([Vc[:, 0], mid, Vc[:, 2]], 1), np.stack([mid, Vc[:, 1], Vc[:, 2]], 1)]
+            )
+            D = np.concatenate(
+                [np.stack([Dc[:, 0], dmid, Dc[:, 2]], 1), np.stack([dmid, Dc[:, 1], Dc[:, 2]], 1)]
+            )
+            rep = np.tile(rep[split], 2)
+        if len(done) == 1:
+            return self
+        V, D, rep = (np.concatenate(x) for x in zip(*done, strict=True))
+        order = np.argsort(rep, kind="stable")
+        V, D, rep = V[order], D[order], rep[order]
+        areas = _areas(V)
+        dsum = D.sum(axis=1)
+        whole = self.areas * self.depths.sum(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # a facet of no area or no depth: its force split evenly
+            even = 1.0 / np.bincount(rep, minlength=len(whole))[rep]
+            share = np.where(whole[rep] > 0.0, areas * dsum / whole[rep], even)
+            pressure = (np.einsum("mi,mij->mj", D, V) + dsum[:, None] * V.sum(axis=1)) / (
+                4.0 * dsum[:, None]
+            )
+        points = np.where((dsum > 0.0)[:, None], pressure, V.mean(axis=1))
+        return replace(
+            self,
+            triangles=V,
+            normals=self.normals[rep],
+            areas=areas,
+            depths=D,
+            points=points,
+            forces=self.forces[rep] * share,
+        )
 
 
 def pressed_area_integral(a: NDArray, presorted: bool = False) -> tuple[NDArray, NDArray]:

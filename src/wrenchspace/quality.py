@@ -145,11 +145,36 @@ def wrench_resistance(
     w = _validate.vector("w", w, 6)
     G = grasp.grasp_map
     cons = grasp.constraints
-    problem = QPProblem(
-        P=2.0 * G.T @ G, q=2.0 * G.T @ w, F=cons.F, h=cons.h, E=cons.E, e=cons.e, cones=cons.cones
-    )
+    if cons.cones:
+        # Conic sets (exact area contacts: one cone per triangle, thousands of variables):
+        # the residual r = G x + w as its own variables, so that the Hessian is 2 I on r
+        # and sparse, not the dense 2 G^T G over every variable.
+        n = G.shape[1]
+        P = sp.diags(np.concatenate([np.zeros(n), np.full(6, 2.0)]), format="csc")
+        E = np.vstack(
+            [np.hstack([cons.E, np.zeros((len(cons.E), 6))]), np.hstack([G, -np.eye(6)])]
+        )
+        problem = QPProblem(
+            P=P,
+            q=np.zeros(n + 6),
+            F=np.hstack([cons.F, np.zeros((len(cons.F), 6))]),
+            h=cons.h,
+            E=E,
+            e=np.concatenate([cons.e, -w]),
+            cones=tuple(c.padded(0, 6) for c in cons.cones),
+        )
+    else:
+        problem = QPProblem(
+            P=2.0 * G.T @ G,
+            q=2.0 * G.T @ w,
+            F=cons.F,
+            h=cons.h,
+            E=cons.E,
+            e=cons.e,
+            cones=cons.cones,
+        )
     sol = solve_qp(problem, solver=solver, tolerances=tolerances)
-    x = sol.x
+    x = sol.x[: G.shape[1]]
     r = G @ x + w
     residual = float(r @ r)
     w2 = float(w @ w)
@@ -247,8 +272,6 @@ def load_margin(
     Raises:
         SolverError: the program could not be solved.
     """
-    from .solvers import SecondOrderCone
-
     grasp = as_grasp(grasp)
     w = _validate.vector("w", w, 6)
     cap = _validate.real("cap", cap, minimum=0.0, strict=True)
@@ -263,12 +286,11 @@ def load_margin(
     h = np.concatenate([cons.h, [cap, 0.0]])
     E = np.vstack([np.hstack([G, w[:, None]]), np.hstack([cons.E, np.zeros((len(cons.E), 1))])])
     e = np.concatenate([np.zeros(6), cons.e])
-    cones = tuple(
-        SecondOrderCone(np.hstack([c.C, np.zeros((len(c.C), 1))]), c.d) for c in cons.cones
-    )
+    cones = tuple(c.padded(0, 1) for c in cons.cones)
     q = np.zeros(n + 1)
     q[-1] = -1.0
-    problem = QPProblem(np.zeros((n + 1, n + 1)), q, F, h, E, e, cones)
+    P = sp.csc_matrix((n + 1, n + 1)) if cones else np.zeros((n + 1, n + 1))
+    problem = QPProblem(P, q, F, h, E, e, cones)
     start = time.perf_counter()
     try:
         if solver is None:

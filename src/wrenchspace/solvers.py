@@ -53,15 +53,48 @@ __all__ = [
 
 @dataclass(frozen=True, eq=False)
 class SecondOrderCone:
-    """The constraint ``C x + d in Q^k``, ``Q^k = {s in R^k | ||s[1:]||_2 <= s[0]}``.
+    """The constraint ``C x + d in Q^k``, ``Q^k = {s in R^k | ||s[1:]||_2 <= s[0]}``, or,
+    with ``sizes``, a product of such cones: the rows of ``C x + d`` taken in blocks of
+    ``sizes`` (``sum(sizes) = k``), each block in its own cone (an area contact's one
+    cone per triangle, given as one sparse matrix rather than hundreds of objects).
 
     Attributes:
-        C: ``(k, n)`` matrix.
+        C: ``(k, n)`` matrix, dense or :mod:`scipy.sparse`.
         d: ``(k,)`` offset.
+        sizes: the blocks' sizes, or ``None`` for one cone of size ``k``.
     """
 
-    C: NDArray
+    C: NDArray | sp.spmatrix
     d: NDArray
+    sizes: tuple[int, ...] | None = None
+
+    @property
+    def block_sizes(self) -> tuple[int, ...]:
+        """The sizes of the cones (one entry unless ``sizes`` is given)."""
+        return (self.C.shape[0],) if self.sizes is None else self.sizes
+
+    def margins(self, x: NDArray) -> NDArray:
+        """Per cone ``||s[1:]|| - s[0]`` at ``x`` (``<= 0`` inside)."""
+        s = np.asarray(self.C @ x).reshape(-1) + self.d
+        sizes = self.block_sizes
+        if len(set(sizes)) == 1:
+            b = s.reshape(-1, sizes[0])
+            return np.sqrt(np.einsum("ci,ci->c", b[:, 1:], b[:, 1:])) - b[:, 0]
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        return np.array(
+            [np.linalg.norm(s[a + 1 : a + k]) - s[a] for a, k in zip(starts, sizes, strict=True)]
+        )
+
+    def padded(self, before: int, after: int) -> SecondOrderCone:
+        """The same cone on ``before + n + after`` variables, ``x`` in the middle."""
+        if sp.issparse(self.C):
+            C = sp.coo_matrix(self.C)
+            shape = (C.shape[0], before + C.shape[1] + after)
+            C = sp.csr_matrix((C.data, (C.row, C.col + before)), shape=shape)
+        else:
+            k = self.C.shape[0]
+            C = np.hstack([np.zeros((k, before)), self.C, np.zeros((k, after))])
+        return SecondOrderCone(C, self.d, self.sizes)
 
 
 def constraint_violation(
@@ -79,8 +112,7 @@ def constraint_violation(
     if E.size:
         v = max(v, float(np.max(np.abs(E @ x - e))))
     for cone in cones:
-        s = cone.C @ x + cone.d
-        v = max(v, float(np.linalg.norm(s[1:]) - s[0]))
+        v = max(v, float(np.max(cone.margins(x))))
     return v
 
 
@@ -89,12 +121,13 @@ class QPProblem:
     """A convex QP with optional second-order cones (see the module docstring).
 
     Attributes:
-        P: ``(n, n)`` symmetric PSD matrix; q: ``(n,)``.
+        P: ``(n, n)`` symmetric PSD matrix (dense, or :mod:`scipy.sparse` for the conic
+            back end); q: ``(n,)``.
         F, h: inequalities ``F x <= h``; E, e: equalities ``E x = e``.
         cones: second-order cones on ``x``.
     """
 
-    P: NDArray
+    P: NDArray | sp.spmatrix
     q: NDArray
     F: NDArray
     h: NDArray
@@ -162,19 +195,19 @@ def _clarabel_solve(problem: QPProblem, tolerances: Tolerances) -> tuple[NDArray
 
     blocks, rhs, cones = [], [], []
     if problem.E.size:
-        blocks.append(problem.E)
+        blocks.append(sp.csr_matrix(problem.E))
         rhs.append(problem.e)
         cones.append(clarabel.ZeroConeT(problem.E.shape[0]))
     if problem.F.size:
-        blocks.append(problem.F)
+        blocks.append(sp.csr_matrix(problem.F))
         rhs.append(problem.h)
         cones.append(clarabel.NonnegativeConeT(problem.F.shape[0]))
     for cone in problem.cones:
         # Clarabel: A x + s = b, s in K.  With s = C x + d: A = -C, b = d.
-        blocks.append(-cone.C)
+        blocks.append(-sp.csr_matrix(cone.C))
         rhs.append(cone.d)
-        cones.append(clarabel.SecondOrderConeT(cone.C.shape[0]))
-    A = sp.csc_matrix(np.vstack(blocks))
+        cones.extend(clarabel.SecondOrderConeT(k) for k in cone.block_sizes)
+    A = sp.vstack(blocks, format="csc")
     b = np.concatenate(rhs)
     P = sp.triu(sp.csc_matrix(problem.P), format="csc")
     settings = clarabel.DefaultSettings()

@@ -84,10 +84,7 @@ def stack_constraints(sets: Sequence[WrenchSet]) -> StackedConstraints:
     n = int(offsets[-1])
     cones = []
     for s, start in zip(sets, offsets[:-1], strict=True):
-        for cone in s.cones:
-            C = np.zeros((cone.C.shape[0], n))
-            C[:, start : start + s.n_vars] = cone.C
-            cones.append(SecondOrderCone(C, cone.d))
+        cones.extend(cone.padded(int(start), int(n - start - s.n_vars)) for cone in s.cones)
     return StackedConstraints(
         F=block_diag(*[s.F for s in sets]),
         h=np.concatenate([s.h for s in sets]),

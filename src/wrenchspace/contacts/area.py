@@ -18,6 +18,11 @@ coefficient and the jaw's largest closing force ``f_C,max``) into placed
   tangent planes (sec. IV-C.4) as ``z^T A x_i - f_C (1 + f_N^T A x_i) <= 0``, so that
   the grasp's QP runs over ``[z_1, f_C,1, z_2, f_C,2]`` (eq. IV.3); or exact, as the
   second-order cone ``||A^{1/2} (z - f_C f_N)|| <= f_C``.
+- :class:`ExactPatch` ("6dfc-exact"): the 6D friction cone without the fit, the exact
+  Coulomb wrench set of the patch that the ellipsoid approximates,
+  ``f_C (f_N + sum_t D_t)``, ``0 <= f_C <= f_C,max``, with ``D_t`` triangle ``t``'s
+  friction disc of radius ``mu f_N,t`` in its plane at its point: one second-order cone
+  per (sub)triangle (:class:`PatchCone`).
 
 The ellipsoid models share :class:`EllipsoidCone`, the placed contact model built from a
 fitted :class:`~wrenchspace.limit_surface.LimitSurface`.
@@ -49,8 +54,10 @@ __all__ = [
     "AREA_MODELS",
     "AreaModel",
     "EllipsoidCone",
+    "ExactPatch",
     "FrictionCone6D",
     "MaxForceEllipsoid",
+    "PatchCone",
     "Reach",
     "SoftPointFromPatch",
     "area_model",
@@ -164,6 +171,108 @@ class EllipsoidCone:
     def exact(self) -> EllipsoidCone:
         """The same cone with its exact (second-order cone) constraint."""
         return replace(self, linearisation="exact")
+
+
+@dataclass(frozen=True, eq=False)
+class PatchCone:
+    """The exact frictional wrench cone of a patch, patch frame: wrenches
+    ``f_C f_N + sum_t [u_t; p_t x u_t]`` with ``u_t`` in triangle ``t``'s tangent plane,
+    ``||u_t|| <= mu f_N,t f_C`` (its Coulomb disc) and ``0 <= f_C <= f_C,max``.
+
+    The pressure keeps its shape as the closing force changes (the 6DFC paper's cone,
+    sec. IV-B: every triangle's normal force is ``f_C`` times its share at unit force).
+    The set's support function is ``f_C,max max(0, d . f_N + h(d))`` with ``h`` the
+    limit surface's (:class:`~wrenchspace.limit_surface.PatchFriction`).
+
+    Attributes:
+        friction: the patch's friction at unit closing force (its triangles subdivided,
+            :func:`~wrenchspace.limit_surface.refined_patch`).
+        normal_wrench: ``f_N`` (``(6,)``).
+        max_force: ``f_C,max``, newtons.
+        planes: number of directions whose support points make the V-view (inner).
+    """
+
+    friction: PatchFriction
+    normal_wrench: NDArray
+    max_force: float
+    planes: int = 136
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "max_force", _validate.real("max_force", self.max_force, minimum=0, strict=True)
+        )
+
+    def tangent_bases(self) -> tuple[NDArray, NDArray]:
+        """``(m, 3)`` twice: an orthonormal basis of each triangle's tangent plane."""
+        n = self.friction.normals
+        helper = np.where((np.abs(n[:, :1]) < 0.9), np.eye(3)[0], np.eye(3)[1])
+        b1 = np.cross(n, helper)
+        b1 /= np.linalg.norm(b1, axis=1, keepdims=True)
+        return b1, np.cross(n, b1)
+
+    def wrench_set(self) -> WrenchSet:
+        """Variables ``(u_1, v_1, ..., u_m, v_m, fC)``: each triangle's friction in its
+        tangent basis, then the closing force."""
+        import scipy.sparse as sp
+
+        fr, F = self.friction, self.max_force
+        m = len(fr.weights)
+        b1, b2 = self.tangent_bases()
+        p = fr.points
+        W = np.zeros((6, 2 * m + 1))
+        W[:3, 0:-1:2], W[:3, 1:-1:2] = b1.T, b2.T
+        W[3:, 0:-1:2], W[3:, 1:-1:2] = np.cross(p, b1).T, np.cross(p, b2).T
+        W[:, -1] = self.normal_wrench
+        # cone t: (mu f_N,t fC, u_t, v_t) in Q^3
+        rows = np.concatenate([3 * np.arange(m), 3 * np.arange(m) + 1, 3 * np.arange(m) + 2])
+        cols = np.concatenate([np.full(m, 2 * m), 2 * np.arange(m), 2 * np.arange(m) + 1])
+        vals = np.concatenate([fr.weights, np.ones(2 * m)])
+        C = sp.csr_matrix((vals, (rows, cols)), shape=(3 * m, 2 * m + 1))
+        bounds = np.zeros((2, 2 * m + 1))
+        bounds[0, -1], bounds[1, -1] = -1.0, 1.0
+        U, _ = unit_directions(self.planes)
+        S = np.concatenate([np.ones(3), np.full(3, 1.0 / fr.length)])
+        gens = self.normal_wrench + fr.support_points(U * S)
+        return WrenchSet(
+            W=W,
+            F=bounds,
+            h=np.array([0.0, F]),
+            E=np.zeros((0, 2 * m + 1)),
+            e=np.zeros(0),
+            cones=(SecondOrderCone(C, np.zeros(3 * m), (3,) * m),),
+            generators=gens,
+            max_force=F,
+            linearisation="exact",
+            error=float("nan"),
+            variables=(*(f"{c}{t}" for t in range(m) for c in "uv"), "fC"),
+        )
+
+    def exact(self) -> PatchCone:
+        """Itself: the set is already exact."""
+        return self
+
+
+@dataclass(frozen=True)
+class ExactPatch:
+    """6DFC without the fit ("6dfc-exact"): each patch as its exact Coulomb cone
+    (:class:`PatchCone`), one second-order cone per triangle piece, solved by Clarabel.
+
+    Attributes:
+        planes: directions of the V-view's support points (hull metrics).
+    """
+
+    planes: int = 136
+
+    name: ClassVar[str] = "6dfc-exact"
+
+    def contacts(
+        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+    ) -> tuple[Contact, ...]:
+        """One :class:`PatchCone` at the patch frame."""
+        model = PatchCone(
+            PatchFriction.from_patch(patch, mu), patch.normal_wrench, max_force, self.planes
+        )
+        return (Contact(model, patch.R, patch.p),)
 
 
 @dataclass(frozen=True)
@@ -334,10 +443,12 @@ AREA_MODELS: dict[str, type] = {
     "reach": Reach,
     "mfe": MaxForceEllipsoid,
     "6dfc": FrictionCone6D,
+    "6dfc-exact": ExactPatch,
 }
 
 
 def area_model(name: str, **options) -> AreaModel:
-    """An area model by name (``point``, ``reach``, ``mfe`` or ``6dfc``) with options."""
+    """An area model by name (``point``, ``reach``, ``mfe``, ``6dfc`` or ``6dfc-exact``)
+    with options."""
     cls = AREA_MODELS[_validate.choice("model", name, tuple(AREA_MODELS))]
     return cls(**options)
