@@ -272,3 +272,35 @@ def test_model_by_name_and_its_wrench_set_views():
         d @ cone.normal_wrench + cone.friction.support(d),
         rtol=1e-12,
     )
+
+
+def test_check_exact_reports_the_fitted_models_over_claim():
+    # Issue 15's case: a tangential load at 22.5 deg from the approach on a 40 mm cube.
+    # The limit is 2 mu F / g = 2.039 kg; 6DFC's tangent planes hold 2.18 kg, the exact
+    # sets do not, and the check says so with a certified bracket.
+    obj = GraspableObject(box().mesh, 2.18, np.zeros(3), MU, "cube")
+    g = 9.81 * np.array([0, np.sin(np.radians(22.5)), -np.cos(np.radians(22.5))])
+    r = resists_gravity(obj, X, YUMI, "6dfc", gravity=g, rng=0, check_exact=True)
+    assert r.exact_margin is not None and r.exact_resists is False
+    lo, hi = r.exact_margin.bracket
+    assert lo <= r.exact_margin.margin <= hi and hi - lo <= 1e-6 * hi
+    assert r.exact_margin.margin * 2.18 == pytest.approx(2 * MU * F / 9.81, rel=1e-6)
+    d = r.to_dict()
+    assert d["exact_resists"] is False and d["exact_margin"] == r.exact_margin.margin
+    assert resists_gravity(obj, X, YUMI, "6dfc", gravity=g, rng=0).exact_margin is None
+
+
+def test_cli_grasp_check_exact(tmp_path, capsys):
+    from wrenchspace.cli import main
+
+    path = tmp_path / "cube.stl"
+    trimesh.creation.box([0.04] * 3).export(path)
+    args = ["grasp", str(path), "--center", "0", "0", "0", "--axis", "1", "0", "0"]
+    args += ["--approach", "0", "0", "1", "--mass", "2.18"]
+    args += ["--gravity-dir", "0", "0.38268", "-0.92388", "--check-exact"]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "exact Coulomb limit of these patches: load margin 0.935" in text
+    assert "does NOT hold; 6dfc claims 1.08" in text
+    assert main([*args, "--model", "6dfc-exact"]) == 0
+    assert "6dfc-exact: the grasp does NOT resist" in capsys.readouterr().out

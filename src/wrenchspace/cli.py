@@ -242,6 +242,15 @@ def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
         f"{out['force']:.4g} N per jaw)",
         _closing_text(out["closing"]),
     ]
+    if "exact_margin" in out:
+        em = out["exact_margin"]
+        lo, hi = out["exact_margin_bracket"] or (em, em)
+        ratio = out["margin"] / em if em > 0 else float("inf")
+        held = "holds" if out["exact_resists"] else "does NOT hold"
+        lines.append(
+            f"  exact Coulomb limit of these patches: load margin {em:.4g} (certified "
+            f"{lo:.6g} to {hi:.6g}): the load {held}; {model} claims {ratio:.3f} times it"
+        )
     for j in out["jaws"]:
         sat = ", pad fully pressed" if j["saturated"] else ""
         lines.append(
@@ -249,9 +258,10 @@ def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
             f"normal force {j['normal_force']:.4g} N, depth {1e3 * j['depth']:.3g} mm{sat}"
         )
     t = out["timings_ms"]
+    exact_ms = f", exact check {t['exact']:.2f} ms" if "exact" in t else ""
     lines.append(
         f"  time: closing and patches {t['patch']:.2f} ms, model {t['model']:.2f} ms, "
-        f"solve {t['solve']:.2f} ms, total {t['total']:.2f} ms "
+        f"solve {t['solve']:.2f} ms{exact_ms}, total {t['total']:.2f} ms "
         f"(one-off set-up {t['setup']:.0f} ms)"
     )
     return "\n".join(lines)
@@ -328,6 +338,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         rng=args.seed,
         patch_method=args.patch,
         settle=args.settle,
+        check_exact=args.check_exact,
     )
     if result.closing.outcome in ("missed", "jaw_collision"):
         raise InvalidInputError(result.closing.reason)
@@ -2225,6 +2236,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--exact",
         action="store_true",
         help="exact conic constraints (Clarabel) instead of the linearisations",
+    )
+    gp.add_argument(
+        "--check-exact",
+        action="store_true",
+        help="also solve the same patches' exact Coulomb wrench sets (6dfc-exact) and "
+        "report their load margin with its certified bracket, and how far the model's "
+        "claim is from it",
     )
     gp.add_argument("--reach-k", type=int, metavar="K", help="reach: keep the K largest triangles")
     gp.add_argument(

@@ -36,6 +36,7 @@ __all__ = [
     "ClosingFailed",
     "JawContacts",
     "JawResult",
+    "exact_load_margin",
     "jaw_contacts",
     "jaw_load",
     "resists_gravity",
@@ -228,6 +229,9 @@ class JawResult:
         contacts: the patches and the contacts, or ``None`` likewise.
         load: ``(6,)`` the load wrench (settled object frame, about the COM).
         timings: seconds for ``patch``, ``model``, ``solve`` and ``total``.
+        exact_margin: with ``check_exact``, the load margin of the same patches' exact
+            Coulomb wrench sets (:class:`~wrenchspace.contacts.area.ExactPatch`), with
+            its certified bracket: the answer the model approximates.
     """
 
     resists: bool
@@ -237,6 +241,14 @@ class JawResult:
     contacts: JawContacts | None
     load: np.ndarray
     timings: dict[str, float]
+    exact_margin: MarginResult | None = None
+
+    @property
+    def exact_resists(self) -> bool | None:
+        """Whether the exact Coulomb sets hold the load (``None`` unless checked)."""
+        if self.exact_margin is None:
+            return None
+        return self.exact_margin.margin >= 1.0 - 1e-9
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary."""
@@ -249,6 +261,10 @@ class JawResult:
         if self.resistance is None or self.contacts is None or self.margin is None:
             return out
         r = self.resistance
+        if self.exact_margin is not None:
+            out["exact_margin"] = self.exact_margin.margin
+            out["exact_margin_bracket"] = self.exact_margin.bracket
+            out["exact_resists"] = self.exact_resists
         out.update(
             {
                 "residual": r.residual,
@@ -292,6 +308,7 @@ def resists_gravity(
     rng=None,
     patch_method: str = "clip",
     settle: str = "quasi-static",
+    check_exact: bool = False,
 ) -> JawResult:
     """Whether a parallel-jaw grasp holds the object (6DFC paper, eq. IV.3), after the
     jaws have closed on it.
@@ -304,6 +321,8 @@ def resists_gravity(
         lift_accel: the lift's acceleration margin, m/s^2, added to ``|g|``.
         exact: use each contact model's exact cone (Clarabel) instead of its linearisation.
         solver: the QP back end (default DAQP, or Clarabel for exact cones).
+        check_exact: also compute the load margin of the same patches' exact Coulomb
+            wrench sets (``exact_margin``), what the model's answer approximates.
 
     Raises:
         SolverError: the QP failed (never reported as not resisting).
@@ -332,4 +351,23 @@ def resists_gravity(
     margin = load_margin(cgrasp, load, solver=solver)
     t2 = time.perf_counter()
     timings = {**jc.timings, "solve": t2 - t1, "total": t2 - t0}
-    return JawResult(res.resists, jc.closing, res, margin, jc, load, timings)
+    exact = None
+    if check_exact:
+        exact = exact_load_margin(jc, obj.mu if mu is None else mu, obj.com, load)
+        timings["exact"] = time.perf_counter() - t2
+        timings["total"] = time.perf_counter() - t0
+    return JawResult(res.resists, jc.closing, res, margin, jc, load, timings, exact)
+
+
+def exact_load_margin(
+    contacts: JawContacts, mu: float, com: ArrayLike, load: ArrayLike
+) -> MarginResult:
+    """The load margin of ``contacts``' patches under their exact Coulomb wrench sets
+    with friction ``mu`` (:class:`~wrenchspace.contacts.area.ExactPatch`, the same
+    closing force): the value every fitted model approximates, with Clarabel's
+    certified bracket."""
+    from .contacts.area import ExactPatch
+
+    model = ExactPatch()
+    exact = tuple(c for p in contacts.patches for c in model.contacts(p, mu, contacts.force))
+    return load_margin(ContactGrasp(exact, com, contacts.grasp.torque_scale), load)

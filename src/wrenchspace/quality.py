@@ -235,6 +235,9 @@ class MarginResult(Result):
         cap: the cap.
         wrench: ``w``.
         solver: the back end; solve_time its time in seconds.
+        bracket: ``(lower, upper)`` bounds on the margin where the back end certifies
+            them (Clarabel: the primal solution's ``s`` and its dual objective), else
+            ``None``.
     """
 
     margin: float
@@ -243,6 +246,7 @@ class MarginResult(Result):
     wrench: NDArray
     solver: str
     solve_time: float
+    bracket: tuple[float, float] | None = None
 
 
 def load_margin(
@@ -306,7 +310,12 @@ def load_margin(
         seconds = time.perf_counter() - start
         return MarginResult(margin, margin >= cap, cap, w, "bisection on the QP", seconds)
     margin = float(np.clip(sol.x[-1], 0.0, cap))
-    return MarginResult(margin, margin >= cap * (1 - 1e-9), cap, w, sol.solver, sol.solve_time)
+    bracket = None
+    if sol.dual_bound is not None:  # min -s >= dual bound: s <= -dual bound
+        bracket = (margin, float(np.clip(-sol.dual_bound, margin, cap)))
+    return MarginResult(
+        margin, margin >= cap * (1 - 1e-9), cap, w, sol.solver, sol.solve_time, bracket
+    )
 
 
 def _margin_by_bisection(

@@ -142,13 +142,16 @@ class QPProblem:
 
 @dataclass(frozen=True, eq=False)
 class QPSolution:
-    """A QP answer and how it was obtained."""
+    """A QP answer and how it was obtained; ``dual_bound``, where the back end gives one
+    (Clarabel: its dual objective), is a lower bound on the optimal objective, so that
+    ``[dual_bound, objective at x]`` brackets the optimum."""
 
     x: NDArray
     solver: str
     status: str
     solve_time: float
     violation: float
+    dual_bound: float | None = None
 
 
 @dataclass(frozen=True)
@@ -156,7 +159,7 @@ class QPBackend:
     """A registered QP back end."""
 
     name: str
-    solve: Callable[[QPProblem, Tolerances], tuple[NDArray | None, str]]
+    solve: Callable[[QPProblem, Tolerances], tuple]  # (x or None, status[, dual bound])
     conic: bool
     fallback: str | None = None
 
@@ -190,7 +193,9 @@ def _qpsolvers_backend(
     return solve
 
 
-def _clarabel_solve(problem: QPProblem, tolerances: Tolerances) -> tuple[NDArray | None, str]:
+def _clarabel_solve(
+    problem: QPProblem, tolerances: Tolerances
+) -> tuple[NDArray | None, str, float | None]:
     import clarabel
 
     blocks, rhs, cones = [], [], []
@@ -218,8 +223,8 @@ def _clarabel_solve(problem: QPProblem, tolerances: Tolerances) -> tuple[NDArray
     sol = clarabel.DefaultSolver(P, problem.q, A, b, cones, settings).solve()
     status = str(sol.status)
     if status not in ("Solved", "AlmostSolved"):
-        return None, status
-    return np.asarray(sol.x, dtype=float), status
+        return None, status, None
+    return np.asarray(sol.x, dtype=float), status, float(sol.obj_val_dual)
 
 
 def _daqp_settings(problem: QPProblem) -> dict:
@@ -281,12 +286,13 @@ def solve_qp(
     failures = []
     while backend is not None:
         start = time.perf_counter()
-        x, status = backend.solve(problem, tolerances)
+        x, status, *dual = backend.solve(problem, tolerances)
         elapsed = time.perf_counter() - start
         if x is not None:
             violation = problem.violation(x)
             if violation <= tolerances.feasibility * scale:
-                return QPSolution(x, backend.name, status, elapsed, violation)
+                bound = dual[0] if dual else None
+                return QPSolution(x, backend.name, status, elapsed, violation, bound)
             status = f"infeasible answer (violation {violation:.3g})"
         failures.append(f"{backend.name}: {status}")
         backend = QP_SOLVERS.get(backend.fallback) if backend.fallback else None
@@ -302,7 +308,7 @@ def solve_qp_or_infeasible_cone(
     try:
         return solve_qp(problem, tolerances=tolerances)
     except SolverError:
-        _, status = _clarabel_solve(problem, tolerances)
+        _, status, _ = _clarabel_solve(problem, tolerances)
         if status == "PrimalInfeasible":
             return None
         raise
@@ -341,7 +347,7 @@ def solve_qp_or_infeasible(problem: QPProblem, tolerances: Tolerances = tol) -> 
         violation = problem.violation(x)
         if violation <= tolerances.feasibility * scale:
             return QPSolution(x, "daqp", "optimal", elapsed, violation)
-    x, status = _clarabel_solve(problem, tolerances)
+    x, status, _ = _clarabel_solve(problem, tolerances)
     if status == "PrimalInfeasible":
         return None
     if x is not None and problem.violation(x) <= tolerances.feasibility * scale:
