@@ -301,6 +301,35 @@ def test_cli_grasp_check_exact(tmp_path, capsys):
     assert main(args) == 0
     text = capsys.readouterr().out
     assert "exact Coulomb limit of these patches: load margin 0.935" in text
-    assert "does NOT hold; 6dfc claims 1.08" in text
+    # the planes spread over the flat patch's 3D subspace: 6DFC within 2 % of the limit
+    assert "6dfc: the grasp does NOT resist" in text
+    assert "does NOT hold; 6dfc claims 1.01" in text
     assert main([*args, "--model", "6dfc-exact"]) == 0
     assert "6dfc-exact: the grasp does NOT resist" in capsys.readouterr().out
+
+
+#: The stated tolerance of each model against the exact limit on flat pads: outer
+#: linearisations (point: 128 tangent planes, 2.6 %; 6DFC and MFE: planes spread over
+#: the flat patch's 3D subspace, 2.9 %, plus the calibrated fit, exact on its axes) up
+#: to 3 %; inner ones (REACH's 16-point polytopes, conservative 6DFC) and the exact
+#: model not at all.
+OVER = {"point": 0.03, "reach": 1e-6, "mfe": 0.03, "6dfc": 0.03, "6dfc-exact": 1e-6}
+
+
+@pytest.mark.parametrize("fine", [False, True])
+@pytest.mark.parametrize("name", [*OVER, "conservative"])
+def test_no_model_claims_more_than_the_closed_forms(name, fine):
+    # Issue 15's cases: a tangential load at 0, 11.25, 22.5 and 45 deg from the approach
+    # (limit 2 mu F) and a torque about the closing axis (limit 2 SQUARE mu F s), on the
+    # 12-face box and on a fine one.
+    from wrenchspace.contacts.area import FrictionCone6D
+
+    model = FrictionCone6D(conservative=True) if name == "conservative" else name
+    tolerance = 1e-6 if name == "conservative" else OVER[name]
+    jc = jaw_contacts(box(fine=fine), X, YUMI, model, rng=0, settle="none")
+    for angle in (0.0, 11.25, 22.5, 45.0):
+        a = np.radians(angle)
+        got = load_margin(jc.grasp, unit(0, np.sin(a), -np.cos(a), 0, 0, 0), cap=1e6).margin
+        assert got <= 2 * MU * F * (1 + tolerance), angle
+    torsion = load_margin(jc.grasp, unit(0, 0, 0, 1, 0, 0), cap=1e6).margin
+    assert torsion <= 2 * SQUARE * MU * F * 0.02 * (1 + tolerance)

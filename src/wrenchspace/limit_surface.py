@@ -48,9 +48,11 @@ from .patch import ContactPatch
 __all__ = [
     "LimitSurface",
     "PatchFriction",
+    "conservative_surface",
     "ellipsoid_error",
     "fit_ellipsoid",
     "limit_surface",
+    "plane_inradius",
     "refined_patch",
     "sample_6dfc",
     "sample_dense",
@@ -298,6 +300,21 @@ class LimitSurface:
         w = np.atleast_2d(np.asarray(w, dtype=float))
         return np.einsum("ki,ij,kj->k", w, self.A, w)
 
+    @cached_property
+    def whitened_subspace(self) -> tuple[NDArray, NDArray]:
+        """Orthonormal bases ``(6, dim)`` and ``(6, 6 - dim)`` of the fitted subspace and
+        of the ``eps`` axes, in whitened coordinates ``u = A^{1/2} x``: the eigenvectors
+        of the torque-scaled matrix with the ``dim`` smallest eigenvalues (the fitted
+        axes; the ``eps`` axes have the largest), mapped by ``A^{1/2}`` (the two are
+        ``A``-orthogonal, so their images are orthogonal)."""
+        S = _scaling(self.length)
+        _, V = np.linalg.eigh(self.A / np.outer(S, S))
+        X = V / S[:, None]  # the axes in SI coordinates
+        half = self.sqrt[0]
+        B, _ = np.linalg.qr(half @ X[:, : self.dim])
+        Bp, _ = np.linalg.qr(half @ X[:, self.dim :])
+        return B, Bp
+
     def semi_axes(self) -> NDArray:
         """The ellipsoid's semi-axis lengths (ascending), SI units mixed."""
         return 1.0 / np.sqrt(np.linalg.eigvalsh(self.A))[::-1]
@@ -413,24 +430,91 @@ def unit_directions(n: int = 136) -> tuple[NDArray, float]:
     return U, inradius
 
 
+@cache
+def _subspace_set(k: int, n: int) -> tuple[NDArray, float, NDArray]:
+    """For a fitted subspace of dimension ``k < 6``: ``n - 2 (6 - k)`` evenly spread unit
+    vectors of R^k (a circle, the Fibonacci sphere, or for 4 and 5 the structured set of
+    :func:`unit_directions` in k dimensions filled up with seeded uniform directions),
+    their hull's inradius and its polar's vertices. Cached."""
+    from .contacts.soft_point import fibonacci_sphere
+
+    m = n - 2 * (6 - k)
+    if k == 1:
+        C = np.array([[1.0], [-1.0]])
+    elif k == 2:
+        t = 2 * np.pi * np.arange(m) / m
+        C = np.column_stack([np.cos(t), np.sin(t)])
+    elif k == 3:
+        C = fibonacci_sphere(m)
+    else:
+        # the structured set of unit_directions in k dimensions, then a seeded fill
+        eye = np.eye(k)
+        pairs = [
+            (a * eye[i] + b * eye[j]) / np.sqrt(2)
+            for i, j in itertools.combinations(range(k), 2)
+            for a, b in itertools.product((1, -1), repeat=2)
+        ]
+        corners = np.array(list(itertools.product((1, -1), repeat=k))) / np.sqrt(k)
+        C = np.vstack([eye, -eye, pairs, corners])
+        if m > len(C):
+            fill = sample_unit_vectors(m - len(C), np.random.default_rng(6), dim=k)
+            C = np.vstack([C, fill])
+    if k == 1:
+        return C, 1.0, C.copy()
+    eq = ConvexHull(C).equations
+    return C, float(-np.max(eq[:, -1])), eq[:, :-1] / (-eq[:, -1:])
+
+
+def _plane_directions(surface: LimitSurface, planes: int) -> tuple[NDArray, NDArray, float]:
+    """The unit ``u_i`` of :func:`tangent_planes` (whitened coordinates, ``x = A^{-1/2} u``),
+    the vertices of the polar of their hull, and its inradius in the fitted subspace.
+
+    A fit of full dimension takes :func:`unit_directions`. A fit of a flat patch spans
+    3 of the 6 dimensions (``f_x, f_y, tau_z``; the others are the fit's ``eps`` axes):
+    spreading all the planes over 6D puts few of them in that 3D slice, and between them
+    the polytope reaches 8 % beyond the ellipsoid there (a tangential load between the
+    planes). So the planes go where the set lives: ``planes - 2 (6 - k)`` evenly spread
+    over the ``k``-dimensional subspace (its image under ``A^{1/2}``, orthogonal to the
+    ``eps`` axes), and one each way along the ``eps`` axes. The polytope is then the
+    subspace polytope times a box along the ``eps`` axes."""
+    k = surface.dim
+    if k >= 6:
+        U, inradius, vertices = _unit_set(planes)
+        return U, vertices, inradius
+    C, inradius, Pv = _subspace_set(k, planes)
+    B, Bp = surface.whitened_subspace
+    corners = np.array(list(itertools.product((1.0, -1.0), repeat=6 - k)))
+    U = np.vstack([C @ B.T, Bp.T, -Bp.T])
+    vertices = (Pv @ B.T)[:, None, :] + (corners @ Bp.T)[None, :, :]
+    return U, vertices.reshape(-1, 6), inradius
+
+
 def tangent_planes(surface: LimitSurface, planes: int = 136) -> tuple[NDArray, NDArray]:
     """Even resampling and tangent planes (sec. IV-C.3).
 
-    Points ``x_i = A^{-1/2} u_i`` for evenly spread unit ``u_i`` (:func:`unit_directions`:
-    even in the ellipsoid's own metric, so the result does not depend on its shape or units)
-    and their outward normals ``A x_i``; ``{z : z^T A x_i <= 1}`` contains the ellipsoid.
+    Points ``x_i = A^{-1/2} u_i`` for evenly spread unit ``u_i`` (even in the ellipsoid's
+    own metric, so the result does not depend on its shape or units; spread over the
+    fitted subspace, :func:`_plane_directions`) and their outward normals ``A x_i``;
+    ``{z : z^T A x_i <= 1}`` contains the ellipsoid.
 
     Returns:
         ``(points, normals)``, each ``(planes, 6)``.
     """
-    U, _ = unit_directions(planes)
+    U, _, _ = _plane_directions(surface, _validate.integer("planes", planes, minimum=12))
     half, inv_half = surface.sqrt
     return U @ inv_half, U @ half
 
 
 def tangent_polytope_vertices(surface: LimitSurface, planes: int = 136) -> NDArray:
     """Vertices of the tangent-plane polytope of :func:`tangent_planes` (patch frame)."""
-    return _unit_set(_validate.integer("planes", planes, minimum=12))[2] @ surface.sqrt[1]
+    _, vertices, _ = _plane_directions(surface, _validate.integer("planes", planes, minimum=12))
+    return vertices @ surface.sqrt[1]
+
+
+def plane_inradius(surface: LimitSurface, planes: int = 136) -> float:
+    """The inradius of the plane directions' hull in the fitted subspace: the tangent
+    polytope reaches at most ``1 / inradius`` times the ellipsoid there."""
+    return _plane_directions(surface, _validate.integer("planes", planes, minimum=12))[2]
 
 
 def limit_surface(
@@ -454,6 +538,50 @@ def limit_surface(
         side = max(int(np.ceil(np.sqrt(k1 + k2))), 1)
         W = sample_dense(friction, side, side, r)
     return fit_ellipsoid(W, friction.length, friction=friction if calibrate else None), friction
+
+
+#: Directions on which :func:`conservative_surface` checks a linearisation against the
+#: exact support function (seeded, so the result does not depend on the caller's rng).
+CONSERVATIVE_PROBES = 400
+
+
+def _exact_subspace_directions(friction: PatchFriction, n: int, rng) -> NDArray:
+    """``(n, 6)`` raw-wrench directions, uniform (torques scaled by the patch's length) in
+    the subspace the exact set spans, plus that subspace's basis vectors and their
+    opposites."""
+    rng = np.random.default_rng(rng)
+    S = _scaling(friction.length)
+    probe = sample_unit_vectors(4 * n, rng, dim=6) * S
+    ref = friction.support_points(probe) * S
+    _, sv, Vt = np.linalg.svd(ref, full_matrices=False)
+    basis = Vt[sv > 1e-6 * sv[0]]
+    d = np.vstack([sample_unit_vectors(n, rng, dim=len(basis)) @ basis, basis, -basis])
+    return d * S
+
+
+def conservative_surface(
+    surface: LimitSurface, friction: PatchFriction, planes: int = 136
+) -> LimitSurface:
+    """``surface`` shrunk so that its tangent-plane polytope (:func:`tangent_planes`,
+    ``planes`` of them, what the QP uses) reaches no further than the exact set along
+    :data:`CONSERVATIVE_PROBES` seeded directions of the exact set's subspace and its
+    axes: the ellipsoid times ``c = min(1, min_d h(d) / h_P(d))``, ``h_P`` the
+    polytope's support (its largest vertex along ``d``). Along the axes the exact set
+    does not span (a flat patch's tangent torques) the polytope keeps the fit's
+    ``eps``. ``method`` records ``c``."""
+    d = _exact_subspace_directions(friction, CONSERVATIVE_PROBES, 15)
+    vertices = tangent_polytope_vertices(surface, planes)
+    reach = np.max(d @ vertices.T, axis=1)
+    h = friction.support(d)
+    c = float(min(1.0, np.min(h / np.maximum(reach, 1e-300))))
+    return LimitSurface(
+        surface.A / (c * c),
+        surface.dim,
+        surface.eps,
+        surface.length,
+        f"{surface.method}+conservative({c:.4f})",
+        surface.residual,
+    )
 
 
 def ellipsoid_error(

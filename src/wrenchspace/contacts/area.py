@@ -41,7 +41,9 @@ from ..geometry import contact_frame
 from ..limit_surface import (
     LimitSurface,
     PatchFriction,
+    conservative_surface,
     limit_surface,
+    plane_inradius,
     tangent_planes,
     tangent_polytope_vertices,
     unit_directions,
@@ -95,7 +97,7 @@ class EllipsoidCone:
         normal_wrench: ``f_N`` (``(6,)``), the normal pressure's wrench at unit force.
         max_force: ``f_C,max``, newtons.
         fixed_load: MFE (the closing force is ``max_force``) instead of 6DFC.
-        planes: number of tangent planes (:func:`~wrenchspace.limit_surface.unit_directions`).
+        planes: number of tangent planes (:func:`~wrenchspace.limit_surface.tangent_planes`).
         linearisation: ``"tangent-planes"`` (outer, the paper's) or ``"exact"``.
     """
 
@@ -115,11 +117,12 @@ class EllipsoidCone:
     def wrench_set(self) -> WrenchSet:
         """Variables ``(fx, fy, fz, tx, ty, tz[, fC])``; ``fC`` unless the load is fixed."""
         fN, F = self.normal_wrench, self.max_force
-        half, inv_half = self.surface.sqrt
-        U, inradius = unit_directions(self.planes)
+        half = self.surface.sqrt[0]
+        points, _ = tangent_planes(self.surface, self.planes)
+        inradius = plane_inradius(self.surface, self.planes)
         exact = self.linearisation == "exact"
         if exact:  # V-view: the points on the ellipsoid (inner)
-            gens = fN + U @ inv_half
+            gens = fN + points
             error, kind = 1.0 - inradius, "exact"
         else:  # V-view = H-view: the tangent-plane polytope's vertices (outer)
             gens = fN + tangent_polytope_vertices(self.surface, self.planes)
@@ -289,6 +292,10 @@ class _EllipsoidRecipe:
             plain least-squares fit.
         planes: tangent planes of the linearisation.
         linearisation: ``"tangent-planes"`` or ``"exact"``.
+        conservative: shrink the ellipsoid until its tangent-plane polytope stays within
+            the patch's exact Coulomb set along probe directions
+            (:func:`~wrenchspace.limit_surface.conservative_surface`): the model then
+            does not claim more than its contact holds, beyond the probes' spacing.
     """
 
     k1: int = 100
@@ -298,6 +305,7 @@ class _EllipsoidRecipe:
     calibrate: bool = True
     planes: int = 136
     linearisation: str = "tangent-planes"
+    conservative: bool = False
 
     fixed_load: ClassVar[bool] = False
 
@@ -307,8 +315,9 @@ class _EllipsoidRecipe:
         _validate.integer("planes", self.planes, minimum=12)
 
     def surface(self, patch: ContactPatch, mu: float, rng=None) -> LimitSurface:
-        """The patch's fitted friction ellipsoid at unit closing force."""
-        return limit_surface(
+        """The patch's fitted friction ellipsoid at unit closing force (shrunk to the
+        exact set along probe directions if ``conservative``)."""
+        surface, friction = limit_surface(
             patch,
             mu,
             k1=self.k1,
@@ -317,7 +326,10 @@ class _EllipsoidRecipe:
             rng=rng,
             sampler=self.sampler,
             calibrate=self.calibrate,
-        )[0]
+        )
+        if self.conservative:
+            surface = conservative_surface(surface, friction, self.planes)
+        return surface
 
     def contacts(
         self, patch: ContactPatch, mu: float, max_force: float, rng=None
@@ -361,13 +373,15 @@ class SoftPointFromPatch:
     Attributes:
         gamma: torsional friction coefficient, metres (``|tau_z| <= gamma f_z``); ``None``
             takes the patch's exact pure-spin torque per newton of closing force.
-        linearisation, edges, planes: passed to :class:`~wrenchspace.contacts.SoftPoint`.
+        linearisation, edges, planes: passed to :class:`~wrenchspace.contacts.SoftPoint`;
+            128 tangent planes reach at most 2.6 % beyond the ellipsoid (32 reached 9.5 %
+            under a pure tangential force, issue 15).
     """
 
     gamma: float | None = None
     linearisation: str = "tangent-planes"
     edges: int = 8
-    planes: int = 32
+    planes: int = 128
 
     name: ClassVar[str] = "point"
 
@@ -393,7 +407,11 @@ class Reach:
     Attributes:
         k: keep only the ``k`` largest triangles (their normal forces scaled up so that
             the jaw still carries ``f_C,max`` along its closing direction); ``None`` keeps all.
-        linearisation, edges, planes: passed to each :class:`~wrenchspace.contacts.SoftPoint`.
+        linearisation, edges, planes: passed to each :class:`~wrenchspace.contacts.SoftPoint`;
+            by default the inner polytope with 16 rim points (at most 2 % short of each
+            triangle's ellipsoid under a tangential force; outer tangent planes, one
+            set per triangle, would make hundreds of rows per triangle to stay within
+            3 % of it).
 
     Triangle ``t`` pushes with a normal force up to its normal force in the patch at
     ``f_C,max``, at its pressure centroid along its normal, with the torsion of a
@@ -401,8 +419,8 @@ class Reach:
     """
 
     k: int | None = None
-    linearisation: str = "tangent-planes"
-    edges: int = 8
+    linearisation: str = "polytope"
+    edges: int = 16
     planes: int = 32
 
     name: ClassVar[str] = "reach"
