@@ -306,6 +306,12 @@ def test_cli_grasp_check_exact(tmp_path, capsys):
     assert "does NOT hold; 6dfc claims 1.01" in text
     assert main([*args, "--model", "6dfc-exact"]) == 0
     assert "6dfc-exact: the grasp does NOT resist" in capsys.readouterr().out
+    # conservative 6DFC: below the exact limit; refused for a model it does not apply to
+    assert main([*args, "--conservative"]) == 0
+    assert "6dfc claims 0.9" in capsys.readouterr().out
+    assert main([*args, "--conservative", "--model", "point"]) == 2
+    err = capsys.readouterr().err
+    assert "--conservative: applies to the fitted models" in err and "Traceback" not in err
 
 
 #: The stated tolerance of each model against the exact limit on flat pads: outer

@@ -318,6 +318,12 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         np.asarray(args.center) * args.scale, args.axis, args.approach, args.opening
     )
     options = {"k": args.reach_k} if args.model == "reach" else {}
+    if args.conservative:
+        if args.model not in ("6dfc", "mfe"):
+            raise InvalidInputError(
+                f"--conservative: applies to the fitted models 6dfc and mfe, not {args.model}"
+            )
+        options["conservative"] = True
     setup = time.perf_counter()
     warm_up()
     _ = obj.manifold  # the mesh's solid, built once per object
@@ -2236,6 +2242,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--exact",
         action="store_true",
         help="exact conic constraints (Clarabel) instead of the linearisations",
+    )
+    gp.add_argument(
+        "--conservative",
+        action="store_true",
+        help="6dfc, mfe: shrink the fitted ellipsoid until its tangent planes stay within "
+        "the patch's exact Coulomb set along probe directions (never claims more than the "
+        "contact holds; typically 5-10 %% under it)",
     )
     gp.add_argument(
         "--check-exact",
