@@ -31,14 +31,39 @@ import wrenchspace as ws  # noqa: E402
 from wrenchspace import limit_surface  # noqa: E402
 from wrenchspace.bundled import bundled  # noqa: E402
 from wrenchspace.closing import close_jaws  # noqa: E402
-from wrenchspace.contacts.area import PatchCone, area_model  # noqa: E402
+from wrenchspace.contacts.area import (  # noqa: E402
+    PatchCone,
+    Reach,
+    SoftPointFromPatch,
+    area_model,
+)
 from wrenchspace.contacts.base import Contact  # noqa: E402
 from wrenchspace.jaws import jaw_load  # noqa: E402
 from wrenchspace.limit_surface import PatchFriction  # noqa: E402
 from wrenchspace.quality import load_margin  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402
 
-MODELS = ("point", "reach", "mfe", "6dfc")
+MODELS = ("point", "reach", "mfe", "6dfc", "6dfc conservative", "mfe conservative")
+BEFORE = {
+    "point": SoftPointFromPatch(planes=32),
+    "reach": Reach(linearisation="tangent-planes", edges=8),
+}
+
+
+def make(label: str, before: bool):
+    if before and label in BEFORE:
+        return BEFORE[label]
+    if label.endswith("conservative"):
+        return area_model(label.split()[0], conservative=True)
+    return area_model(label)
+
+
+def _six_d(surface, planes):
+    """The earlier plane directions: the 6D set whatever the fit's dimension."""
+    U, inradius, vertices = limit_surface._unit_set(planes)
+    return U, vertices, inradius
+
+
 CAP = 1e4
 
 
@@ -65,7 +90,7 @@ def main() -> None:
         f"Python {platform.python_version()}, numpy {np.__version__}, "
         f"wrenchspace {ws.__version__}, {platform.machine()}, one BLAS thread\n"
     )
-    refine = limit_surface.refined_patch
+    refine, planes = limit_surface.refined_patch, limit_surface._plane_directions
     ratios: dict[str, list[float]] = {m: [] for m in MODELS}
     zero_claims = dict.fromkeys(MODELS, 0)
     times: dict[str, list[float]] = {m: [] for m in (*MODELS, "6dfc-exact")}
@@ -83,17 +108,21 @@ def main() -> None:
             exact = [load_margin(ex, w, cap=CAP).margin for w in loads]
             times["6dfc-exact"].append(time.perf_counter() - start)
             for m in MODELS:
+                if args.before and "conservative" in m:
+                    continue
                 if args.before:
                     limit_surface.refined_patch = lambda p, tolerance=0.0: p
+                    limit_surface._plane_directions = _six_d
                 try:
                     start = time.perf_counter()
-                    model = area_model(m)
+                    model = make(m, args.before)
                     contacts = tuple(k for p in c.patches for k in model.contacts(p, mu, F, 0))
                     grasp = ws.ContactGrasp(contacts, obj.com)
                     got = [load_margin(grasp, w, cap=CAP).margin for w in loads]
                     times[m].append(time.perf_counter() - start)
                 finally:
                     limit_surface.refined_patch = refine
+                    limit_surface._plane_directions = planes
                 for e, v in zip(exact, got, strict=True):
                     if e > 1e-9:
                         ratios[m].append(v / e)
@@ -112,6 +141,8 @@ def main() -> None:
             print(f"| {m} | 1 | 1 | 1 | 0 | 0 | {t:.1f} |")
             continue
         r = np.array(ratios[m])
+        if not len(r):
+            continue
         print(
             f"| {m} | {np.median(r):.3f} | {np.quantile(r, 0.9):.3f} | {r.max():.3f} | "
             f"{np.mean(r > 1.01):.2f} | {zero_claims[m]} | {t:.1f} |"

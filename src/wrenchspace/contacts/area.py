@@ -214,23 +214,29 @@ class PatchCone:
         return b1, np.cross(n, b1)
 
     def wrench_set(self) -> WrenchSet:
-        """Variables ``(u_1, v_1, ..., u_m, v_m, fC)``: each triangle's friction in its
-        tangent basis, then the closing force."""
+        """Variables ``(u_1, v_1, ..., u_m, v_m, fC)``: each piece's friction in its
+        tangent basis divided by ``mu f_N,t`` (its disc's radius per newton of closing
+        force), then the closing force."""
         import scipy.sparse as sp
 
         fr, F = self.friction, self.max_force
         m = len(fr.weights)
         b1, b2 = self.tangent_bases()
         p = fr.points
+        # Each piece's friction in units of its disc's radius per newton of closing force,
+        # (u_t, v_t) = friction / (mu f_N,t), so that every cone reads
+        # ||(u_t, v_t)|| <= fC with unit coefficients (pieces of a sliver patch weigh
+        # 1e-4 of the patch: unscaled, Clarabel stalls on such grasps).
+        wt = fr.weights
         W = np.zeros((6, 2 * m + 1))
-        W[:3, 0:-1:2], W[:3, 1:-1:2] = b1.T, b2.T
-        W[3:, 0:-1:2], W[3:, 1:-1:2] = np.cross(p, b1).T, np.cross(p, b2).T
+        W[:3, 0:-1:2], W[:3, 1:-1:2] = (b1 * wt[:, None]).T, (b2 * wt[:, None]).T
+        W[3:, 0:-1:2] = (np.cross(p, b1) * wt[:, None]).T
+        W[3:, 1:-1:2] = (np.cross(p, b2) * wt[:, None]).T
         W[:, -1] = self.normal_wrench
-        # cone t: (mu f_N,t fC, u_t, v_t) in Q^3
+        # cone t: (fC, u_t, v_t) in Q^3
         rows = np.concatenate([3 * np.arange(m), 3 * np.arange(m) + 1, 3 * np.arange(m) + 2])
         cols = np.concatenate([np.full(m, 2 * m), 2 * np.arange(m), 2 * np.arange(m) + 1])
-        vals = np.concatenate([fr.weights, np.ones(2 * m)])
-        C = sp.csr_matrix((vals, (rows, cols)), shape=(3 * m, 2 * m + 1))
+        C = sp.csr_matrix((np.ones(3 * m), (rows, cols)), shape=(3 * m, 2 * m + 1))
         bounds = np.zeros((2, 2 * m + 1))
         bounds[0, -1], bounds[1, -1] = -1.0, 1.0
         U, _ = unit_directions(self.planes)
