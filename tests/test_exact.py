@@ -339,3 +339,40 @@ def test_no_model_claims_more_than_the_closed_forms(name, fine):
         assert got <= 2 * MU * F * (1 + tolerance), angle
     torsion = load_margin(jc.grasp, unit(0, 0, 0, 1, 0, 0), cap=1e6).margin
     assert torsion <= 2 * SQUARE * MU * F * 0.02 * (1 + tolerance)
+
+
+@pytest.mark.parametrize(
+    ("profile", "c"),
+    [("uniform", 2 / 3), ("paraboloid", 8 / 15), ("hertz", 3 * np.pi / 16)],
+)
+def test_exact_cone_spin_of_pressure_profiles(profile, c):
+    # REFERENCES.md: a flat disc of radius a under normal force N resists the spin torque
+    # c mu N a: uniform 2/3, paraboloid p ~ 1 - r^2/a^2 8/15, Hertz p ~ sqrt(1 - r^2/a^2)
+    # 3 pi / 16; and a pure tangential force mu N. One contact, N = f_C,max = 1 N, the
+    # pressure on 4,000 equal-area cells (a sunflower lattice).
+    from wrenchspace.contacts.base import Contact
+    from wrenchspace.grasps import ContactGrasp
+
+    n, a = 4000, 0.01
+    r = np.sqrt((np.arange(n) + 0.5) / n) * a
+    th = np.arange(n) * np.pi * (3 - np.sqrt(5))
+    p = {"uniform": np.ones(n), "paraboloid": 1 - (r / a) ** 2, "hertz": np.sqrt(1 - (r / a) ** 2)}
+    w = p[profile] / p[profile].sum()
+    pts = np.column_stack([r * np.cos(th), r * np.sin(th), np.zeros(n)])
+    fr = PatchFriction(pts, np.tile([0, 0, 1.0], (n, 1)), MU * w, a)
+    cone = PatchCone(fr, np.array([0, 0, 1.0, 0, 0, 0]), 1.0)
+    grasp = ContactGrasp((Contact(cone, np.eye(3), np.zeros(3)),))
+
+    # One contact must push the load back: with the load pressing it at N = 1 N, a
+    # torque about the normal is held up to c mu N a and not beyond; a tangential force
+    # up to mu N. The load margin (a conic program) answers sharply: 1 (the contact's
+    # f_C,max = N) when held, 0 when not.
+    def holds(w):
+        m = load_margin(grasp, w, cap=1e6).margin
+        assert m == pytest.approx(1.0, abs=1e-6) or m <= 1e-6
+        return m > 0.5
+
+    assert holds(unit(0, 0, -1, 0, 0, 0.998 * c * MU * a))
+    assert not holds(unit(0, 0, -1, 0, 0, 1.002 * c * MU * a))
+    assert holds(unit(0.999999 * MU, 0, -1, 0, 0, 0))
+    assert not holds(unit(1.000001 * MU, 0, -1, 0, 0, 0))
