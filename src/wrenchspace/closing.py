@@ -321,11 +321,14 @@ def _holds(points, normals, forces, group, uv, mu, extra, length, scale, quick=T
         ):
             return True
     nv = M.shape[1]
-    cones = []
-    for c in range(len(cap)):
-        C = np.zeros((3, nv))
-        C[1, 2 * c], C[2, 2 * c + 1] = 1.0, 1.0
-        cones.append(SecondOrderCone(C, np.array([cap[c], 0.0, 0.0])))
+    # one cone per cell, (cap_c, u_c) in Q^3, as one block of cones
+    n_cells = len(cap)
+    C = np.zeros((3 * n_cells, nv))
+    C[3 * np.arange(n_cells) + 1, 2 * np.arange(n_cells)] = 1.0
+    C[3 * np.arange(n_cells) + 2, 2 * np.arange(n_cells) + 1] = 1.0
+    d = np.zeros(3 * n_cells)
+    d[0::3] = cap
+    cones = [SecondOrderCone(C, d, (3,) * n_cells)]
     prob = QPProblem(
         P=2.0 * M.T @ M,
         q=2.0 * M.T @ w,

@@ -33,6 +33,7 @@ the fit and the PCA do not depend on the unit of length.
 from __future__ import annotations
 
 import itertools
+import weakref
 from dataclasses import dataclass
 from functools import cache, cached_property
 
@@ -188,6 +189,17 @@ def refined_patch(patch: ContactPatch, tolerance: float = TORSION_TOLERANCE) -> 
     the pure spin's, if larger) is kept: a fine mesh comes back as it is. At most
     :data:`MAX_FRICTION_PIECES` pieces."""
     tolerance = _validate.real("tolerance", tolerance, minimum=0.0, strict=True)
+    known = _REFINED.setdefault(patch, {})
+    if tolerance not in known:  # every model of a patch asks for it: computed once
+        known[tolerance] = _refine(patch, tolerance)
+    return known[tolerance]
+
+
+#: :func:`refined_patch`'s answers, per patch while it is alive.
+_REFINED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _refine(patch: ContactPatch, tolerance: float) -> ContactPatch:
     V = patch.triangles
     edge = float(np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1).max())
     best, h = patch, _probe_supports(patch)

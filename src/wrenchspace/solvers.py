@@ -200,19 +200,22 @@ def _clarabel_solve(
 
     blocks, rhs, cones = [], [], []
     if problem.E.size:
-        blocks.append(sp.csr_matrix(problem.E))
+        blocks.append(problem.E)
         rhs.append(problem.e)
         cones.append(clarabel.ZeroConeT(problem.E.shape[0]))
     if problem.F.size:
-        blocks.append(sp.csr_matrix(problem.F))
+        blocks.append(problem.F)
         rhs.append(problem.h)
         cones.append(clarabel.NonnegativeConeT(problem.F.shape[0]))
     for cone in problem.cones:
         # Clarabel: A x + s = b, s in K.  With s = C x + d: A = -C, b = d.
-        blocks.append(-sp.csr_matrix(cone.C))
+        blocks.append(-cone.C)
         rhs.append(cone.d)
         cones.extend(clarabel.SecondOrderConeT(k) for k in cone.block_sizes)
-    A = sp.vstack(blocks, format="csc")
+    if any(sp.issparse(blk) for blk in blocks):  # an area contact's cones: stay sparse
+        A = sp.vstack([sp.csr_matrix(blk) for blk in blocks], format="csc")
+    else:  # small dense problems: one dense stack, one conversion
+        A = sp.csc_matrix(np.vstack(blocks))
     b = np.concatenate(rhs)
     P = sp.triu(sp.csc_matrix(problem.P), format="csc")
     settings = clarabel.DefaultSettings()
