@@ -30,7 +30,13 @@ from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
 from .patch import ContactPatch, contact_patches
-from .quality import MarginResult, ResistanceResult, load_margin, wrench_resistance
+from .quality import (
+    MarginResult,
+    ResistanceResult,
+    holds_by_margin,
+    load_margin,
+    wrench_resistance,
+)
 
 __all__ = [
     "ClosingFailed",
@@ -248,7 +254,7 @@ class JawResult:
         """Whether the exact Coulomb sets hold the load (``None`` unless checked)."""
         if self.exact_margin is None:
             return None
-        return self.exact_margin.margin >= 1.0 - 1e-9
+        return holds_by_margin(self.exact_margin)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary."""
@@ -356,7 +362,9 @@ def resists_gravity(
         exact = exact_load_margin(jc, obj.mu if mu is None else mu, obj.com, load)
         timings["exact"] = time.perf_counter() - t2
         timings["total"] = time.perf_counter() - t0
-    return JawResult(res.resists, jc.closing, res, margin, jc, load, timings, exact)
+    # exact (conic) sets: the margin's verdict (monotone in the load, no residual tolerance)
+    resists = holds_by_margin(margin) if cgrasp.is_conic else res.resists
+    return JawResult(resists, jc.closing, res, margin, jc, load, timings, exact)
 
 
 def exact_load_margin(

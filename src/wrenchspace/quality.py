@@ -57,6 +57,7 @@ __all__ = [
     "grasp_intensity",
     "gravity_resistance",
     "gws_volume",
+    "holds_by_margin",
     "load_margin",
     "task_scale",
     "wrench_resistance",
@@ -316,6 +317,19 @@ def load_margin(
     return MarginResult(
         margin, margin >= cap * (1 - 1e-9), cap, w, sol.solver, sol.solve_time, bracket
     )
+
+
+#: A load is held when its margin is at least 1 up to this (the conic program's
+#: accuracy is far finer).
+MARGIN_HOLDS = 1.0 - 1e-9
+
+
+def holds_by_margin(margin: MarginResult) -> bool:
+    """The verdict from a load margin: held iff the load fits at scale 1. For exact
+    (conic) sets this is the verdict: one conic program, monotone in the load, without
+    the resistance QP's residual tolerance (which compares forces and torques in one
+    norm)."""
+    return margin.margin >= MARGIN_HOLDS
 
 
 def _margin_by_bisection(

@@ -324,7 +324,7 @@ def reliability(
         SolverError: a QP or LP failed.
     """
     from .jaws import jaw_load, settled_patches_many
-    from .quality import load_margin
+    from .quality import holds_by_margin, load_margin
 
     n = _validate.integer("n", n, minimum=1)
     single = not isinstance(models, (list, tuple))
@@ -389,8 +389,12 @@ def reliability(
             t["model"] += t2 - t1
             for j, gj in enumerate(g):
                 w = jaw_load(closing, s.mass, s.com, obj.com, s.R_obj.T @ gj, lift_accel)
-                held[k, j, i] = wrench_resistance(cg, w).resists
-                margins[k, j, i] = load_margin(cg, w).margin
+                margin = load_margin(cg, w)
+                margins[k, j, i] = margin.margin
+                # exact (conic) sets: the margin is the verdict, one program fewer
+                held[k, j, i] = (
+                    holds_by_margin(margin) if cg.is_conic else wrench_resistance(cg, w).resists
+                )
             t3 = time.perf_counter()
             t["solve"] += t3 - t2
             per_model[k] += t3 - t1
