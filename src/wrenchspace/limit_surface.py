@@ -144,37 +144,18 @@ class PatchFriction:
 
 
 #: A patch's friction is integrated over its triangles by subdividing them
-#: (:func:`refined_patch`) until halving the longest edge changes the friction of a set
-#: of probe rotations by at most this fraction; it is then within about 1.3 times it of
-#: the continuous patch's (each halving cuts the error about four times).
-TORSION_TOLERANCE = 0.005
+#: (:func:`refined_patch`) until no edge is longer than this fraction of the patch's
+#: radius. Measured on the closed-form pads and 40 patches of the bundled objects (the
+#: friction of eleven rotations, against pieces of a fortieth of the radius): at most
+#: 0.8 % off, median 0.6 % (at 0.35: 1.8 %; at 0.5: 2.9 %).
+FRICTION_EDGE = 0.25
 
-#: :func:`refined_patch` stops before a subdivision that could pass this many pieces
-#: (the cost of every friction model grows with them; 2,048 pieces of a 20 mm pad are
-#: 0.4 mm across).
+#: :func:`refined_patch` makes at most about this many pieces (a patch that would need
+#: more is cut coarser; the cost of every friction model grows with them).
 MAX_FRICTION_PIECES = 2048
 
 
-def _probe_supports(patch: ContactPatch) -> NDArray:
-    """The friction support ``h`` (per unit ``mu`` and closing force) of the patch's
-    triangles for rigid rotations that tell a disc from a ring: about the normal through
-    the pressure centre and through points half a radius and a radius from it along the
-    frame's x and y, and about the two tangent axes through the centre (a curved
-    patch's resistance to rolling). ``(11,)``."""
-    n, p, w = patch.local_normals, patch.local_points, patch.weights
-    r = max(patch.radius, 1e-9)
-    ez, ex, ey = np.eye(3)[2], np.eye(3)[0], np.eye(3)[1]
-    centres = [np.zeros(3)] + [f * r * e for f in (0.5, 1.0) for e in (ex, -ex, ey, -ey)]
-    omegas = [ez] * len(centres) + [ex, ey]
-    centres += [np.zeros(3), np.zeros(3)]
-    omega, c = np.array(omegas), np.array(centres)
-    # the velocity omega x (p - c) of each piece, for each rotation: (k, m, 3)
-    u = np.cross(omega[:, None, :], p[None, :, :] - c[:, None, :])
-    u -= np.einsum("kmi,mi->km", u, n)[:, :, None] * n[None]
-    return np.sqrt(np.einsum("kmi,kmi->km", u, u)) @ w
-
-
-def refined_patch(patch: ContactPatch, tolerance: float = TORSION_TOLERANCE) -> ContactPatch:
+def refined_patch(patch: ContactPatch, edge: float = FRICTION_EDGE) -> ContactPatch:
     """``patch`` with its triangles subdivided so that its friction, each piece's force
     at its own point, is that of the continuous pressure over the facets.
 
@@ -183,37 +164,26 @@ def refined_patch(patch: ContactPatch, tolerance: float = TORSION_TOLERANCE) -> 
     closed-form torsion of the pad's square, and a disc meshed as a fan of thin sectors
     puts all its friction on a ring at two thirds of its radius (the right pure spin,
     the wrong resistance to a force and a torque at once). The patch is split by
-    :meth:`~wrenchspace.patch.ContactPatch.subdivided` with the longest edge halved
-    each round, and the last subdivision before the one that changes every probe
-    rotation's friction (:func:`_probe_supports`) by at most ``tolerance`` of it (or of
-    the pure spin's, if larger) is kept: a fine mesh comes back as it is. At most
-    :data:`MAX_FRICTION_PIECES` pieces."""
-    tolerance = _validate.real("tolerance", tolerance, minimum=0.0, strict=True)
+    :meth:`~wrenchspace.patch.ContactPatch.subdivided` until no edge exceeds ``edge``
+    times its radius (:data:`FRICTION_EDGE`), or coarser if that would make more than
+    about :data:`MAX_FRICTION_PIECES` pieces; a fine mesh comes back as it is. Computed
+    once per patch (every model of a patch asks for it)."""
+    edge = _validate.real("edge", edge, minimum=0.0, strict=True)
     known = _REFINED.setdefault(patch, {})
-    if tolerance not in known:  # every model of a patch asks for it: computed once
-        known[tolerance] = _refine(patch, tolerance)
-    return known[tolerance]
+    if edge not in known:
+        max_edge = edge * max(patch.radius, 1e-12)
+        V = patch.triangles
+        lengths = np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1).max(axis=1)
+        # pieces of longest-edge bisection: about (length / max_edge)^2 per triangle
+        estimate = float(np.sum(np.maximum(lengths / max_edge, 1.0) ** 2))
+        if estimate > MAX_FRICTION_PIECES:
+            max_edge *= np.sqrt(estimate / MAX_FRICTION_PIECES)
+        known[edge] = patch.subdivided(max_edge)
+    return known[edge]
 
 
 #: :func:`refined_patch`'s answers, per patch while it is alive.
 _REFINED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def _refine(patch: ContactPatch, tolerance: float) -> ContactPatch:
-    V = patch.triangles
-    edge = float(np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1).max())
-    best, h = patch, _probe_supports(patch)
-    for _ in range(16):
-        edge *= 0.5
-        if 4 * best.n_triangles > MAX_FRICTION_PIECES:
-            break
-        finer = best.subdivided(edge)
-        finer_h = _probe_supports(finer)
-        scale = np.maximum(finer_h, finer_h[0])
-        if np.all(np.abs(finer_h - h) <= tolerance * np.maximum(scale, 1e-300)):
-            return best
-        best, h = finer, finer_h
-    return best
 
 
 def sample_6dfc(
