@@ -299,7 +299,7 @@ def _add_score_arg(p: argparse.ArgumentParser) -> None:
 
 
 def _cmd_grasp(args: argparse.Namespace) -> int:
-    from .contacts.area import area_model
+    from .contacts.area import PAPER_SETTINGS, area_model, paper_model
     from .grasps import ParallelJawGrasp
     from .grippers import YUMI, read_gripper
     from .jaws import resists_gravity, warm_up
@@ -318,6 +318,13 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         np.asarray(args.center) * args.scale, args.axis, args.approach, args.opening
     )
     options = {"k": args.reach_k} if args.model == "reach" else {}
+    if args.paper:
+        if args.model == "6dfc-exact" or args.conservative or args.reach_k is not None:
+            raise InvalidInputError(
+                "--paper: the 6DFC paper's models are point, reach, mfe and 6dfc as "
+                "published; leave out --conservative and --reach-k"
+            )
+        args.settle = PAPER_SETTINGS["settle"]
     if args.conservative:
         if args.model not in ("6dfc", "mfe"):
             raise InvalidInputError(
@@ -335,7 +342,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         obj,
         grasp,
         gripper,
-        area_model(args.model, **options),
+        paper_model(args.model) if args.paper else area_model(args.model, **options),
         gravity=args.g * g / np.linalg.norm(g),
         lift_accel=args.lift_accel,
         force=args.force,
@@ -345,6 +352,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         patch_method=args.patch,
         settle=args.settle,
         check_exact=args.check_exact,
+        patch_depth=PAPER_SETTINGS["patch_depth"] if args.paper else "force",
     )
     if result.closing.outcome in ("missed", "jaw_collision"):
         raise InvalidInputError(result.closing.reason)
@@ -2242,6 +2250,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--exact",
         action="store_true",
         help="exact conic constraints (Clarabel) instead of the linearisations",
+    )
+    gp.add_argument(
+        "--paper",
+        action="store_true",
+        help="the 6DFC paper's pipeline as published: the commanded pose (--settle none), "
+        "the patch at the pads' largest depth, and the model as published (point: the "
+        "ellipsoid at the maximum normal force; reach: the 10 largest triangles; mfe, "
+        "6dfc: the plain least-squares fit)",
     )
     gp.add_argument(
         "--conservative",

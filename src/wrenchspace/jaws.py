@@ -29,7 +29,7 @@ from .errors import NoContactError
 from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
-from .patch import ContactPatch, contact_patches
+from .patch import PATCH_DEPTHS, ContactPatch, contact_patches
 from .quality import (
     MarginResult,
     ResistanceResult,
@@ -108,13 +108,23 @@ def settled_patches(
     mu: float | None = None,
     settle: str = "quasi-static",
     patch_method: str = "clip",
+    patch_depth: str = "force",
 ) -> Closing:
     """Close the jaws (:func:`~wrenchspace.closing.close_jaws`) and return the closing with
     its patches cut by ``patch_method``: ``"clip"`` keeps the closing's own (numpy
     clipping), ``"csg"`` recuts them at the settled grasp with manifold3d (the same
-    surface, REACH's construction)."""
+    surface, REACH's construction). ``patch_depth="max"`` recuts them with the pads at
+    their largest depth, pressures scaled to the force (the 6DFC paper's patch,
+    :func:`~wrenchspace.patch.press`)."""
     return settled_patches_many(
-        obj, [grasp], gripper, force, mu=mu, settle=settle, patch_method=patch_method
+        obj,
+        [grasp],
+        gripper,
+        force,
+        mu=mu,
+        settle=settle,
+        patch_method=patch_method,
+        patch_depth=patch_depth,
     )[0]
 
 
@@ -127,15 +137,21 @@ def settled_patches_many(
     mu: float | Sequence[float] | None = None,
     settle: str = "quasi-static",
     patch_method: str = "clip",
+    patch_depth: str = "force",
 ) -> list[Closing]:
     """:func:`settled_patches` of several grasps on one object (``mu``: one or one per
     grasp), the closings computed together
     (:func:`~wrenchspace.closing.close_jaws_many`)."""
     _validate.choice("patch_method", patch_method, ("clip", "csg"))
+    _validate.choice("patch_depth", patch_depth, PATCH_DEPTHS)
     closings = close_jaws_many(obj, grasps, gripper, force, mu=mu, settle=settle)
-    if patch_method == "csg":
+    if patch_method == "csg" or patch_depth == "max":
         closings = [
-            c.with_patches(contact_patches(obj, c.grasp, gripper, c.force, method="csg"))
+            c.with_patches(
+                contact_patches(
+                    obj, c.grasp, gripper, c.force, method=patch_method, depth=patch_depth
+                )
+            )
             if c.ok
             else c
             for c in closings
@@ -154,6 +170,7 @@ def jaw_contacts(
     rng=None,
     patch_method: str = "clip",
     settle: str = "quasi-static",
+    patch_depth: str = "force",
 ) -> JawContacts:
     """Close the jaws on the object, then model the settled patches.
 
@@ -170,6 +187,8 @@ def jaw_contacts(
             :func:`settled_patches`.
         settle: ``"quasi-static"`` (the object settles in the closing jaws, default) or
             ``"none"`` (the commanded pose, held fixed: the 6DFC paper's assumption).
+        patch_depth: ``"force"`` (the pads pressed to carry the force, default) or
+            ``"max"`` (at their largest depth: the 6DFC paper's patch).
 
     Raises:
         ClosingFailed: the jaws do not close on the object (its ``closing`` says why).
@@ -184,7 +203,14 @@ def jaw_contacts(
     )
     t0 = time.perf_counter()
     closing = settled_patches(
-        obj, grasp, gripper, F, mu=mu, settle=settle, patch_method=patch_method
+        obj,
+        grasp,
+        gripper,
+        F,
+        mu=mu,
+        settle=settle,
+        patch_method=patch_method,
+        patch_depth=patch_depth,
     )
     if not closing.ok:
         raise ClosingFailed(closing)
@@ -315,13 +341,14 @@ def resists_gravity(
     patch_method: str = "clip",
     settle: str = "quasi-static",
     check_exact: bool = False,
+    patch_depth: str = "force",
 ) -> JawResult:
     """Whether a parallel-jaw grasp holds the object (6DFC paper, eq. IV.3), after the
     jaws have closed on it.
 
     Args:
-        obj, grasp, gripper, model, force, mu, rng, patch_method, settle: as for
-            :func:`jaw_contacts`.
+        obj, grasp, gripper, model, force, mu, rng, patch_method, settle, patch_depth: as
+            for :func:`jaw_contacts`.
         gravity: gravity in the mesh frame at the commanded pose, m/s^2 (fixed in the
             hand: it does not turn with the settling object).
         lift_accel: the lift's acceleration margin, m/s^2, added to ``|g|``.
@@ -345,6 +372,7 @@ def resists_gravity(
             rng=rng,
             patch_method=patch_method,
             settle=settle,
+            patch_depth=patch_depth,
         )
     except ClosingFailed as exc:
         load = jaw_load(exc.closing, obj.mass, obj.com, obj.com, gravity, lift_accel)

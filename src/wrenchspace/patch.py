@@ -51,6 +51,7 @@ from .objects import GraspableObject
 
 __all__ = [
     "MAX_CONTACT_ANGLE",
+    "PATCH_DEPTHS",
     "PATCH_METHODS",
     "ContactPatch",
     "JawCollisionError",
@@ -71,6 +72,10 @@ __all__ = [
 #: off or bulges around it). 80 degrees caps that factor at 5.8.
 MAX_CONTACT_ANGLE = float(np.radians(80.0))
 _FACING = float(np.cos(MAX_CONTACT_ANGLE))
+
+#: How deep the pads press (:func:`press`): to carry the closing force, or at their
+#: largest depth (the 6DFC paper's patch) with the pressures scaled to the force.
+PATCH_DEPTHS = ("force", "max")
 
 
 @dataclass(frozen=True, eq=False)
@@ -589,6 +594,7 @@ def contact_patches(
     gripper: ParallelJawGripper,
     force: float | None = None,
     method: str = "csg",
+    depth: str = "force",
 ) -> tuple[ContactPatch, ContactPatch]:
     """The contact patches of both jaws at the closing force ``force``, the object held
     where it is (the commanded pose; :mod:`wrenchspace.closing` lets it settle first).
@@ -604,6 +610,8 @@ def contact_patches(
         method: ``"csg"``: the pads' reach intersected with the object by manifold3d
             (REACH's construction); ``"clip"``: the mesh triangles clipped to the pads'
             footprint in numpy. Both give the same patch (tested).
+        depth: ``"force"`` (default) or ``"max"`` (the 6DFC paper's patch), as
+            :func:`press`.
 
     Raises:
         NoContactError: a pad misses the object or touches no surface facing it.
@@ -619,7 +627,7 @@ def contact_patches(
     if method == "csg":
         corners, src = _csg_surface(obj, grasp, gripper, s0, s1)
         local = (corners - grasp.center) @ grasp.rotation
-    return patches_from_surface(obj, grasp, gripper, F, local, src, s0, s1)
+    return patches_from_surface(obj, grasp, gripper, F, local, src, s0, s1, depth=depth)
 
 
 def patches_from_surface(
@@ -632,12 +640,15 @@ def patches_from_surface(
     s0: float,
     s1: float,
     depths: NDArray | None = None,
+    depth: str = "force",
 ) -> tuple[ContactPatch, ContactPatch]:
     """Both jaws' patches from the surface in their reach (``local``: triangles in the
     grasp frame, from mesh faces ``source``) and their first touches ``s0, s1``;
-    ``depths``, if given, are guesses of the pads' depths (a nearby pose's)."""
+    ``depths``, if given, are guesses of the pads' depths (a nearby pose's); ``depth``
+    as :func:`press`."""
     normals = -obj.face_normals[source] @ grasp.rotation
-    return press(local, source, normals, s0, s1, gripper, force, depths).patches(grasp)
+    pressed = press(local, source, normals, s0, s1, gripper, force, depths, depth)
+    return pressed.patches(grasp)
 
 
 def _areas(tris: NDArray) -> NDArray:
@@ -737,6 +748,7 @@ def press(
     gripper: ParallelJawGripper,
     force: float,
     depths: NDArray | None = None,
+    depth: str = "force",
 ) -> Pressed:
     """Press both pads into the surface until each carries ``force`` (module docstring).
 
@@ -748,6 +760,10 @@ def press(
         gripper: pads' stiffness and largest depth.
         force: closing force per jaw, newtons.
         depths: guesses of the two depths (a nearby pose's), or ``None``.
+        depth: ``"force"``: each pad pressed to the depth at which it carries ``force``;
+            ``"max"``: each pad at its largest depth with its pressures scaled to
+            ``force`` (the 6DFC paper's patch, sec. IV-C.1: the pad "at its maximum
+            depth of deformation"; larger on curved surfaces).
 
     Raises:
         NoContactError: a pad touches no surface facing it, or carries no force.
@@ -762,6 +778,7 @@ def press(
         gripper,
         np.array([float(force)]),
         None if depths is None else np.asarray(depths, dtype=float)[None, :],
+        depth,
     )[0]
     if isinstance(out, NoContactError):
         raise out
@@ -778,10 +795,12 @@ def press_many(
     gripper: ParallelJawGripper,
     forces: NDArray,
     depths: NDArray | None = None,
+    depth: str = "force",
 ) -> list[Pressed | NoContactError]:
     """:func:`press` for several grasps at once, one vectorised pass: ``req`` gives each
     triangle's grasp, ``s0, s1, forces`` (and ``depths``, ``(n, 2)`` guesses) are per grasp.
     Returns a :class:`Pressed` per grasp, or the :class:`NoContactError` that grasp met."""
+    depth_rule = _validate.choice("depth", depth, PATCH_DEPTHS)
     n = len(forces)
     s = local[:, :, 0]
     c = normals[:, 0]
@@ -804,7 +823,10 @@ def press_many(
     pad_area = k_pad * cos * _areas(tris)
     seg_force = np.repeat(np.asarray(forces, dtype=float), 2)
     guess = None if depths is None else np.asarray(depths, dtype=float).reshape(-1)
-    depth, saturated = _depths_for_force(pad_area, base, seg, seg_force, dmax, guess)
+    if depth_rule == "force":
+        depth, saturated = _depths_for_force(pad_area, base, seg, seg_force, dmax, guess)
+    else:  # the pad at its largest depth, its pressures scaled to the force below
+        depth, saturated = np.full(2 * n, dmax), np.ones(2 * n, dtype=bool)
     ctris, delta, src = clip_below(tris, base + depth[seg][:, None])
     areas = _areas(ctris)
     dsum = delta.sum(axis=1)

@@ -7,8 +7,13 @@ binomial proportion alongside. :class:`Uncertainty` says what is perturbed:
 
 - the grasp pose (the robot's error): a Gaussian translation of standard deviation
   ``sigma_r`` per axis and a random rotation whose rotation vector has standard deviation
-  ``rotation_per_metre * sigma_r`` per axis (the paper, sec. V-D, scales the rotation angle
-  with ``sigma_r`` without giving the constant; 10 rad/m gives 1.7 degrees at 3 mm);
+  ``rotation_per_metre * sigma_r`` per axis (10 rad/m: 1.7 degrees at 3 mm). The 6DFC
+  paper (sec. V-D.1) samples "a random 3D translation from a zero-mean Gaussian with
+  variance sigma_r^2 and a uniformly random 3D rotation with angle theta proportional to
+  sigma_r^2", without the constant; ``rotation_per_square_metre`` gives that reading
+  literally (a uniformly random axis, the angle ``theta = rotation_per_square_metre *
+  sigma_r^2``; 3,333 rad/m^2 is the same 1.7 degrees at 3 mm, but the angle then grows
+  with the square of ``sigma_r``);
 - the object pose (registration error), which moves the grasp relative to the object and
   tilts gravity in the object frame;
 - the friction coefficient (a Gaussian truncated below at ``mu_min``), the mass (relative
@@ -38,7 +43,7 @@ from scipy.stats import truncnorm
 from . import _validate
 from .contacts.area import AreaModel, area_model
 from .errors import InvalidInputError
-from .geometry import perturb_pose, so3_exp
+from .geometry import perturb_pose, sample_unit_vectors, so3_exp
 from .grasps import ContactGrasp, ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -66,6 +71,9 @@ class Uncertainty:
     Attributes:
         sigma_r: grasp translation per axis, metres (the paper's best: 0.003).
         rotation_per_metre: grasp rotation-vector deviation per metre of ``sigma_r``, rad/m.
+        rotation_per_square_metre: if given, the grasp rotation is the 6DFC paper's
+            literal one instead (sec. V-D.1): a uniformly random axis and the angle
+            ``rotation_per_square_metre * sigma_r^2``, rad/m^2.
         sigma_object_t: object position per axis, metres.
         sigma_object_r: object rotation vector per axis, radians.
         sigma_mu: friction coefficient (absolute), truncated below at ``mu_min``.
@@ -76,6 +84,7 @@ class Uncertainty:
 
     sigma_r: float = 0.003
     rotation_per_metre: float = 10.0
+    rotation_per_square_metre: float | None = None
     sigma_object_t: float = 0.0
     sigma_object_r: float = 0.0
     sigma_mu: float = 0.0
@@ -97,6 +106,11 @@ class Uncertainty:
         object.__setattr__(
             self, "mu_min", _validate.real("mu_min", self.mu_min, minimum=0, strict=True)
         )
+        if self.rotation_per_square_metre is not None:
+            value = _validate.real(
+                "rotation_per_square_metre", self.rotation_per_square_metre, minimum=0
+            )
+            object.__setattr__(self, "rotation_per_square_metre", value)
 
     @property
     def moves_pose(self) -> bool:
@@ -130,9 +144,14 @@ def _samples(
     is perturbed, otherwise all are random."""
     rng = np.random.default_rng(rng)
     # Grasp pose error, in the grasp's own frame.
-    Rg, pg = perturb_pose(
-        grasp.rotation, grasp.center, u.sigma_r, u.rotation_per_metre * u.sigma_r, n, rng
-    )
+    if u.rotation_per_square_metre is None:
+        Rg, pg = perturb_pose(
+            grasp.rotation, grasp.center, u.sigma_r, u.rotation_per_metre * u.sigma_r, n, rng
+        )
+    else:  # the paper's reading: a uniformly random axis, the angle k sigma_r^2
+        Rg, pg = perturb_pose(grasp.rotation, grasp.center, u.sigma_r, 0.0, n, rng)
+        angle = u.rotation_per_square_metre * u.sigma_r**2
+        Rg = Rg @ so3_exp(sample_unit_vectors(n, rng) * angle)
     # Object pose error: the object sits at (Ro, po) relative to where it is believed.
     Ro = so3_exp(rng.standard_normal((n, 3)) * u.sigma_object_r)
     po = rng.standard_normal((n, 3)) * u.sigma_object_t
@@ -296,6 +315,7 @@ def reliability(
     rng=None,
     patch_method: str = "clip",
     settle: str = "quasi-static",
+    patch_depth: str = "force",
 ) -> Reliability:
     """Monte Carlo reliability ``Q = (1/N) sum_i R_i`` of a parallel-jaw grasp.
 
@@ -319,6 +339,8 @@ def reliability(
         rng: seed or generator: the same seed gives the same samples and answer.
         patch_method: ``"clip"`` or ``"csg"`` (:func:`~wrenchspace.jaws.settled_patches`).
         settle: ``"quasi-static"`` or ``"none"`` (:func:`~wrenchspace.closing.close_jaws`).
+        patch_depth: ``"force"`` or ``"max"`` (the 6DFC paper's patch,
+            :func:`~wrenchspace.jaws.settled_patches`).
 
     Raises:
         SolverError: a QP or LP failed.
@@ -359,6 +381,7 @@ def reliability(
         F,
         mu=[samples[i].mu for i in first.values()],
         settle=settle,
+        patch_depth=patch_depth,
         patch_method=patch_method,
     )
     closing_of = dict(zip(first, closings, strict=True))

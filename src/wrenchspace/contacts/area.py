@@ -54,7 +54,9 @@ from .soft_point import SoftPoint
 
 __all__ = [
     "AREA_MODELS",
+    "PAPER_SETTINGS",
     "AreaModel",
+    "AtMaxForce",
     "EllipsoidCone",
     "ExactPatch",
     "FrictionCone6D",
@@ -63,6 +65,7 @@ __all__ = [
     "Reach",
     "SoftPointFromPatch",
     "area_model",
+    "paper_model",
 ]
 
 _VARIABLES = ("fx", "fy", "fz", "tx", "ty", "tz")
@@ -382,12 +385,16 @@ class SoftPointFromPatch:
         linearisation, edges, planes: passed to :class:`~wrenchspace.contacts.SoftPoint`;
             128 tangent planes reach at most 2.6 % beyond the ellipsoid (32 reached 9.5 %
             under a pure tangential force, issue 15).
+        at_max_force: the normal force fixed at ``f_C,max``, the ellipsoid "corresponding
+            to the maximum normal force" of the 6DFC paper's Point baseline (sec. V-A.1,
+            IV-A); by default it may be anything up to it (the 4D cone of sec. IV-A).
     """
 
     gamma: float | None = None
     linearisation: str = "tangent-planes"
     edges: int = 8
     planes: int = 128
+    at_max_force: bool = False
 
     name: ClassVar[str] = "point"
 
@@ -403,7 +410,34 @@ class SoftPointFromPatch:
         model = SoftPoint(
             mu, max(gamma, MIN_GAMMA), max_force, self.edges, self.linearisation, self.planes
         )
+        if self.at_max_force:
+            model = AtMaxForce(model)
         return (Contact(model, patch.R, patch.p),)
+
+
+@dataclass(frozen=True, eq=False)
+class AtMaxForce:
+    """A soft point contact whose normal force is fixed at its ``max_force``: the
+    section of its cone there (the 6DFC paper's Point baseline, sec. V-A.1)."""
+
+    inner: SoftPoint
+
+    @property
+    def max_force(self) -> float:
+        return self.inner.max_force
+
+    def wrench_set(self) -> WrenchSet:
+        """The inner set with ``f_z = max_force`` (variables ``(f_x, f_y, f_z, tau_z)``)."""
+        ws = self.inner.wrench_set()
+        E = np.zeros((1, ws.n_vars))
+        E[0, ws.variables.index("fz")] = 1.0
+        return replace(
+            ws, E=np.vstack([ws.E, E]), e=np.concatenate([ws.e, [self.max_force]]), fixed_load=True
+        )
+
+    def exact(self) -> AtMaxForce:
+        """The same with the inner contact's exact cone."""
+        return AtMaxForce(self.inner.exact())
 
 
 @dataclass(frozen=True)
@@ -469,6 +503,27 @@ AREA_MODELS: dict[str, type] = {
     "6dfc": FrictionCone6D,
     "6dfc-exact": ExactPatch,
 }
+
+
+def paper_model(name: str) -> AreaModel:
+    """The 6DFC paper's model or baseline of that name, as published (sec. V-A): ``point``,
+    the soft point ellipsoid at the maximum normal force; ``reach``, the 10 largest
+    triangles; ``mfe`` and ``6dfc``, the plain least-squares fit (no calibration). With
+    the patches at the pads' largest depth and the commanded pose
+    (:data:`PAPER_SETTINGS`), this is the paper's pipeline. The paper gives no sample
+    counts (its Fig. 3c varies them); the samplers keep ``k1 = 100, k2 = 40``."""
+    name = _validate.choice("model", name, ("point", "reach", "mfe", "6dfc"))
+    if name == "point":
+        return SoftPointFromPatch(at_max_force=True)
+    if name == "reach":
+        return Reach(k=10)
+    return AREA_MODELS[name](calibrate=False)
+
+
+#: The 6DFC paper's pipeline settings for :func:`~wrenchspace.jaws.resists_gravity` and
+#: :func:`~wrenchspace.robust.reliability`: the object held at the commanded pose, the
+#: patch at the pads' largest depth (sec. IV-C.1).
+PAPER_SETTINGS = {"settle": "none", "patch_depth": "max"}
 
 
 def area_model(name: str, **options) -> AreaModel:
