@@ -376,3 +376,27 @@ def test_exact_cone_spin_of_pressure_profiles(profile, c):
     assert not holds(unit(0, 0, -1, 0, 0, 1.002 * c * MU * a))
     assert holds(unit(0.999999 * MU, 0, -1, 0, 0, 0))
     assert not holds(unit(1.000001 * MU, 0, -1, 0, 0, 0))
+
+
+def test_hull_metrics_on_area_contacts_use_a_small_inner_view():
+    # Issue 15: a Ferrari-Canny on 6DFC contacts hulled the 8,101 vertices per contact of
+    # the outer polytope. The hull metrics now take the tangent points on the ellipsoid
+    # (inner: the epsilon is at most the outer polytope's), and an L-infinity sum too
+    # large to build is refused with a clear error.
+    from wrenchspace.quality import ferrari_canny
+    from wrenchspace.wrench import MAX_MINKOWSKI_POINTS
+
+    obj = end_disc_cylinder(0.008)
+    jc = jaw_contacts(obj, X, YUMI, "6dfc", rng=0, settle="none")
+    ws0 = jc.grasp.contacts[0].wrench_set
+    assert len(ws0.metric_generators) == 136 < len(ws0.generators)
+    inner = ferrari_canny(jc.grasp, "L1")
+    assert inner.n_points == 2 * 136 and inner.inside
+    # inner: every hull generator, at the largest load, satisfies the model's H-view
+    F_max = ws0.max_force
+    for g in ws0.metric_generators:
+        assert ws0.violation(np.r_[F_max * g, F_max]) <= 1e-9 * F_max
+    reach = jaw_contacts(box(fine=True), X, YUMI, "reach", settle="none")
+    assert 19 ** len(reach.grasp.contacts) > MAX_MINKOWSKI_POINTS
+    with pytest.raises(InvalidInputError, match="use norm='L1'"):
+        ferrari_canny(reach.grasp, "Linf")

@@ -27,11 +27,13 @@ from scipy.linalg import block_diag
 from scipy.spatial import ConvexHull, QhullError
 
 from .contacts.base import Contact, WrenchSet
+from .errors import InvalidInputError
 from .geometry import wrench_transform
 from .solvers import SecondOrderCone
 from .tolerances import tol
 
 __all__ = [
+    "MAX_MINKOWSKI_POINTS",
     "StackedConstraints",
     "contact_generators",
     "contact_transforms",
@@ -126,7 +128,7 @@ def contact_generators(
     X = contact_transforms(contacts, reference)
     out = []
     for Xi, c in zip(X, contacts, strict=True):
-        g = c.wrench_set.generators @ Xi.T
+        g = c.wrench_set.metric_generators @ Xi.T
         if at_max_force:
             g = g * c.wrench_set.max_force
         out.append(scale_torques(g, torque_scale))
@@ -164,6 +166,11 @@ def hull_vertices(points: ArrayLike) -> NDArray:
         return P
 
 
+#: The largest Minkowski sum :func:`gws_minkowski` builds (the product of the contacts'
+#: generator counts, each with 0 unless its load is fixed; 6 floats a point).
+MAX_MINKOWSKI_POINTS = 2_000_000
+
+
 def gws_minkowski(
     contacts: Sequence[Contact], reference: ArrayLike, torque_scale: float = 1.0
 ) -> NDArray:
@@ -175,8 +182,18 @@ def gws_minkowski(
     product of the contacts' vertex counts: prefer L1, or few generators, for many
     contacts with rich linearisations.
     """
-    total = np.zeros((1, 6))
     gens = contact_generators(contacts, reference, torque_scale, at_max_force=True)
+    sizes = [len(g) + (not c.wrench_set.fixed_load) for c, g in zip(contacts, gens, strict=True)]
+    digits = float(np.sum(np.log10(np.array(sizes, dtype=float))))  # of the product
+    if digits > np.log10(MAX_MINKOWSKI_POINTS):
+        raise InvalidInputError(
+            f"norm: the L-infinity GWS of {len(sizes)} contacts with {min(sizes)} to "
+            f"{max(sizes)} generators each is a Minkowski sum of up to 1e{digits:.1f} "
+            f"points (more than "
+            f"{MAX_MINKOWSKI_POINTS:.3g}, about {8 * 6 * MAX_MINKOWSKI_POINTS / 2**30:.1f} "
+            "GiB): use norm='L1', or contacts with fewer generators"
+        )
+    total = np.zeros((1, 6))
     for i, (c, g) in enumerate(zip(contacts, gens, strict=True)):
         pts = g if c.wrench_set.fixed_load else np.vstack([np.zeros((1, 6)), g])
         total = (total[:, None, :] + pts[None, :, :]).reshape(-1, 6)

@@ -172,6 +172,8 @@ class EllipsoidCone:
             error=float(error),
             variables=variables,
             fixed_load=self.fixed_load,
+            # the tangent points on the ellipsoid (inner; ``planes`` of them), for hulls
+            hull_generators=fN + points,
         )
 
     def exact(self) -> EllipsoidCone:

@@ -68,6 +68,11 @@ class WrenchSet:
         variables: names of the components of ``x``.
         fixed_load: the load is ``max_force`` itself rather than anything up to it, so the
             V-view set does not contain 0.
+        hull_generators: a smaller inner V-view for the metrics that hull or combine
+            generators (Ferrari–Canny, volume, task scale), where ``generators`` is large
+            (an outer 6D polytope has thousands of vertices; their Minkowski sum over two
+            jaws, millions): points of the set at unit load, whose hull is inside it.
+            ``None``: ``generators`` themselves (:attr:`metric_generators`).
     """
 
     W: NDArray
@@ -82,6 +87,13 @@ class WrenchSet:
     error: float
     variables: tuple[str, ...] = field(default=())
     fixed_load: bool = False
+    hull_generators: NDArray | None = None
+
+    @property
+    def metric_generators(self) -> NDArray:
+        """The V-view the hull metrics use: ``hull_generators`` if given, else
+        ``generators``."""
+        return self.generators if self.hull_generators is None else self.hull_generators
 
     @property
     def n_vars(self) -> int:

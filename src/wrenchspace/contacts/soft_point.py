@@ -118,6 +118,14 @@ class SoftPoint:
             linearisation=_KIND[name],
             variables=("fx", "fy", "fz", "tz"),
         )
+        if self.linearisation == "tangent-planes":
+            # for hull metrics, the tangent points on the ellipsoid (inner) rather than
+            # the circumscribed polytope's vertices (two per plane, and degenerate hulls)
+            u = fibonacci_sphere(self.planes) * np.array([self.mu, self.mu, self.gamma])
+            X = np.zeros((len(u), 4))
+            X[:, [0, 1, 3]] = u
+            X[:, 2] = 1.0
+            ws = replace(ws, hull_generators=X @ basis(0, 1, 2, 5).T)
         if self.linearisation != "exact":
             return ws
         C = np.zeros((4, 4))
