@@ -43,7 +43,15 @@ from wrenchspace.limit_surface import PatchFriction  # noqa: E402
 from wrenchspace.quality import load_margin  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402
 
-MODELS = ("point", "reach", "mfe", "6dfc", "6dfc conservative", "mfe conservative")
+MODELS = (
+    "point",
+    "reach",
+    "mfe",
+    "6dfc",
+    "6dfc support",
+    "6dfc conservative",
+    "mfe conservative",
+)
 BEFORE = {
     "point": SoftPointFromPatch(planes=32),
     "reach": Reach(linearisation="tangent-planes", edges=8),
@@ -55,6 +63,8 @@ def make(label: str, before: bool):
         return BEFORE[label]
     if label.endswith("conservative"):
         return area_model(label.split()[0], conservative=True)
+    if label.endswith("support"):
+        return area_model(label.split()[0], fit="support")
     return area_model(label)
 
 
@@ -108,7 +118,7 @@ def main() -> None:
             exact = [load_margin(ex, w, cap=CAP).margin for w in loads]
             times["6dfc-exact"].append(time.perf_counter() - start)
             for m in MODELS:
-                if args.before and "conservative" in m:
+                if args.before and ("conservative" in m or "support" in m):
                     continue
                 if args.before:
                     limit_surface.refined_patch = lambda p, tolerance=0.0: p

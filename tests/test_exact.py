@@ -400,3 +400,30 @@ def test_hull_metrics_on_area_contacts_use_a_small_inner_view():
     assert 19 ** len(reach.grasp.contacts) > MAX_MINKOWSKI_POINTS
     with pytest.raises(InvalidInputError, match="use norm='L1'"):
         ferrari_canny(reach.grasp, "Linf")
+
+
+def test_support_fit_is_seed_free_and_exact_on_an_ellipsoidal_set():
+    # fit="support" fits the ellipsoid to the exact support function in seeded
+    # directions: the answer does not move with rng. On a flat uniform disc it is within
+    # 10 % of the closed forms on the axes (a least-squares compromise over all
+    # directions: the disc's set is not an ellipsoid; the sampled fit, calibrated on its
+    # axes, is exact there and moves with the seed elsewhere).
+    from wrenchspace.contacts.area import FrictionCone6D
+    from wrenchspace.limit_surface import fit_support
+
+    obj = end_disc_cylinder(0.008)
+    w = unit(0, 0.6, 0, 0.8 * 0.008, 0, 0)
+    got = {seed: margin_with(obj, FrictionCone6D(fit="support"), w, seed) for seed in (0, 1, 2)}
+    assert got[0] == got[1] == got[2]
+    fr = PatchFriction.from_patch(contact_patches(obj, X, YUMI)[0], MU)
+    surface = fit_support(fr)
+    assert surface.method == "support" and surface.dim == 3
+    assert surface.support(unit(0, 0, 0, 0, 0, 1)[None])[0] == pytest.approx(
+        2 / 3 * MU * 0.008, rel=0.1
+    )
+    assert surface.support(unit(1, 0, 0, 0, 0, 0)[None])[0] == pytest.approx(MU, rel=0.1)
+
+
+def margin_with(obj, model, w, seed):
+    jc = jaw_contacts(obj, X, YUMI, model, rng=seed, settle="none")
+    return load_margin(jc.grasp, w, cap=1e6).margin

@@ -52,6 +52,7 @@ __all__ = [
     "conservative_surface",
     "ellipsoid_error",
     "fit_ellipsoid",
+    "fit_support",
     "limit_surface",
     "plane_inradius",
     "refined_patch",
@@ -527,18 +528,71 @@ def limit_surface(
 CONSERVATIVE_PROBES = 400
 
 
-def _exact_subspace_directions(friction: PatchFriction, n: int, rng) -> NDArray:
-    """``(n, 6)`` raw-wrench directions, uniform (torques scaled by the patch's length) in
-    the subspace the exact set spans, plus that subspace's basis vectors and their
-    opposites."""
+def _exact_subspace(friction: PatchFriction, n: int, rng) -> tuple[NDArray, NDArray]:
+    """An orthonormal basis ``(k, 6)`` of the subspace the exact set spans (torques scaled
+    by the patch's length), and ``(n + 2k, k)`` unit directions in it: ``n`` seeded
+    uniform ones and the basis vectors both ways."""
     rng = np.random.default_rng(rng)
     S = _scaling(friction.length)
-    probe = sample_unit_vectors(4 * n, rng, dim=6) * S
+    probe = sample_unit_vectors(200, rng, dim=6) * S  # support points span the set
     ref = friction.support_points(probe) * S
     _, sv, Vt = np.linalg.svd(ref, full_matrices=False)
     basis = Vt[sv > 1e-6 * sv[0]]
-    d = np.vstack([sample_unit_vectors(n, rng, dim=len(basis)) @ basis, basis, -basis])
-    return d * S
+    k = len(basis)
+    q = np.vstack([sample_unit_vectors(n, rng, dim=k), np.eye(k), -np.eye(k)])
+    return basis, q
+
+
+def _exact_subspace_directions(friction: PatchFriction, n: int, rng) -> NDArray:
+    """``(n + 2k, 6)`` raw-wrench directions, uniform (torques scaled by the patch's
+    length) in the subspace the exact set spans, plus its basis vectors and their
+    opposites (:func:`_exact_subspace`)."""
+    basis, q = _exact_subspace(friction, n, rng)
+    return (q @ basis) * _scaling(friction.length)
+
+
+#: Directions of the exact support function that :func:`fit_support` fits (seeded).
+SUPPORT_DIRECTIONS = 400
+
+
+def fit_support(friction: PatchFriction, eps: float = 1e-3) -> LimitSurface:
+    """The ellipsoid whose support function best matches the exact one: ``M = A^{-1}``
+    (torques scaled by the patch's length) minimising ``sum_i (d_i^T M d_i - h(d_i)^2)^2``
+    over :data:`SUPPORT_DIRECTIONS` seeded unit directions ``d_i`` of the subspace the
+    exact set spans and its axes both ways, a linear least-squares problem in the
+    entries of ``M``; the axes outside the subspace get ``eps`` of the longest.
+
+    This library's alternative to the paper's fit (sec. IV-C.2 fits points sampled on
+    the surface): the support function is known exactly (:meth:`PatchFriction.support`),
+    so the fit needs no random sampler, does not depend on a seed, and weighs every
+    direction of the set alike. ``method`` is ``"support"`` (``"support+clamped"`` when
+    an eigenvalue of the fit had to be lifted to keep it an ellipsoid)."""
+    S = _scaling(friction.length)
+    basis, q = _exact_subspace(friction, SUPPORT_DIRECTIONS, 17)
+    h = friction.support((q @ basis) * S)
+    k = len(basis)
+    iu, ju = np.triu_indices(k)
+    design = q[:, iu] * q[:, ju] * np.where(iu == ju, 1.0, 2.0)
+    coef, *_ = np.linalg.lstsq(design, h * h, rcond=None)
+    M = np.zeros((k, k))
+    M[iu, ju] = coef
+    M[ju, iu] = coef
+    lam, Q = np.linalg.eigh(M)
+    method = "support"
+    if lam[0] <= 1e-6 * lam[-1]:
+        lam = np.maximum(lam, 1e-6 * lam[-1])
+        method += "+clamped"
+    B = (Q / lam) @ Q.T  # the ellipsoid's matrix in the subspace
+    e = eps * float(np.sqrt(lam[-1]))
+    rest = np.eye(6) - basis.T @ basis
+    As = basis.T @ B @ basis + rest / (e * e)
+    A = S[:, None] * As * S[None, :]
+    A = 0.5 * (A + A.T)
+    fitted = np.sqrt(np.einsum("ki,ij,kj->k", q, (Q * lam) @ Q.T, q))
+    ratio = fitted / np.maximum(h, 1e-300)
+    return LimitSurface(
+        A, k, e, float(friction.length), method, float(np.sqrt(np.mean((ratio - 1.0) ** 2)))
+    )
 
 
 def conservative_surface(

@@ -42,6 +42,7 @@ from ..limit_surface import (
     LimitSurface,
     PatchFriction,
     conservative_surface,
+    fit_support,
     limit_surface,
     plane_inradius,
     tangent_planes,
@@ -307,6 +308,10 @@ class _EllipsoidRecipe:
             the patch's exact Coulomb set along probe directions
             (:func:`~wrenchspace.limit_surface.conservative_surface`): the model then
             does not claim more than its contact holds, beyond the probes' spacing.
+        fit: ``"samples"``: the paper's sampler and least-squares fit (sec. IV-C.1, 2);
+            ``"support"``: the ellipsoid fitted to the exact support function in seeded
+            directions (:func:`~wrenchspace.limit_surface.fit_support`; no sampler, the
+            same answer whatever ``rng``).
     """
 
     k1: int = 100
@@ -317,6 +322,7 @@ class _EllipsoidRecipe:
     planes: int = 136
     linearisation: str = "tangent-planes"
     conservative: bool = False
+    fit: str = "samples"
 
     fixed_load: ClassVar[bool] = False
 
@@ -324,20 +330,25 @@ class _EllipsoidRecipe:
         _validate.choice("sampler", self.sampler, ("6dfc", "dense"))
         _validate.choice("linearisation", self.linearisation, ("tangent-planes", "exact"))
         _validate.integer("planes", self.planes, minimum=12)
+        _validate.choice("fit", self.fit, ("samples", "support"))
 
     def surface(self, patch: ContactPatch, mu: float, rng=None) -> LimitSurface:
         """The patch's fitted friction ellipsoid at unit closing force (shrunk to the
         exact set along probe directions if ``conservative``)."""
-        surface, friction = limit_surface(
-            patch,
-            mu,
-            k1=self.k1,
-            k2=self.k2,
-            r=self.r,
-            rng=rng,
-            sampler=self.sampler,
-            calibrate=self.calibrate,
-        )
+        if self.fit == "support":
+            friction = PatchFriction.from_patch(patch, mu)
+            surface = fit_support(friction)
+        else:
+            surface, friction = limit_surface(
+                patch,
+                mu,
+                k1=self.k1,
+                k2=self.k2,
+                r=self.r,
+                rng=rng,
+                sampler=self.sampler,
+                calibrate=self.calibrate,
+            )
         if self.conservative:
             surface = conservative_surface(surface, friction, self.planes)
         return surface
