@@ -427,3 +427,24 @@ def test_support_fit_is_seed_free_and_exact_on_an_ellipsoidal_set():
 def margin_with(obj, model, w, seed):
     jc = jaw_contacts(obj, X, YUMI, model, rng=seed, settle="none")
     return load_margin(jc.grasp, w, cap=1e6).margin
+
+
+def test_reach_on_many_triangles_stacks_sparse_constraints():
+    # Issue 15: REACH built one dense block-diagonal matrix over every triangle contact
+    # (26 GB for a 2,440-triangle patch). Past DENSE_QP_LIMIT variables the blocks are
+    # sparse and the QP goes to Clarabel in its lifted form; the answer is unchanged:
+    # REACH's inner 16-point polytopes hold the tangential limit 2 mu F exactly along the
+    # approach (one of their rim points).
+    import scipy.sparse as sp
+
+    from wrenchspace.solvers import DENSE_QP_LIMIT
+
+    jc = jaw_contacts(box(fine=True), X, YUMI, "reach", settle="none")
+    cons = jc.grasp.constraints
+    assert jc.grasp.grasp_map.shape[1] > DENSE_QP_LIMIT and sp.issparse(cons.F)
+    got = load_margin(jc.grasp, unit(0, 0, -1, 0, 0, 0), cap=1e6)
+    assert got.margin == pytest.approx(2 * MU * F, rel=1e-6)
+    from wrenchspace.quality import wrench_resistance
+
+    assert wrench_resistance(jc.grasp, unit(0, 0, -0.99 * 2 * MU * F, 0, 0, 0)).resists
+    assert not wrench_resistance(jc.grasp, unit(0, 0, -1.01 * 2 * MU * F, 0, 0, 0)).resists

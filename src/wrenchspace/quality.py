@@ -37,7 +37,14 @@ from . import _validate
 from .contacts.base import Contact
 from .errors import InvalidInputError, SolverError
 from .grasps import ContactGrasp, as_grasp, weight_wrench
-from .solvers import QPProblem, solve_lp, solve_qp, solve_qp_or_infeasible_cone
+from .solvers import (
+    QPProblem,
+    solve_lp,
+    solve_qp,
+    solve_qp_or_infeasible_cone,
+    stack_rows,
+    with_columns,
+)
 from .tolerances import Tolerances, tol
 from .wrench import contact_generators, contact_transforms, gws_hull, gws_minkowski, gws_union
 
@@ -146,19 +153,18 @@ def wrench_resistance(
     w = _validate.vector("w", w, 6)
     G = grasp.grasp_map
     cons = grasp.constraints
-    if cons.cones:
-        # Conic sets (exact area contacts: one cone per triangle, thousands of variables):
-        # the residual r = G x + w as its own variables, so that the Hessian is 2 I on r
-        # and sparse, not the dense 2 G^T G over every variable.
+    if cons.cones or sp.issparse(cons.F):
+        # Conic or large sets (exact area contacts: one cone per triangle; REACH: one
+        # contact per triangle, thousands of variables): the residual r = G x + w as its
+        # own variables, so that the Hessian is 2 I on r and sparse, not the dense
+        # 2 G^T G over every variable.
         n = G.shape[1]
         P = sp.diags(np.concatenate([np.zeros(n), np.full(6, 2.0)]), format="csc")
-        E = np.vstack(
-            [np.hstack([cons.E, np.zeros((len(cons.E), 6))]), np.hstack([G, -np.eye(6)])]
-        )
+        E = stack_rows([with_columns(cons.E, 6), np.hstack([G, -np.eye(6)])])
         problem = QPProblem(
             P=P,
             q=np.zeros(n + 6),
-            F=np.hstack([cons.F, np.zeros((len(cons.F), 6))]),
+            F=with_columns(cons.F, 6),
             h=cons.h,
             E=E,
             e=np.concatenate([cons.e, -w]),
@@ -285,16 +291,17 @@ def load_margin(
     n = G.shape[1]
     if not np.any(w):
         return MarginResult(cap, True, cap, w, "none", 0.0)
-    col = np.zeros((len(cons.F), 1))
-    F = np.vstack([np.hstack([cons.F, col]), np.zeros((2, n + 1))])
-    F[-2, -1], F[-1, -1] = 1.0, -1.0
+    bounds = np.zeros((2, n + 1))
+    bounds[0, -1], bounds[1, -1] = 1.0, -1.0  # 0 <= s <= cap
+    F = stack_rows([with_columns(cons.F, 1), bounds])
     h = np.concatenate([cons.h, [cap, 0.0]])
-    E = np.vstack([np.hstack([G, w[:, None]]), np.hstack([cons.E, np.zeros((len(cons.E), 1))])])
+    E = stack_rows([np.hstack([G, w[:, None]]), with_columns(cons.E, 1)])
     e = np.concatenate([np.zeros(6), cons.e])
     cones = tuple(c.padded(0, 1) for c in cons.cones)
     q = np.zeros(n + 1)
     q[-1] = -1.0
-    P = sp.csc_matrix((n + 1, n + 1)) if cones else np.zeros((n + 1, n + 1))
+    sparse = bool(cones) or sp.issparse(F)
+    P = sp.csc_matrix((n + 1, n + 1)) if sparse else np.zeros((n + 1, n + 1))
     problem = QPProblem(P, q, F, h, E, e, cones)
     start = time.perf_counter()
     try:

@@ -48,6 +48,8 @@ __all__ = [
     "solve_qp",
     "solve_qp_or_infeasible",
     "solve_qp_or_infeasible_cone",
+    "stack_rows",
+    "with_columns",
 ]
 
 
@@ -97,6 +99,20 @@ class SecondOrderCone:
         return SecondOrderCone(C, self.d, self.sizes)
 
 
+def with_columns(M: NDArray | sp.spmatrix, after: int) -> NDArray | sp.spmatrix:
+    """``M`` with ``after`` zero columns appended, dense or sparse as it is."""
+    if sp.issparse(M):
+        return sp.hstack([M, sp.csr_matrix((M.shape[0], after))], format="csr")
+    return np.hstack([M, np.zeros((M.shape[0], after))])
+
+
+def stack_rows(blocks: Sequence[NDArray | sp.spmatrix]) -> NDArray | sp.spmatrix:
+    """The blocks one above the other: sparse if any of them is, else dense."""
+    if any(sp.issparse(b) for b in blocks):
+        return sp.vstack([sp.csr_matrix(b) for b in blocks], format="csr")
+    return np.vstack(blocks)
+
+
 def constraint_violation(
     x: NDArray,
     F: NDArray,
@@ -107,9 +123,9 @@ def constraint_violation(
 ) -> float:
     """Largest violation of ``F x <= h``, ``E x = e`` and the cones by ``x`` (0 if feasible)."""
     v = 0.0
-    if F.size:
+    if F.shape[0]:
         v = max(v, float(np.max(F @ x - h)))
-    if E.size:
+    if E.shape[0]:
         v = max(v, float(np.max(np.abs(E @ x - e))))
     for cone in cones:
         v = max(v, float(np.max(cone.margins(x))))
@@ -199,11 +215,11 @@ def _clarabel_solve(
     import clarabel
 
     blocks, rhs, cones = [], [], []
-    if problem.E.size:
+    if problem.E.shape[0]:
         blocks.append(problem.E)
         rhs.append(problem.e)
         cones.append(clarabel.ZeroConeT(problem.E.shape[0]))
-    if problem.F.size:
+    if problem.F.shape[0]:
         blocks.append(problem.F)
         rhs.append(problem.h)
         cones.append(clarabel.NonnegativeConeT(problem.F.shape[0]))

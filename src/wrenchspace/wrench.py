@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from itertools import pairwise
 
 import numpy as np
+import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import block_diag
 from scipy.spatial import ConvexHull, QhullError
@@ -29,7 +30,7 @@ from scipy.spatial import ConvexHull, QhullError
 from .contacts.base import Contact, WrenchSet
 from .errors import InvalidInputError
 from .geometry import wrench_transform
-from .solvers import SecondOrderCone
+from .solvers import DENSE_QP_LIMIT, SecondOrderCone
 from .tolerances import tol
 
 __all__ = [
@@ -84,13 +85,25 @@ def stack_constraints(sets: Sequence[WrenchSet]) -> StackedConstraints:
     sizes = [s.n_vars for s in sets]
     offsets = np.concatenate([[0], np.cumsum(sizes)])
     n = int(offsets[-1])
+    # Many contacts (REACH: one per triangle): sparse blocks, or the block diagonal alone
+    # takes gigabytes (2 x 2,440 triangle contacts: 26 GB dense).
+    large = n > DENSE_QP_LIMIT
     cones = []
     for s, start in zip(sets, offsets[:-1], strict=True):
-        cones.extend(cone.padded(int(start), int(n - start - s.n_vars)) for cone in s.cones)
+        for cone in s.cones:
+            if large and not sp.issparse(cone.C):
+                cone = SecondOrderCone(sp.csr_matrix(cone.C), cone.d, cone.sizes)
+            cones.append(cone.padded(int(start), int(n - start - s.n_vars)))
+    if large:
+        F = sp.block_diag([s.F for s in sets], format="csr")
+        E = sp.block_diag([s.E for s in sets], format="csr")
+    else:
+        F = block_diag(*[s.F for s in sets])
+        E = block_diag(*[s.E for s in sets]) if any(s.E.size for s in sets) else np.zeros((0, n))
     return StackedConstraints(
-        F=block_diag(*[s.F for s in sets]),
+        F=F,
         h=np.concatenate([s.h for s in sets]),
-        E=block_diag(*[s.E for s in sets]) if any(s.E.size for s in sets) else np.zeros((0, n)),
+        E=E,
         e=np.concatenate([s.e for s in sets]),
         cones=tuple(cones),
         slices=tuple(slice(int(a), int(b)) for a, b in pairwise(offsets)),
