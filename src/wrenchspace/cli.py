@@ -950,13 +950,14 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         f"{args.robust} samples per grasp; settling {args.settle}, lift acceleration "
         f"{args.lift_accel:g} m/s^2; score: {args.score}, holds at >= {threshold:g}"
     )
+    width = max(8, *(len(name) for name in metrics))
     print(
-        f"{'model':<8} {'mAP':>6} {'mAR':>6} {'prec':>6} {'recall':>6} {'acc':>6} "
+        f"{'model':<{width}} {'mAP':>6} {'mAR':>6} {'prec':>6} {'recall':>6} {'acc':>6} "
         f"{'ROC AUC':>8} {'Spearman':>9}"
     )
     for name, m in metrics.items():
         print(
-            f"{name:<8} {m['mAP']:6.3f} {m['mAR']:6.3f} {m['precision']:6.3f} "
+            f"{name:<{width}} {m['mAP']:6.3f} {m['mAR']:6.3f} {m['precision']:6.3f} "
             f"{m['recall']:6.3f} {m['accuracy']:6.3f} {m['roc_auc']:8.3f} {m['spearman']:9.3f}"
         )
     for name, c in cv.items():
