@@ -48,7 +48,8 @@ MODELS = (
     "reach",
     "mfe",
     "6dfc",
-    "6dfc support",
+    "6dfc samples",
+    "mfe samples",
     "6dfc conservative",
     "mfe conservative",
 )
@@ -61,10 +62,12 @@ BEFORE = {
 def make(label: str, before: bool):
     if before and label in BEFORE:
         return BEFORE[label]
+    if before and label in ("mfe", "6dfc"):
+        return area_model(label, fit="samples")  # the fit before issue 15
     if label.endswith("conservative"):
         return area_model(label.split()[0], conservative=True)
-    if label.endswith("support"):
-        return area_model(label.split()[0], fit="support")
+    if label.endswith("samples"):
+        return area_model(label.split()[0], fit="samples")
     return area_model(label)
 
 
@@ -118,7 +121,7 @@ def main() -> None:
             exact = [load_margin(ex, w, cap=CAP).margin for w in loads]
             times["6dfc-exact"].append(time.perf_counter() - start)
             for m in MODELS:
-                if args.before and ("conservative" in m or "support" in m):
+                if args.before and ("conservative" in m or "samples" in m):
                     continue
                 if args.before:
                     limit_surface.refined_patch = lambda p, tolerance=0.0: p

@@ -1,6 +1,7 @@
 """Agreement with independent physics: score a simgrasps set with every parallel-jaw model.
 
 Run:  python benchmarks/bench_simgrasps.py SIMGRASPS_DIR [--robust 10] [--models ...]
+      (models by name; ``6dfc+support``, ``6dfc+conservative`` for those options)
       [--settle quasi-static,none] [--lift-accel 1.8] [--out DIR]
 
 The simgrasps set (MuJoCo labels made by a simulator that is not ours; its README) is
@@ -64,6 +65,19 @@ def classification(y: np.ndarray, pred: np.ndarray) -> tuple[float, float, float
     return float(np.mean(pred == y)), precision, recall
 
 
+def model_of(name: str):
+    """A model by name; ``reach`` keeps 10 triangles (the paper's); ``6dfc+support`` and
+    ``6dfc+conservative`` (also for ``mfe``) set that option of the fitted models."""
+    if name == "reach":
+        return Reach(k=10)
+    base, _, option = name.partition("+")
+    if option == "support":
+        return area_model(base, fit="support")
+    if option == "conservative":
+        return area_model(base, conservative=True)
+    return area_model(name)
+
+
 def run(ds, models, settle, n, uncertainty, lift_accel, seed=0):
     """Every grasp's reliability and mean margin per model, and (one sample) how far the
     object turned while the jaws closed and how the closing ended; seconds in all."""
@@ -95,7 +109,7 @@ def main() -> None:
     args = parser.parse_args()
     warm_up()
     names = args.models.split(",")
-    models = [Reach(k=10) if m == "reach" else area_model(m) for m in names]
+    models = [model_of(m) for m in names]
     with tempfile.TemporaryDirectory() as tmp:
         nominal_ds = read_dataset(convert(args.src, Path(tmp) / "nominal", "nominal"))
         rate_ds = read_dataset(convert(args.src, Path(tmp) / "rate", "rate"))

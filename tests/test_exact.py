@@ -303,7 +303,7 @@ def test_cli_grasp_check_exact(tmp_path, capsys):
     assert "exact Coulomb limit of these patches: load margin 0.935" in text
     # the planes spread over the flat patch's 3D subspace: 6DFC within 2 % of the limit
     assert "6dfc: the grasp does NOT resist" in text
-    assert "does NOT hold; 6dfc claims 1.01" in text
+    assert "does NOT hold; 6dfc claims 1.00" in text
     assert main([*args, "--model", "6dfc-exact"]) == 0
     assert "6dfc-exact: the grasp does NOT resist" in capsys.readouterr().out
     # conservative 6DFC: below the exact limit; refused for a model it does not apply to
@@ -403,25 +403,26 @@ def test_hull_metrics_on_area_contacts_use_a_small_inner_view():
 
 
 def test_support_fit_is_seed_free_and_exact_on_an_ellipsoidal_set():
-    # fit="support" fits the ellipsoid to the exact support function in seeded
-    # directions: the answer does not move with rng. On a flat uniform disc it is within
-    # 10 % of the closed forms on the axes (a least-squares compromise over all
-    # directions: the disc's set is not an ellipsoid; the sampled fit, calibrated on its
-    # axes, is exact there and moves with the seed elsewhere).
+    # fit="support" (the default) fits the ellipsoid to the exact support function in
+    # seeded directions: the answer does not move with rng. Calibrated (the default), its
+    # axes are the exact set's extent along them: on a flat uniform disc the closed
+    # forms, mu N and (2/3) mu N a. Uncalibrated, a least-squares compromise over all
+    # directions, within 10 % of them (the disc's set is not an ellipsoid).
     from wrenchspace.contacts.area import FrictionCone6D
     from wrenchspace.limit_surface import fit_support
 
     obj = end_disc_cylinder(0.008)
     w = unit(0, 0.6, 0, 0.8 * 0.008, 0, 0)
-    got = {seed: margin_with(obj, FrictionCone6D(fit="support"), w, seed) for seed in (0, 1, 2)}
+    got = {seed: margin_with(obj, FrictionCone6D(), w, seed) for seed in (0, 1, 2)}
     assert got[0] == got[1] == got[2]
     fr = PatchFriction.from_patch(contact_patches(obj, X, YUMI)[0], MU)
-    surface = fit_support(fr)
-    assert surface.method == "support" and surface.dim == 3
-    assert surface.support(unit(0, 0, 0, 0, 0, 1)[None])[0] == pytest.approx(
-        2 / 3 * MU * 0.008, rel=0.1
-    )
-    assert surface.support(unit(1, 0, 0, 0, 0, 0)[None])[0] == pytest.approx(MU, rel=0.1)
+    e_tz, e_fx = unit(0, 0, 0, 0, 0, 1)[None], unit(1, 0, 0, 0, 0, 0)[None]
+    for calibrate, rel in ((True, 0.005), (False, 0.1)):
+        surface = fit_support(fr, calibrate=calibrate)
+        assert surface.method == ("support+calibrated" if calibrate else "support")
+        assert surface.dim == 3
+        assert surface.support(e_tz)[0] == pytest.approx(2 / 3 * MU * 0.008, rel=rel)
+        assert surface.support(e_fx)[0] == pytest.approx(MU, rel=rel)
 
 
 def margin_with(obj, model, w, seed):

@@ -33,7 +33,7 @@ def test_paper_models_by_name():
     assert isinstance(paper_model("point"), SoftPointFromPatch)
     assert paper_model("point").at_max_force
     assert paper_model("reach") == Reach(k=10)
-    assert paper_model("6dfc") == FrictionCone6D(calibrate=False)
+    assert paper_model("6dfc") == FrictionCone6D(fit="samples", calibrate=False)
     assert not paper_model("mfe").calibrate and paper_model("mfe").name == "mfe"
     with pytest.raises(InvalidInputError, match="model"):
         paper_model("6dfc-exact")

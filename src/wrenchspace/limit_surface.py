@@ -555,7 +555,9 @@ def _exact_subspace_directions(friction: PatchFriction, n: int, rng) -> NDArray:
 SUPPORT_DIRECTIONS = 400
 
 
-def fit_support(friction: PatchFriction, eps: float = 1e-3) -> LimitSurface:
+def fit_support(
+    friction: PatchFriction, eps: float = 1e-3, calibrate: bool = True
+) -> LimitSurface:
     """The ellipsoid whose support function best matches the exact one: ``M = A^{-1}``
     (torques scaled by the patch's length) minimising ``sum_i (d_i^T M d_i - h(d_i)^2)^2``
     over :data:`SUPPORT_DIRECTIONS` seeded unit directions ``d_i`` of the subspace the
@@ -565,8 +567,11 @@ def fit_support(friction: PatchFriction, eps: float = 1e-3) -> LimitSurface:
     This library's alternative to the paper's fit (sec. IV-C.2 fits points sampled on
     the surface): the support function is known exactly (:meth:`PatchFriction.support`),
     so the fit needs no random sampler, does not depend on a seed, and weighs every
-    direction of the set alike. ``method`` is ``"support"`` (``"support+clamped"`` when
-    an eigenvalue of the fit had to be lifted to keep it an ellipsoid)."""
+    direction of the set alike. With ``calibrate`` each principal axis is then scaled to
+    the exact support along it, as :func:`fit_ellipsoid` does (a flat pad's ellipsoid is
+    then the soft point's, ``mu`` and the exact pure-spin torque). ``method`` is
+    ``"support"`` (``"+clamped"`` when an eigenvalue of the fit had to be lifted to keep it
+    an ellipsoid, ``"+calibrated"``)."""
     S = _scaling(friction.length)
     basis, q = _exact_subspace(friction, SUPPORT_DIRECTIONS, 17)
     h = friction.support((q @ basis) * S)
@@ -582,6 +587,11 @@ def fit_support(friction: PatchFriction, eps: float = 1e-3) -> LimitSurface:
     if lam[0] <= 1e-6 * lam[-1]:
         lam = np.maximum(lam, 1e-6 * lam[-1])
         method += "+clamped"
+    if calibrate:  # each principal axis (q = Q[:, i]) to the exact support along it
+        axis_h = friction.support((Q.T @ basis) * S)
+        if np.all(axis_h > 0):
+            lam = axis_h * axis_h
+            method += "+calibrated"
     B = (Q / lam) @ Q.T  # the ellipsoid's matrix in the subspace
     e = eps * float(np.sqrt(lam[-1]))
     rest = np.eye(6) - basis.T @ basis

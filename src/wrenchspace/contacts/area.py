@@ -308,10 +308,12 @@ class _EllipsoidRecipe:
             the patch's exact Coulomb set along probe directions
             (:func:`~wrenchspace.limit_surface.conservative_surface`): the model then
             does not claim more than its contact holds, beyond the probes' spacing.
-        fit: ``"samples"``: the paper's sampler and least-squares fit (sec. IV-C.1, 2);
-            ``"support"``: the ellipsoid fitted to the exact support function in seeded
-            directions (:func:`~wrenchspace.limit_surface.fit_support`; no sampler, the
-            same answer whatever ``rng``).
+        fit: ``"support"`` (default): the ellipsoid fitted to the exact support function
+            in seeded directions (:func:`~wrenchspace.limit_surface.fit_support`; no
+            sampler, the same answer whatever ``rng``; closer to the exact set on curved
+            patches than the sampled fit, benchmarks/README.md); ``"samples"``: the
+            paper's sampler and least-squares fit (sec. IV-C.1, 2), with ``k1, k2, r,
+            sampler``. ``calibrate`` applies to both.
     """
 
     k1: int = 100
@@ -322,7 +324,7 @@ class _EllipsoidRecipe:
     planes: int = 136
     linearisation: str = "tangent-planes"
     conservative: bool = False
-    fit: str = "samples"
+    fit: str = "support"
 
     fixed_load: ClassVar[bool] = False
 
@@ -337,7 +339,7 @@ class _EllipsoidRecipe:
         exact set along probe directions if ``conservative``)."""
         if self.fit == "support":
             friction = PatchFriction.from_patch(patch, mu)
-            surface = fit_support(friction)
+            surface = fit_support(friction, calibrate=self.calibrate)
         else:
             surface, friction = limit_surface(
                 patch,
@@ -530,7 +532,7 @@ def paper_model(name: str) -> AreaModel:
         return SoftPointFromPatch(at_max_force=True)
     if name == "reach":
         return Reach(k=10)
-    return AREA_MODELS[name](calibrate=False)
+    return AREA_MODELS[name](fit="samples", calibrate=False)
 
 
 #: The 6DFC paper's pipeline settings for :func:`~wrenchspace.jaws.resists_gravity` and
