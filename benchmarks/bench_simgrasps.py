@@ -1,7 +1,7 @@
 """Agreement with independent physics: score a simgrasps set with every parallel-jaw model.
 
 Run:  python benchmarks/bench_simgrasps.py SIMGRASPS_DIR [--robust 10] [--models ...]
-      (models by name; ``6dfc+support``, ``6dfc+conservative`` for those options)
+      (models by name; ``6dfc+samples``, ``6dfc+conservative`` for those options)
       [--settle quasi-static,none] [--lift-accel 1.8] [--out DIR]
 
 The simgrasps set (MuJoCo labels made by a simulator that is not ours; its README) is
@@ -66,13 +66,14 @@ def classification(y: np.ndarray, pred: np.ndarray) -> tuple[float, float, float
 
 
 def model_of(name: str):
-    """A model by name; ``reach`` keeps 10 triangles (the paper's); ``6dfc+support`` and
-    ``6dfc+conservative`` (also for ``mfe``) set that option of the fitted models."""
+    """A model by name; ``reach`` keeps 10 triangles (the paper's); ``6dfc+samples`` (the
+    paper's sampled fit), ``6dfc+support`` and ``6dfc+conservative`` (also for ``mfe``)
+    set that option of the fitted models."""
     if name == "reach":
         return Reach(k=10)
     base, _, option = name.partition("+")
-    if option == "support":
-        return area_model(base, fit="support")
+    if option in ("support", "samples"):
+        return area_model(base, fit=option)
     if option == "conservative":
         return area_model(base, conservative=True)
     return area_model(name)
