@@ -18,8 +18,14 @@ surface (sec. IV-C.1)::
   (sec. IV-C.2) in the principal subspace of the samples (PCA), the missing axes filled with
   a small ``eps``; a fit that is not positive definite (a hyperboloid) is detected and
   replaced by the moment ellipsoid, and the result says so;
+- :func:`fit_support`: this library's default fit, the ellipsoid whose support function
+  best matches the exact ``h`` in seeded directions (no sampler; calibrated on its axes);
 - :func:`tangent_planes`: even resampling on the ellipsoid and the tangent-plane
-  linearisation ``{z : z^T A* x_i <= 1}`` (sec. IV-C.3);
+  linearisation ``{z : z^T A* x_i <= 1}`` (sec. IV-C.3), the planes spread over the
+  fitted subspace; :func:`conservative_surface` shrinks an ellipsoid until its planes stay
+  within ``h`` along probe directions;
+- :func:`refined_patch`: the patch's triangles subdivided so that each piece's friction at
+  its own point integrates the facet's (coarse meshes otherwise lose torsion);
 - :class:`PatchFriction`: the **exact** frictional wrench set of the patch, the Minkowski
   sum of the triangles' friction discs, with support function
   ``h(d) = sum_t mu f_N,t ||P_t (d_f + d_tau x p_t)||`` (``P_t = I - n_t n_t^T``). The
