@@ -47,7 +47,9 @@ def holds(obj, model, g=(0, 0, -9.81), exact=True):
 
 
 def test_flat_patch_6dfc_reduces_to_soft_point():
-    jc = jaw_contacts(box_object(), X, YUMI, "6dfc", rng=0)
+    # The paper's sampled, calibrated fit (sec. IV-C.2: "this case subsumes the soft
+    # point contact case"); the default support fit is 11 % short in torsion there.
+    jc = jaw_contacts(box_object(), X, YUMI, FrictionCone6D(fit="samples"), rng=0)
     cone = jc.grasp.contacts[0].model
     assert isinstance(cone, EllipsoidCone) and cone.surface.dim == 3
     np.testing.assert_allclose(cone.normal_wrench, [0, 0, 1, 0, 0, 0], atol=1e-12)

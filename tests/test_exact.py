@@ -303,7 +303,7 @@ def test_cli_grasp_check_exact(tmp_path, capsys):
     assert "exact Coulomb limit of these patches: load margin 0.935" in text
     # the planes spread over the flat patch's 3D subspace: 6DFC within 2 % of the limit
     assert "6dfc: the grasp does NOT resist" in text
-    assert "does NOT hold; 6dfc claims 1.00" in text
+    assert "does NOT hold; 6dfc claims 0.99" in text
     assert main([*args, "--model", "6dfc-exact"]) == 0
     assert "6dfc-exact: the grasp does NOT resist" in capsys.readouterr().out
     # conservative 6DFC: below the exact limit; refused for a model it does not apply to
@@ -404,10 +404,10 @@ def test_hull_metrics_on_area_contacts_use_a_small_inner_view():
 
 def test_support_fit_is_seed_free_and_exact_on_an_ellipsoidal_set():
     # fit="support" (the default) fits the ellipsoid to the exact support function in
-    # seeded directions: the answer does not move with rng. Calibrated (the default), its
-    # axes are the exact set's extent along them: on a flat uniform disc the closed
-    # forms, mu N and (2/3) mu N a. Uncalibrated, a least-squares compromise over all
-    # directions, within 10 % of them (the disc's set is not an ellipsoid).
+    # seeded directions: the answer does not move with rng. Uncalibrated (the model's
+    # default), a least-squares compromise over all directions, within 10 % of the flat
+    # disc's closed forms on its axes (the disc's set is not an ellipsoid); calibrated,
+    # the axes are the exact set's extent: mu N and (2/3) mu N a.
     from wrenchspace.contacts.area import FrictionCone6D
     from wrenchspace.limit_surface import fit_support
 

@@ -310,10 +310,13 @@ class _EllipsoidRecipe:
             does not claim more than its contact holds, beyond the probes' spacing.
         fit: ``"support"`` (default): the ellipsoid fitted to the exact support function
             in seeded directions (:func:`~wrenchspace.limit_surface.fit_support`; no
-            sampler, the same answer whatever ``rng``; closer to the exact set on curved
-            patches than the sampled fit, benchmarks/README.md); ``"samples"``: the
-            paper's sampler and least-squares fit (sec. IV-C.1, 2), with ``k1, k2, r,
-            sampler``. ``calibrate`` applies to both.
+            sampler, the same answer whatever ``rng``; on the bundled objects' curved
+            patches a median 2 % beyond the exact set where the sampled fit is 8 %, at
+            the cost of a flat pad's torsion, 11 % short; benchmarks/README.md);
+            ``"samples"``: the paper's sampler and least-squares fit (sec. IV-C.1, 2),
+            with ``k1, k2, r, sampler, calibrate``. The support fit is not calibrated:
+            scaling its axes to the exact extent brings back the over-reach between them
+            (median 8.5 %, measured).
     """
 
     k1: int = 100
@@ -339,7 +342,7 @@ class _EllipsoidRecipe:
         exact set along probe directions if ``conservative``)."""
         if self.fit == "support":
             friction = PatchFriction.from_patch(patch, mu)
-            surface = fit_support(friction, calibrate=self.calibrate)
+            surface = fit_support(friction, calibrate=False)
         else:
             surface, friction = limit_surface(
                 patch,
