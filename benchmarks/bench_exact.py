@@ -149,6 +149,8 @@ def main() -> None:
     )
     print("|---|---:|---:|---:|---:|---:|---:|")
     for m in (*MODELS, "6dfc-exact"):
+        if not times[m]:  # a model --before leaves out
+            continue
         t = 1e3 * float(np.median(times[m]))
         if m == "6dfc-exact":
             print(f"| {m} | 1 | 1 | 1 | 0 | 0 | {t:.1f} |")
