@@ -2265,7 +2265,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="6dfc, mfe: shrink the fitted ellipsoid until its tangent planes stay within "
         "the patch's exact Coulomb set along probe directions (never claims more than the "
-        "contact holds; typically 5-10 %% under it)",
+        "contact holds; 4-15 %% under it on flat pads, more on curved ones)",
     )
     gp.add_argument(
         "--check-exact",
