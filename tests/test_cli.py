@@ -309,3 +309,24 @@ def test_objects_export(capsys, tmp_path):
 
     mesh = trimesh.load(tmp_path / "mug.stl")
     assert mesh.is_watertight
+
+
+def test_a_closed_pipe_ends_quietly(tmp_path):
+    # `wrenchspace ... | head`: the reader goes away before the output is written; the
+    # command stops with the shell's SIGPIPE status, without a traceback.
+    import subprocess
+    import sys
+
+    import trimesh
+
+    path = tmp_path / "cube.stl"
+    trimesh.creation.box([0.04] * 3).export(path)
+    code = "import sys; from wrenchspace.cli import main; sys.exit(main(sys.argv[1:]))"
+    args = ["grasp", str(path), "--center", "0", "0", "0", "--axis", "1", "0", "0"]
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    proc.stdout.close()  # before the command has printed anything
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 141
+    assert b"Traceback" not in err

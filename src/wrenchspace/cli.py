@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -2323,6 +2324,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except WrenchSpaceError as exc:
         print(f"wrenchspace: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (``| head``): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the exit's flush does not fail
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover
