@@ -32,14 +32,12 @@ from wrenchspace import limit_surface  # noqa: E402
 from wrenchspace.bundled import bundled  # noqa: E402
 from wrenchspace.closing import close_jaws  # noqa: E402
 from wrenchspace.contacts.area import (  # noqa: E402
-    PatchCone,
+    ExactPatch,
     Reach,
     SoftPointFromPatch,
     area_model,
 )
-from wrenchspace.contacts.base import Contact  # noqa: E402
 from wrenchspace.jaws import jaw_load  # noqa: E402
-from wrenchspace.limit_surface import PatchFriction  # noqa: E402
 from wrenchspace.quality import load_margin  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402
 
@@ -86,14 +84,6 @@ def directions(grasp) -> list[np.ndarray]:
     return [a, -a, x, -x, y, -y]
 
 
-def exact_contacts(patches, mu, force):
-    out = []
-    for p in patches:
-        fr = PatchFriction.from_patch(p, mu)  # refined (the real refined_patch)
-        out.append(Contact(PatchCone(fr, p.normal_wrench, force), p.R, p.p))
-    return out
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grasps", type=int, default=12, help="grasps per object")
@@ -116,7 +106,10 @@ def main() -> None:
             if not c.ok:
                 continue
             start = time.perf_counter()
-            ex = ws.ContactGrasp(tuple(exact_contacts(c.patches, mu, F)), obj.com)
+            exact_model = ExactPatch()  # refined either way: made before any --before patch
+            ex = ws.ContactGrasp(
+                tuple(k for p in c.patches for k in exact_model.contacts(p, mu, F)), obj.com
+            )
             loads = [jaw_load(c, 1.0, obj.com, obj.com, 9.81 * d) for d in directions(g)]
             exact = [load_margin(ex, w, cap=CAP).margin for w in loads]
             times["6dfc-exact"].append(time.perf_counter() - start)

@@ -64,7 +64,13 @@ def test_patch_at_the_largest_depth_is_the_papers():
     obj = GraspableObject.from_mesh(trimesh.creation.icosphere(5, radius=R), mass=0.1)
     force = contact_patches(obj, X, YUMI)[0]
     deepest = contact_patches(obj, X, YUMI, depth="max")[0]
-    assert deepest.depth == pytest.approx(YUMI.max_depth) and deepest.saturated
+    # not saturated: at its largest depth the pad's springs push more than the force,
+    # and the pressures are scaled down to it
+    assert deepest.depth == pytest.approx(YUMI.max_depth) and not deepest.saturated
+    assert deepest.elastic_force > YUMI.max_force
+    # a force the full depth cannot carry: saturated, as when pressed to carry it
+    assert contact_patches(obj, X, YUMI, 1e5, depth="max")[0].saturated
+    assert contact_patches(obj, X, YUMI, 1e5)[0].saturated
     assert force.depth < YUMI.max_depth
     rim = np.max(np.linalg.norm(deepest.local_points[:, :2], axis=1))
     assert rim == pytest.approx(np.sqrt(2 * R * YUMI.max_depth), rel=0.03)
@@ -99,5 +105,6 @@ def test_cli_grasp_paper(tmp_path, capsys):
     assert main([*args, "--paper", "--model", "point"]) == 0
     out = capsys.readouterr().out
     assert "the object held at the commanded pose" in out and "depth 1.5 mm" in out
+    assert "fully pressed" not in out
     assert main([*args, "--paper", "--model", "6dfc-exact"]) == 2
     assert "--paper: the 6DFC paper's models" in capsys.readouterr().err

@@ -246,11 +246,15 @@ def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
     if "exact_margin" in out:
         em = out["exact_margin"]
         lo, hi = out["exact_margin_bracket"] or (em, em)
-        ratio = out["margin"] / em if em > 0 else float("inf")
         held = "holds" if out["exact_resists"] else "does NOT hold"
+        claim = (
+            f"{model} claims {out['margin'] / em:.3f} times it"
+            if em > 0
+            else f"{model}'s margin is {out['margin']:.3g}"
+        )
         lines.append(
             f"  exact Coulomb limit of these patches: load margin {em:.4g} (certified "
-            f"{lo:.6g} to {hi:.6g}): the load {held}; {model} claims {ratio:.3f} times it"
+            f"{lo:.6g} to {hi:.6g}): the load {held}; {claim}"
         )
     for j in out["jaws"]:
         sat = ", pad fully pressed" if j["saturated"] else ""

@@ -1020,8 +1020,8 @@ def _trust_step(B: NDArray, g: NDArray, radius: float) -> NDArray:
         if abs(norm - radius) <= 1e-10 * radius:
             break
         dnorm = -float((q / d).sum()) / norm  # d||x|| / d sigma
-        # Newton on phi(sigma) = 1 / ||x|| - 1 / radius
-        sigma = max(sigma - (1.0 / norm - 1.0 / radius) * norm * norm / dnorm * -1.0, 1e-300)
+        # Newton on phi(sigma) = 1 / ||x|| - 1 / radius, phi' = -dnorm / ||x||^2
+        sigma = max(sigma + (1.0 / norm - 1.0 / radius) * norm * norm / dnorm, 1e-300)
     x = np.zeros_like(gp)
     x[live] = gp[live] / (lam + sigma)
     return vecs @ x

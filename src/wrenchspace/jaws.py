@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike
 
 from . import _validate
 from .closing import Closing, close_jaws_many
-from .contacts.area import AreaModel, area_model
+from .contacts.area import AreaModel, ExactPatch, area_model
 from .errors import NoContactError
 from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
 from .grippers import ParallelJawGripper
@@ -402,8 +402,6 @@ def exact_load_margin(
     with friction ``mu`` (:class:`~wrenchspace.contacts.area.ExactPatch`, the same
     closing force): the value every fitted model approximates, with Clarabel's
     certified bracket."""
-    from .contacts.area import ExactPatch
-
     model = ExactPatch()
     exact = tuple(c for p in contacts.patches for c in model.contacts(p, mu, contacts.force))
     return load_margin(ContactGrasp(exact, com, contacts.grasp.torque_scale), load)

@@ -19,7 +19,7 @@ surface (sec. IV-C.1)::
   a small ``eps``; a fit that is not positive definite (a hyperboloid) is detected and
   replaced by the moment ellipsoid, and the result says so;
 - :func:`fit_support`: this library's default fit, the ellipsoid whose support function
-  best matches the exact ``h`` in seeded directions (no sampler; calibrated on its axes);
+  best matches the exact ``h`` in seeded directions (no sampler, no seed);
 - :func:`tangent_planes`: even resampling on the ellipsoid and the tangent-plane
   linearisation ``{z : z^T A* x_i <= 1}`` (sec. IV-C.3), the planes spread over the
   fitted subspace; :func:`conservative_surface` shrinks an ellipsoid until its planes stay
@@ -105,6 +105,12 @@ class PatchFriction:
             # scale that small would leave its fit's matrix with entries 1e24 apart
             max(patch.radius, MIN_TORQUE_LENGTH),
         )
+
+    @property
+    def scaling(self) -> NDArray:
+        """``(6,)`` the factors that divide torques by :attr:`length` (``[1, 1, 1, 1/L,
+        1/L, 1/L]``): a wrench ``w`` becomes ``scaling * w``, in the units the fits use."""
+        return _scaling(self.length)
 
     @cached_property
     def _maps(self) -> tuple[NDArray, NDArray]:
@@ -539,7 +545,7 @@ def _exact_subspace(friction: PatchFriction, n: int, rng) -> tuple[NDArray, NDAr
     by the patch's length), and ``(n + 2k, k)`` unit directions in it: ``n`` seeded
     uniform ones and the basis vectors both ways."""
     rng = np.random.default_rng(rng)
-    S = _scaling(friction.length)
+    S = friction.scaling
     probe = sample_unit_vectors(200, rng, dim=6) * S  # support points span the set
     ref = friction.support_points(probe) * S
     _, sv, Vt = np.linalg.svd(ref, full_matrices=False)
@@ -554,7 +560,7 @@ def _exact_subspace_directions(friction: PatchFriction, n: int, rng) -> NDArray:
     length) in the subspace the exact set spans, plus its basis vectors and their
     opposites (:func:`_exact_subspace`)."""
     basis, q = _exact_subspace(friction, n, rng)
-    return (q @ basis) * _scaling(friction.length)
+    return (q @ basis) * friction.scaling
 
 
 #: Directions of the exact support function that :func:`fit_support` fits (seeded).
@@ -562,7 +568,7 @@ SUPPORT_DIRECTIONS = 400
 
 
 def fit_support(
-    friction: PatchFriction, eps: float = 1e-3, calibrate: bool = True
+    friction: PatchFriction, eps: float = 1e-3, calibrate: bool = False
 ) -> LimitSurface:
     """The ellipsoid whose support function best matches the exact one: ``M = A^{-1}``
     (torques scaled by the patch's length) minimising ``sum_i (d_i^T M d_i - h(d_i)^2)^2``
@@ -575,10 +581,11 @@ def fit_support(
     so the fit needs no random sampler, does not depend on a seed, and weighs every
     direction of the set alike. With ``calibrate`` each principal axis is then scaled to
     the exact support along it, as :func:`fit_ellipsoid` does (a flat pad's ellipsoid is
-    then the soft point's, ``mu`` and the exact pure-spin torque). ``method`` is
+    then the soft point's, ``mu`` and the exact pure-spin torque; but the over-reach
+    between the axes comes back, so the area models do not). ``method`` is
     ``"support"`` (``"+clamped"`` when an eigenvalue of the fit had to be lifted to keep it
     an ellipsoid, ``"+calibrated"``)."""
-    S = _scaling(friction.length)
+    S = friction.scaling
     basis, q = _exact_subspace(friction, SUPPORT_DIRECTIONS, 17)
     h = friction.support((q @ basis) * S)
     k = len(basis)
@@ -645,13 +652,7 @@ def ellipsoid_error(
     set, the ratio ``sqrt(d^T A^-1 d) / h(d)``: 1 where they agree, above 1 where the
     ellipsoid over-reaches. Returns its min, max and RMS deviation from 1.
     """
-    rng = np.random.default_rng(rng)
-    S = _scaling(friction.length)
-    probe = sample_unit_vectors(4 * n, rng, dim=6) * S
-    ref = friction.support_points(probe) * S  # spans the exact set's subspace
-    _, s, Vt = np.linalg.svd(ref, full_matrices=False)
-    basis = Vt[s > 1e-6 * s[0]]
-    d = sample_unit_vectors(n, rng, dim=len(basis)) @ basis * S
+    d = _exact_subspace_directions(friction, n, rng)
     ratio = surface.support(d) / friction.support(d)
     return {
         "min_ratio": float(ratio.min()),

@@ -93,7 +93,8 @@ class ContactPatch:
             direction sum to ``force``.
         force: the closing force, newtons.
         depth: the pad's penetration depth ``d``, metres.
-        elastic_force: the pad's force at ``depth`` (``= force`` unless saturated).
+        elastic_force: the pad's force at ``depth`` (``= force`` unless saturated, or
+            pressed to ``max_depth`` by :func:`press`'s ``depth="max"``).
         saturated: whether the pad reached ``max_depth`` before carrying ``force``.
         closing: ``(3,)`` the jaw's closing direction.
         R: ``(3, 3)`` patch frame (z: mean inward normal); p: ``(3,)`` its origin, the
@@ -475,23 +476,17 @@ def first_touch(
     return float(s0[0]), float(s1[0])
 
 
-def _touch_error(status: int, opening: float) -> NoContactError | None:
+def _raise_touch(status: int, opening: float) -> None:
+    """The error of a :func:`first_touches` status other than :data:`TOUCHED`."""
     if status in (IN_JAW_0, IN_JAW_1):
-        return JawCollisionError(
+        raise JawCollisionError(
             f"the object does not fit between the open jaws (opening {opening:g} m): it "
             f"reaches into jaw {0 if status == IN_JAW_0 else 1}, which would land on it"
         )
     if status == NOT_UNDER:
-        return NoContactError("no object surface under the pads")
+        raise NoContactError("no object surface under the pads")
     if status == NOT_BETWEEN:
-        return NoContactError("no object surface between the open jaws")
-    return None
-
-
-def _raise_touch(status: int, opening: float) -> None:
-    error = _touch_error(status, opening)
-    if error is not None:
-        raise error
+        raise NoContactError("no object surface between the open jaws")
 
 
 def _miss(grasp: ParallelJawGrasp, gripper: ParallelJawGripper, why: str) -> NoContactError:
@@ -826,7 +821,7 @@ def press_many(
     if depth_rule == "force":
         depth, saturated = _depths_for_force(pad_area, base, seg, seg_force, dmax, guess)
     else:  # the pad at its largest depth, its pressures scaled to the force below
-        depth, saturated = np.full(2 * n, dmax), np.ones(2 * n, dtype=bool)
+        depth = np.full(2 * n, dmax)
     ctris, delta, src = clip_below(tris, base + depth[seg][:, None])
     areas = _areas(ctris)
     dsum = delta.sum(axis=1)
@@ -835,6 +830,8 @@ def press_many(
     ctris, delta, src, areas, dsum, fn = (x[ok] for x in (ctris, delta, src, areas, dsum, fn))
     seg, jaw, cos = seg[src], jaw[src], cos[src]
     elastic = np.bincount(seg, weights=fn * cos, minlength=2 * n)  # along each closing dir
+    if depth_rule == "max":  # saturated as for "force": even max_depth carries less
+        saturated = elastic < seg_force * (1.0 - 1e-9)
     for k in np.flatnonzero((elastic.reshape(n, 2) <= 0.0).any(axis=1)):
         if errors[k] is None:
             j = int(np.argmin(elastic.reshape(n, 2)[k]))

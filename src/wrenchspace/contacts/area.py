@@ -198,7 +198,8 @@ class PatchCone:
             :func:`~wrenchspace.limit_surface.refined_patch`).
         normal_wrench: ``f_N`` (``(6,)``).
         max_force: ``f_C,max``, newtons.
-        planes: number of directions whose support points make the V-view (inner).
+        planes: number of directions whose support points make the V-view (inner; its
+            shortfall between them is not bounded, so the wrench set's ``error`` is NaN).
     """
 
     friction: PatchFriction
@@ -212,12 +213,10 @@ class PatchCone:
         )
 
     def tangent_bases(self) -> tuple[NDArray, NDArray]:
-        """``(m, 3)`` twice: an orthonormal basis of each triangle's tangent plane."""
-        n = self.friction.normals
-        helper = np.where((np.abs(n[:, :1]) < 0.9), np.eye(3)[0], np.eye(3)[1])
-        b1 = np.cross(n, helper)
-        b1 /= np.linalg.norm(b1, axis=1, keepdims=True)
-        return b1, np.cross(n, b1)
+        """``(m, 3)`` twice: each piece's tangent axes (its contact frame's x and y,
+        :func:`~wrenchspace.geometry.contact_frame`)."""
+        R, _ = contact_frame(self.friction.points, self.friction.normals)
+        return R[:, :, 0], R[:, :, 1]
 
     def wrench_set(self) -> WrenchSet:
         """Variables ``(u_1, v_1, ..., u_m, v_m, fC)``: each piece's friction in its
@@ -246,8 +245,7 @@ class PatchCone:
         bounds = np.zeros((2, 2 * m + 1))
         bounds[0, -1], bounds[1, -1] = -1.0, 1.0
         U, _ = unit_directions(self.planes)
-        S = np.concatenate([np.ones(3), np.full(3, 1.0 / fr.length)])
-        gens = self.normal_wrench + fr.support_points(U * S)
+        gens = self.normal_wrench + fr.support_points(U * fr.scaling)
         return WrenchSet(
             W=W,
             F=bounds,
