@@ -253,6 +253,27 @@ def test_friction_holds_agrees_with_the_cone_program():
     assert any(verdicts) and not all(verdicts)  # both answers were reached
 
 
+@pytest.mark.parametrize("force", [20.0, 0.02, 0.002])
+def test_friction_holds_a_flat_pinch_up_to_its_limit_at_any_force(force):
+    # Two flat square pads on a cube face pair carry a tangential load up to 2 mu F in any
+    # direction of the pad plane (closed form: every triangle slides the same way, as the
+    # cells' shared directions can). The cone program must say so at the vanishing force
+    # of the first touch too (0.002-0.02 N: a squared-residual objective's gap tolerance
+    # there read as a residual above 1e-4 of the load, and 16 of these 63 were refused),
+    # and refuse a load 0.1 % above the limit.
+    box = GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1, mu=0.5)
+    g = ws.ParallelJawGrasp(np.zeros(3), [1.0, 0.0, 0.0], approach=[0.0, 0.0, 1.0])
+    patches = ws.contact_patches(box, g, ws.YUMI, force=force, method="clip")
+    limit = 0.5 * sum(p.force for p in patches)
+    for angle in np.linspace(0.0, np.pi, 7):
+        direction = np.array([0.0, np.sin(angle), np.cos(angle), 0.0, 0.0, 0.0])
+        for s in (0.9, 0.99, 0.999):
+            assert friction_holds(patches, 0.5, g.center, s * limit * direction, quick=False)
+            assert friction_holds(patches, 0.5, g.center, s * limit * direction)
+        assert not friction_holds(patches, 0.5, g.center, 1.001 * limit * direction, quick=False)
+        assert not friction_holds(patches, 0.5, g.center, 1.001 * limit * direction)
+
+
 # --------------------------------------------------------------- the issue's examples
 
 

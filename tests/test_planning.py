@@ -129,7 +129,10 @@ def test_plan_is_reproducible_and_respects_suppression():
 
 def test_plan_nominal_on_a_box():
     obj = ws.GraspableObject.from_mesh(trimesh.creation.box([0.03] * 3), mass=0.1, mu=0.8)
-    plan = plan_grasps(obj, ws.YUMI, "6dfc", poses=1, candidates=20, robust=1, uncertainty=NOMINAL)
+    # About 1 in 11 antipodal candidates on a cube keeps the open gripper above the table
+    # of a resting pose (36 of 400 over 20 seeds): 80 leave none with probability 5e-4.
+    plan = plan_grasps(obj, ws.YUMI, "6dfc", poses=1, candidates=80, robust=1, uncertainty=NOMINAL)
+    assert plan.poses[0].candidates > 0
     best = plan.poses[0].grasps["6dfc"]
     assert best and best[0].q == 1.0
 

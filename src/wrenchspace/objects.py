@@ -75,6 +75,13 @@ def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
     return m
 
 
+def _manifold_errors(manifold3d: Any) -> tuple[type[Exception], ...]:
+    """The exception manifold3d raises for a mesh that is not a solid (4.0 and later;
+    earlier versions report it in ``status()`` only)."""
+    error = getattr(manifold3d, "ManifoldError", None)
+    return (error,) if isinstance(error, type) else ()
+
+
 def _manifold_merge(mesh: Any) -> Any | None:
     """``mesh``'s triangles joined by manifold3d's vertex merge, or ``None`` when they do
     not make a manifold solid that way."""
@@ -87,7 +94,10 @@ def _manifold_merge(mesh: Any) -> Any | None:
         tri_verts=np.arange(len(corners), dtype=np.uint64).reshape(-1, 3),
     )
     soup.merge()
-    solid = manifold3d.Manifold(soup)
+    try:
+        solid = manifold3d.Manifold(soup)
+    except _manifold_errors(manifold3d):  # manifold3d >= 4 raises where 3 set a status
+        return None
     if solid.status() != manifold3d.Error.NoError or solid.is_empty():
         return None
     out = solid.to_mesh64()
@@ -154,14 +164,18 @@ class GraspableObject:
         """The mesh as a ``manifold3d.Manifold`` (built once), for CSG."""
         import manifold3d
 
-        solid = manifold3d.Manifold(
-            manifold3d.Mesh64(
-                vert_properties=np.ascontiguousarray(self.vertices, dtype=np.float64),
-                tri_verts=np.ascontiguousarray(self.faces, dtype=np.uint64),
-                # Source face ids survive Booleans: patch triangles keep their face's normal.
-                face_id=np.arange(len(self.mesh.faces), dtype=np.uint64),
-            )
-        )  # not as_original(): that would renumber the face ids
+        mesh = manifold3d.Mesh64(
+            vert_properties=np.ascontiguousarray(self.vertices, dtype=np.float64),
+            tri_verts=np.ascontiguousarray(self.faces, dtype=np.uint64),
+            # Source face ids survive Booleans: patch triangles keep their face's normal.
+            face_id=np.arange(len(self.mesh.faces), dtype=np.uint64),
+        )
+        try:
+            solid = manifold3d.Manifold(mesh)  # not as_original(): it renumbers the face ids
+        except _manifold_errors(manifold3d) as exc:
+            raise InvalidInputError(
+                f"{self.name}: manifold3d rejects the mesh as a solid ({exc})"
+            ) from None
         if solid.status() != manifold3d.Error.NoError:
             raise InvalidInputError(
                 f"{self.name}: manifold3d rejects the mesh as a solid ({solid.status().name})"

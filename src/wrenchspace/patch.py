@@ -566,7 +566,9 @@ def _csg_surface(
         for a, b in slabs
     ]
     T = np.hstack([grasp.rotation, grasp.center[:, None]])
-    box = manifold3d.Manifold.compose(boxes).transform(T).as_original()
+    # the slabs are disjoint (overlapping ones were merged): their union is their sum
+    box = manifold3d.Manifold.batch_boolean(boxes, manifold3d.OpType.Add)
+    box = box.transform(T).as_original()
     solid = obj.manifold ^ box  # box.as_original(): its own run id; the rest is the object's
     mesh = solid.to_mesh64()
     tri = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
