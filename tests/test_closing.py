@@ -253,14 +253,36 @@ def test_friction_holds_agrees_with_the_cone_program():
     assert any(verdicts) and not all(verdicts)  # both answers were reached
 
 
+def test_reweighted_certificates_are_sound_and_decide_near_the_boundary():
+    # Random cell maps M (6 x 24) and capacities: a load balanced by a friction at 99.5 %
+    # of every disc is inside the set by construction, and 1.01 times a support point of
+    # the set (sum_c cap_c M_c M_c^T d / ||M_c^T d||) is outside it. The certificates
+    # must never say otherwise, and the reweighting must decide both kinds (the
+    # capacity-weighted least squares alone decides 129 of the first and 54 of the
+    # second 200; measured).
+    rng = np.random.default_rng(0)
+    inside, outside = [], []
+    for _ in range(200):
+        M = rng.standard_normal((6, 24))
+        cap = rng.uniform(0.5, 2.0, 12)
+        angle = rng.uniform(0.0, 2.0 * np.pi, 12)
+        u = (0.995 * cap)[:, None] * np.c_[np.cos(angle), np.sin(angle)]
+        inside.append(closing._reweighted(M, cap, -M @ u.ravel()))
+        proj = (rng.standard_normal(6) @ M).reshape(-1, 2)
+        top = (cap[:, None] * proj / np.linalg.norm(proj, axis=1)[:, None]).ravel()
+        outside.append(closing._reweighted(M, cap, -1.01 * (M @ top)))
+    assert False not in inside and True not in outside
+    assert inside.count(True) >= 195 and outside.count(False) >= 195
+
+
 @pytest.mark.parametrize("force", [20.0, 0.02, 0.002])
 def test_friction_holds_a_flat_pinch_up_to_its_limit_at_any_force(force):
     # Two flat square pads on a cube face pair carry a tangential load up to 2 mu F in any
     # direction of the pad plane (closed form: every triangle slides the same way, as the
     # cells' shared directions can). The cone program must say so at the vanishing force
     # of the first touch too (0.002-0.02 N: a squared-residual objective's gap tolerance
-    # there read as a residual above 1e-4 of the load, and 16 of these 63 were refused),
-    # and refuse a load 0.1 % above the limit.
+    # there read as a residual above 1e-4 of the load: it refused 16 of the 42 loads below
+    # the limit at 0.02 and 0.002 N), and refuse a load 0.1 % above the limit.
     box = GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1, mu=0.5)
     g = ws.ParallelJawGrasp(np.zeros(3), [1.0, 0.0, 0.0], approach=[0.0, 0.0, 1.0])
     patches = ws.contact_patches(box, g, ws.YUMI, force=force, method="clip")

@@ -245,17 +245,18 @@ def friction_holds(
     one shared direction in the cell's mean tangent plane, projected onto each triangle's
     plane and split in proportion to the normal forces, which is inside the exact set
     (so the answer errs only towards "does not hold"). The second-order cone program
-    ``min ||M u + w||^2``, ``||u_c|| <= mu F_c`` is solved by Clarabel
-    (:mod:`wrenchspace.solvers`).
+    ``min t`` over ``||M u + w|| <= t``, ``||u_c|| <= mu F_c`` is solved by Clarabel
+    (:mod:`wrenchspace.solvers`); the object is held when ``t <= 1e-4 ||w||``.
 
     Args:
         patches: the pads' patches (object frame).
         mu: friction coefficient.
         reference: ``(3,)`` the point torques are taken about, object frame.
         wrench: ``(6,)`` an external wrench on the object about ``reference``.
-        quick: try two cheap answers before the cone program (a direction in which the
-            wrench exceeds the set's support: no; a capacity-weighted least-squares
-            friction inside every disc: yes); ``False``: the cone program only.
+        quick: try cheap certificates before the cone program (a direction in which
+            the wrench exceeds the set's support: no; a reweighted least-squares
+            friction inside every disc that balances it: yes; :func:`_reweighted`);
+            ``False``: the cone program only.
 
     Raises:
         SolverError: the cone program failed.
@@ -303,44 +304,81 @@ def _holds(points, normals, forces, group, uv, mu, extra, length, scale, quick=T
             return False
     M, cap = _cell_maps(points, n, f, group, uv, mu)
     M = S[:, None] * M  # (6, 2 C)
-    # Two cheap answers first. Not held if some direction d has -d.w above the set's
-    # support sum_c cap_c ||M_c^T d||: try d = -w and the dual direction of the
-    # capacity-weighted least-squares friction. Held if that friction,
-    # u = -D M^T (M D M^T)^+ w with D = diag(cap^2), is within every cell's disc.
     if quick:
-        D = np.repeat(cap * cap, 2)
+        verdict = _reweighted(M, cap, w)
+        if verdict is not None:
+            return verdict
+    # The cone program: min t over ||M u + w|| <= t and one cone (cap_c, u_c) per cell,
+    # as one block of cones; t is the distance itself, so the solver's gap tolerance
+    # bounds it directly (a squared objective would blur distances below its square root).
+    nv, n_cells = M.shape[1], len(cap)
+    C = np.zeros((7 + 3 * n_cells, nv + 1))
+    C[0, nv], C[1:7, :nv] = 1.0, M
+    rows = 7 + 3 * np.arange(n_cells)
+    C[rows + 1, 2 * np.arange(n_cells)] = 1.0
+    C[rows + 2, 2 * np.arange(n_cells) + 1] = 1.0
+    d = np.zeros(7 + 3 * n_cells)
+    d[1:7], d[rows] = w, cap
+    q = np.zeros(nv + 1)
+    q[nv] = 1.0
+    prob = QPProblem(
+        P=np.zeros((nv + 1, nv + 1)),
+        q=q,
+        F=np.zeros((0, nv + 1)),
+        h=np.zeros(0),
+        E=np.zeros((0, nv + 1)),
+        e=np.zeros(0),
+        cones=(SecondOrderCone(C, d, (7,) + (3,) * n_cells),),
+    )
+    sol = solve_qp(prob, solver="clarabel")
+    residual = float(np.linalg.norm(M @ sol.x[:nv] + w))
+    return residual <= 1e-4 * float(np.linalg.norm(w))
+
+
+#: Reweighting rounds of :func:`_reweighted` before the cone program decides.
+REWEIGHT_ROUNDS = 30
+
+
+def _reweighted(M: NDArray, cap: NDArray, w: NDArray) -> bool | None:
+    """Cheap certificates for :func:`friction_holds` in its scaled space: ``True`` with a
+    friction ``u`` inside every cell's disc ``||u_c|| <= cap_c`` that balances ``w``
+    (``||M u + w|| <= 1e-6 ||w||``), ``False`` with a direction ``d`` along which ``-w``
+    lies beyond the set's support ``h(d) = sum_c cap_c ||M_c^T d||``, ``None`` when
+    neither is found.
+
+    The frictions tried are weighted least squares, ``u = -D M^T (M D M^T)^-1 w``: first
+    with ``D_c = cap_c^2`` (the capacity-weighted one), then reweighted towards the
+    minimax friction ``min_u max_c ||u_c|| / cap_c`` by ``D_c <- D_c cap_c / ||u_c||``
+    (at that optimum every loaded cell carries ``u_c = -D_c M_c^T lam`` at one common
+    ratio, so ``D_c`` is proportional to ``cap_c / ||M_c^T lam||``: a fixed point of the
+    update; Lawson's iteration for minimax fits, C. L. Lawson, PhD thesis, UCLA, 1961),
+    for :data:`REWEIGHT_ROUNDS` rounds; each round's multiplier ``-lam`` is the
+    direction tried. The first round's directions (``-w`` and ``-lam``) count when the
+    load exceeds the support by more than 1e-4 of it, the later ones when ``-w`` lies
+    more than ``1e-4 ||w||`` from the set, the cone program's own tolerance, so that
+    either answer is one the cone program would give."""
+    D = np.repeat(cap * cap, 2)
+    norm_w = float(np.sqrt(w @ w))
+    for it in range(REWEIGHT_ROUNDS + 1):
         lam = np.linalg.lstsq((M * D) @ M.T, w, rcond=1e-12)[0]
-        for d in (-w, -lam):
+        for d in (-w, -lam) if it == 0 else (-lam,):
             proj = (d @ M).reshape(-1, 2)
-            if -d @ w > 1.0001 * float(cap @ np.sqrt(np.einsum("ci,ci->c", proj, proj))):
+            support = float(cap @ np.sqrt(np.einsum("ci,ci->c", proj, proj)))
+            if it == 0 and -d @ w > 1.0001 * support:
+                return False
+            if it > 0 and -d @ w - support > 1e-4 * norm_w * float(np.sqrt(d @ d)):
                 return False
         u = -(D * (lam @ M))
         uu = u.reshape(-1, 2)
-        if np.linalg.norm(M @ u + w) <= 1e-6 * np.linalg.norm(w) and np.all(
-            np.einsum("ci,ci->c", uu, uu) <= (cap * (1.0 + 1e-9)) ** 2
-        ):
+        load = np.sqrt(np.einsum("ci,ci->c", uu, uu))
+        if np.linalg.norm(M @ u + w) > 1e-6 * norm_w:
+            return None  # the weighted friction does not balance w: leave it to the program
+        if np.all(load <= cap * (1.0 + 1e-9)):
             return True
-    nv = M.shape[1]
-    # one cone per cell, (cap_c, u_c) in Q^3, as one block of cones
-    n_cells = len(cap)
-    C = np.zeros((3 * n_cells, nv))
-    C[3 * np.arange(n_cells) + 1, 2 * np.arange(n_cells)] = 1.0
-    C[3 * np.arange(n_cells) + 2, 2 * np.arange(n_cells) + 1] = 1.0
-    d = np.zeros(3 * n_cells)
-    d[0::3] = cap
-    cones = [SecondOrderCone(C, d, (3,) * n_cells)]
-    prob = QPProblem(
-        P=2.0 * M.T @ M,
-        q=2.0 * M.T @ w,
-        F=np.zeros((0, nv)),
-        h=np.zeros(0),
-        E=np.zeros((0, nv)),
-        e=np.zeros(0),
-        cones=tuple(cones),
-    )
-    sol = solve_qp(prob, solver="clarabel")
-    residual = float(np.linalg.norm(M @ sol.x + w))
-    return residual <= 1e-4 * float(np.linalg.norm(w))
+        ratio = np.repeat(load / cap, 2)
+        D = D / np.maximum(ratio, 1e-12 * float(ratio.max()))
+        D = D / float(D.max())
+    return None
 
 
 def _pressed_holds(p: Pressed, mu: float) -> bool:
@@ -930,9 +968,13 @@ def _closing(
     com = obj.com
     length = float(np.hypot(gripper.pad_width, gripper.pad_height)) / 2
     margin = 0.25 * max(gripper.pad_width, gripper.pad_height)
+    # Step 1, the first touch: the faces beside the pads' footprint (plus the margin)
+    # cannot touch them; the first touches on the others (they do not depend on the
+    # force) choose the faces near the pads' reach. Settling starts at the vanishing force.
+    first_force = F if settle == "none" else TOUCH_FORCE * F
     try:
-        state = yield _Request(grasp, F, None)
-        surface = _Surface(obj, grasp, gripper, margin, (state.s0, state.s1))
+        first = yield _Request(grasp, first_force, _Surface(obj, grasp, gripper, margin))
+        surface = _Surface(obj, grasp, gripper, margin, (first.s0, first.s1))
     except JawCollisionError as exc:
         return _no_contact(grasp, grasp, "jaw_collision", str(exc), F, com)
     except NoContactError as exc:
@@ -941,7 +983,7 @@ def _closing(
     if hit is not None:
         return _no_contact(grasp, grasp, hit, OUTCOMES[hit] + " before the jaws close", F, com)
     if settle == "none":
-        return _finish(obj, grasp, gripper, state, "commanded", OUTCOMES["commanded"], 0, length)
+        return _finish(obj, grasp, gripper, first, "commanded", OUTCOMES["commanded"], 0, length)
 
     # Step 2: at first touch (vanishing force) the object turns and slides until friction
     # holds it; then the pads press in to the full force, and it moves again if friction
@@ -950,8 +992,13 @@ def _closing(
         return _pressed_holds(st.pressed, mu)
 
     steps = 0
-    touch = yield _Request(grasp, TOUCH_FORCE * F, surface)
-    if not stuck(touch):
+    touch = first
+    if stuck(touch):
+        try:  # held where it first touches: pressed to the full force there
+            state = yield _Request(grasp, F, surface)
+        except NoContactError as exc:
+            return _no_contact(grasp, grasp, "missed", str(exc), F, com)
+    else:
         touch, status, steps, surface = yield from _descend(
             obj,
             grasp,
