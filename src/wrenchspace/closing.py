@@ -136,6 +136,11 @@ REST_ENERGY = 1e-6
 #: Largest step of the settling descent: a rotation (rad), or a translation of this many
 #: pad half diagonals.
 MAX_STEP_ROTATION = 0.15
+#: A settling object is at rest when the descent's trust region, cut back by steps that
+#: do not lower the energy as predicted, is smaller than this rotation (rad) or this many
+#: pad half diagonals of translation: a kink of the energy (a pad on an edge of the
+#: mesh) or the rim where a pad leaves the surface.
+MIN_STEP = 1e-6
 #: Pressed normals within 1 deg of their mean make a flat patch (:func:`_flat_step`).
 FLAT_PATCH = float(np.cos(np.radians(1.0)))
 #: Friction cells per pad side in :func:`friction_holds`.
@@ -1144,7 +1149,7 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
             elif ratio < 0.25:
                 radius *= 0.25
             if ratio <= 0.05:
-                if radius < 1e-9 * length:
+                if radius < MIN_STEP * length:
                     return state, "rest", it + 1, surface
                 continue
         d0, d1 = float(g @ step), float((S * trial.wrench) @ step)
