@@ -4,6 +4,8 @@ issue 15)."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -303,7 +305,8 @@ def test_cli_grasp_check_exact(tmp_path, capsys):
     assert "exact Coulomb limit of these patches: load margin 0.935" in text
     # the planes spread over the flat patch's 3D subspace: 6DFC within 2 % of the limit
     assert "6dfc: the grasp does NOT resist" in text
-    assert "does NOT hold; 6dfc claims 0.99" in text
+    claim = re.search(r"does NOT hold; 6dfc claims ([0-9.]+) times it", text)
+    assert claim and abs(float(claim.group(1)) - 1.0) <= 0.02
     assert main([*args, "--model", "6dfc-exact"]) == 0
     assert "6dfc-exact: the grasp does NOT resist" in capsys.readouterr().out
     # conservative 6DFC: below the exact limit; refused for a model it does not apply to

@@ -542,17 +542,30 @@ CONSERVATIVE_PROBES = 400
 
 def _exact_subspace(friction: PatchFriction, n: int, rng) -> tuple[NDArray, NDArray]:
     """An orthonormal basis ``(k, 6)`` of the subspace the exact set spans (torques scaled
-    by the patch's length), and ``(n + 2k, k)`` unit directions in it: ``n`` seeded
-    uniform ones and the basis vectors both ways."""
+    by the patch's length), and unit directions in it, in that basis (``(n + j, k)``):
+    ``n`` seeded uniform ones and the patch frame's force and scaled torque axes both
+    ways (``j <= 12``; those orthogonal to the subspace left out).
+
+    The set is the image of the pieces' unit friction discs under
+    ``(u_t) -> sum_t w_t M_t^T u_t``, so it spans the range of
+    ``G = sum_t w_t^2 M_t^T M_t`` (scaled): its eigenvectors, largest first, whose
+    eigenvalues exceed 1e-12 of the largest (extents above 1e-6 of the longest). The
+    directions are 6-D ones projected into the subspace (a uniform 6-D direction projects
+    to a uniform one of the subspace), so they do not depend on which basis ``eigh``
+    picks where ``G`` has equal eigenvalues, as a symmetric patch's has: the fits are
+    then the same whatever the patch's pose."""
     rng = np.random.default_rng(rng)
     S = friction.scaling
-    probe = sample_unit_vectors(200, rng, dim=6) * S  # support points span the set
-    ref = friction.support_points(probe) * S
-    _, sv, Vt = np.linalg.svd(ref, full_matrices=False)
-    basis = Vt[sv > 1e-6 * sv[0]]
-    k = len(basis)
-    q = np.vstack([sample_unit_vectors(n, rng, dim=k), np.eye(k), -np.eye(k)])
-    return basis, q
+    Mw = friction._maps[1] * S  # rows w_t M_t, columns scaled
+    lam, vecs = np.linalg.eigh(Mw.T @ Mw)
+    lam, vecs = lam[::-1], vecs[:, ::-1]
+    basis = vecs[:, lam > 1e-12 * max(float(lam[0]), 1e-300)].T
+    d = np.vstack([sample_unit_vectors(n, rng, dim=6), np.eye(6), -np.eye(6)])
+    q = d @ basis.T
+    norm = np.sqrt(np.einsum("ij,ij->i", q, q))
+    keep = np.ones(len(q), dtype=bool)
+    keep[n:] = norm[n:] > 1e-6  # an axis orthogonal to the subspace
+    return basis, q[keep] / norm[keep, None]
 
 
 def _exact_subspace_directions(friction: PatchFriction, n: int, rng) -> NDArray:

@@ -178,36 +178,37 @@ class ContactPatch:
         centroid.
         """
         max_edge = _validate.real("max_edge", max_edge, minimum=0.0, strict=True)
-        V, D = self.triangles, self.depths
-        rep = np.arange(len(V))
-        done: list[tuple[NDArray, NDArray, NDArray]] = []
+        # corners and their depths together, (m, 3, 4): one split moves both
+        VD = np.concatenate([self.triangles, self.depths[:, :, None]], axis=2)
+        rep = np.arange(len(VD))
+        done: list[tuple[NDArray, NDArray]] = []
         for _ in range(64):  # each round halves the longest edge of every long triangle
+            V = VD[:, :, :3]
             lengths = np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1)  # edge i: corner i to i+1
             top = lengths.max(axis=1)
             # the first of the edges as long as the longest up to rounding: the same
             # split whatever the patch's pose (an isosceles facet has two)
             longest = np.argmax(lengths >= top[:, None] * (1.0 - 1e-9), axis=1)
             split = top > max_edge * (1.0 + 1e-9)  # an edge of exactly max_edge stays
-            done.append((V[~split], D[~split], rep[~split]))
             if not split.any():
+                done.append((VD, rep))
                 break
+            done.append((VD[~split], rep[~split]))
             # Rotate each cut triangle's corners so that its longest edge is 0 -> 1.
             order = (longest[split][:, None] + np.arange(3)) % 3
-            Vc = np.take_along_axis(V[split], order[:, :, None], axis=1)
-            Dc = np.take_along_axis(D[split], order, axis=1)
-            mid, dmid = 0.5 * (Vc[:, 0] + Vc[:, 1]), 0.5 * (Dc[:, 0] + Dc[:, 1])
-            V = np.concatenate(
-                [np.stack([Vc[:, 0], mid, Vc[:, 2]], 1), np.stack([mid, Vc[:, 1], Vc[:, 2]], 1)]
-            )
-            D = np.concatenate(
-                [np.stack([Dc[:, 0], dmid, Dc[:, 2]], 1), np.stack([dmid, Dc[:, 1], Dc[:, 2]], 1)]
-            )
+            C = np.take_along_axis(VD[split], order[:, :, None], axis=1)
+            mid = 0.5 * (C[:, 0] + C[:, 1])
+            k = len(C)
+            VD = np.empty((2 * k, 3, 4))
+            VD[:k, 0], VD[:k, 1], VD[:k, 2] = C[:, 0], mid, C[:, 2]
+            VD[k:, 0], VD[k:, 1], VD[k:, 2] = mid, C[:, 1], C[:, 2]
             rep = np.tile(rep[split], 2)
         if len(done) == 1:
             return self
-        V, D, rep = (np.concatenate(x) for x in zip(*done, strict=True))
+        VD, rep = (np.concatenate(x) for x in zip(*done, strict=True))
         order = np.argsort(rep, kind="stable")
-        V, D, rep = V[order], D[order], rep[order]
+        VD, rep = VD[order], rep[order]
+        V, D = np.ascontiguousarray(VD[:, :, :3]), np.ascontiguousarray(VD[:, :, 3])
         areas = _areas(V)
         dsum = D.sum(axis=1)
         whole = self.areas * self.depths.sum(axis=1)
