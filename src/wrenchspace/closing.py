@@ -141,6 +141,10 @@ MAX_STEP_ROTATION = 0.15
 #: pad half diagonals of translation: a kink of the energy (a pad on an edge of the
 #: mesh) or the rim where a pad leaves the surface.
 MIN_STEP = 1e-6
+#: The faces a settling closing presses are chosen again once the object has moved by
+#: half this many pad sizes (:class:`_Surface`): a cost, not an answer (faces left out
+#: are checked as they come into reach).
+SURFACE_MARGIN = 0.5
 #: Pressed normals within 1 deg of their mean make a flat patch (:func:`_flat_step`).
 FLAT_PATCH = float(np.cos(np.radians(1.0)))
 #: Friction cells per pad side in :func:`friction_holds`.
@@ -504,6 +508,8 @@ class _Surface:
         out = np.stack([yv < -w, yv > w, zv < -h, zv > h], axis=1)  # beside the pads
         faces = np.flatnonzero(~out[self.obj.faces].all(axis=1).any(axis=1))
         self.left_out = faces[:0]
+        self.left_lo = self.left_hi = np.zeros((0, 3))
+        self.left_radius = np.zeros(0)
         if touches is not None:
             s = local_v[self.obj.faces[faces], 0]
             lo, hi = corner_bounds(s)
@@ -511,6 +517,10 @@ class _Surface:
             s0, s1 = touches
             reach = ((lo <= s0 + d) & (hi >= s0 - margin)) | ((lo <= s1 + margin) & (hi >= s1 - d))
             faces, self.left_out = faces[reach], faces[~reach]
+            # the left-out faces' bounds and reach in this frame, for _misses' first test
+            corners = local_v[self.obj.faces[self.left_out]]
+            self.left_lo, self.left_hi = corner_bounds(corners)
+            self.left_radius = np.sqrt(np.einsum("fvi,fvi->fv", corners, corners).max(axis=1))
         self.faces = faces
         self.grasp = grasp
 
@@ -525,8 +535,7 @@ class _Surface:
     def covers(self, grasp: ParallelJawGrasp, radius: float) -> bool:
         """Whether points within ``radius`` of the hand origin have moved less than the
         margin since the faces were chosen."""
-        R = self.grasp.rotation.T @ grasp.rotation
-        turn = float(np.arccos(np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)))
+        turn = _turn(self.grasp.rotation, grasp.rotation)
         move = float(np.linalg.norm(grasp.center - self.grasp.center))
         return radius * turn + move < 0.5 * self.margin
 
@@ -545,6 +554,14 @@ class _Surface:
         (:func:`_misses`)."""
         out = _misses([self], [grasp], np.array([s0]), np.array([s1]), np.array([jaws]), [body])
         return bool(out[0])
+
+
+def _turn(Ra: NDArray, Rb: NDArray) -> float:
+    """The angle (rad) of the rotation between the frames ``Ra`` and ``Rb`` (from its sine
+    and cosine: accurate for small angles too)."""
+    R = Ra.T @ Rb
+    sin = 0.5 * float(np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]))
+    return float(np.arctan2(sin, 0.5 * (np.trace(R) - 1.0)))
 
 
 def _misses(
@@ -576,6 +593,21 @@ def _misses(
             (hi >= s1[k] - d) & (lo <= jaws[k, 1] + body[k])
         )
 
+    # First the bounds kept in each surface's own frame, widened by how far the object
+    # has moved since: a point at l there is now within theta |l| + |dc| of it (theta the
+    # turn, dc the shift of the hand's origin). Only the faces that might then be near
+    # are moved into the hand frame.
+    lo = np.concatenate([sf.left_lo for sf in surfaces])
+    hi = np.concatenate([sf.left_hi for sf in surfaces])
+    pairs = zip(surfaces, grasps, strict=True)
+    turn = np.array([_turn(sf.grasp.rotation, g.rotation) for sf, g in pairs])
+    shift = np.linalg.norm(c - np.stack([sf.grasp.center for sf in surfaces]), axis=1)
+    slack = turn[of] * np.concatenate([sf.left_radius for sf in surfaces]) + shift[of]
+    slack = slack * (1.0 + 1e-9) + 1e-9  # and a nanometre for rounding
+    lo, hi = lo - slack[:, None], hi + slack[:, None]
+    under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
+    maybe = np.flatnonzero(under & near(lo[:, 0], hi[:, 0], of))
+    faces, of = faces[maybe], of[maybe]
     lo, hi = corner_bounds(_to_hand(obj.triangles[faces] - c[of][:, None, :], R[of]))
     under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
     suspect = under & near(lo[:, 0], hi[:, 0], of)
@@ -972,7 +1004,7 @@ def _closing(
     max_iterations = _validate.integer("max_iterations", max_iterations, minimum=0)
     com = obj.com
     length = float(np.hypot(gripper.pad_width, gripper.pad_height)) / 2
-    margin = 0.25 * max(gripper.pad_width, gripper.pad_height)
+    margin = SURFACE_MARGIN * max(gripper.pad_width, gripper.pad_height)
     # Step 1, the first touch: the faces beside the pads' footprint (plus the margin)
     # cannot touch them; the first touches on the others (they do not depend on the
     # force) choose the faces near the pads' reach. Settling starts at the vanishing force.
@@ -1095,8 +1127,9 @@ def _descend(obj, commanded, gripper, force, stuck, state, surface, margin, leng
     Returns:
         ``(state, status, steps, surface)`` with status ``"stuck"``, ``"balanced"``,
         ``"rest"`` (a minimum of the energy where it is not smooth: a pad on an edge or a
-        vertex of the mesh, where no step lowers it, or lowers it by less than
-        :data:`REST_ENERGY` of ``F`` times the pad's half diagonal over four steps),
+        vertex of the mesh, or at the rim where it leaves the surface, where no step
+        longer than :data:`MIN_STEP` lowers it, or four lower it by less than
+        :data:`REST_ENERGY` of ``F`` times the pad's half diagonal),
         ``"escaped"`` (it slid more than two pad half diagonals from the commanded pose)
         or ``"stalled"`` (the budget of steps is spent while the object still moves).
     """
