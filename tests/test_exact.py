@@ -17,9 +17,9 @@ from wrenchspace.errors import InvalidInputError
 from wrenchspace.grasps import ParallelJawGrasp
 from wrenchspace.grippers import YUMI
 from wrenchspace.jaws import jaw_contacts, resists_gravity
-from wrenchspace.limit_surface import PatchFriction, refined_patch
+from wrenchspace.limit_surface import PatchFriction, refined_patch, refined_patches
 from wrenchspace.objects import GraspableObject
-from wrenchspace.patch import contact_patches
+from wrenchspace.patch import contact_patches, subdivide_many
 from wrenchspace.quality import load_margin
 
 MU = 0.5
@@ -91,6 +91,28 @@ def test_subdivision_of_a_linear_pressure_matches_its_integral():
     )
     with pytest.raises(InvalidInputError, match="max_edge"):
         patch.subdivided(0.0)
+
+
+def test_patches_subdivided_together_are_subdivided_alone():
+    # subdivide_many splits all patches' triangles in one pass (robust runs refine their
+    # samples' patches so): each patch's pieces must be those it gets alone, to the bit,
+    # whatever else is in the batch; a patch needing no split comes back as it is.
+    tilted = ParallelJawGrasp([0, 0, 0], [np.cos(0.05), np.sin(0.05), 0], [0, 0, 1])
+    patches = [*contact_patches(box(), X, YUMI), *contact_patches(box(), tilted, YUMI)]
+    patches.append(contact_patches(box(fine=True), X, YUMI)[0])
+    edges = [0.004, 0.002, 0.003, 0.001, 0.01]
+    together = subdivide_many(patches, edges)
+    assert together[-1] is patches[-1]
+    for patch, edge, piece in zip(patches, edges, together, strict=True):
+        alone = subdivide_many([patch], [edge])[0]
+        assert alone.n_triangles == piece.n_triangles
+        for field in ("triangles", "normals", "areas", "depths", "points", "forces"):
+            assert np.array_equal(getattr(alone, field), getattr(piece, field)), field
+    assert [p.n_triangles for p in together[:4]] != [p.n_triangles for p in patches[:4]]
+    # refined_patches caches what refined_patch then returns
+    fresh = contact_patches(box(), tilted, YUMI)
+    refined = refined_patches(fresh)
+    assert all(refined_patch(p) is r for p, r in zip(fresh, refined, strict=True))
 
 
 # ------------------------------------------------------------------ closed forms

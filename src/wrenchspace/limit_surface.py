@@ -50,7 +50,7 @@ from scipy.spatial import ConvexHull
 from . import _validate
 from .errors import InvalidInputError
 from .geometry import sample_unit_vectors
-from .patch import ContactPatch
+from .patch import ContactPatch, subdivide_many
 
 __all__ = [
     "LimitSurface",
@@ -62,6 +62,7 @@ __all__ = [
     "limit_surface",
     "plane_inradius",
     "refined_patch",
+    "refined_patches",
     "sample_6dfc",
     "sample_dense",
     "tangent_planes",
@@ -181,9 +182,21 @@ def refined_patch(patch: ContactPatch, edge: float = FRICTION_EDGE) -> ContactPa
     times its radius (:data:`FRICTION_EDGE`), or coarser if that would make more than
     about :data:`MAX_FRICTION_PIECES` pieces; a fine mesh comes back as it is. Computed
     once per patch (every model of a patch asks for it)."""
+    return refined_patches([patch], edge)[0]
+
+
+def refined_patches(
+    patches: list[ContactPatch] | tuple[ContactPatch, ...], edge: float = FRICTION_EDGE
+) -> list[ContactPatch]:
+    """:func:`refined_patch` of several patches, those not yet refined in one pass
+    (:func:`~wrenchspace.patch.subdivide_many`: the same pieces as one at a time); a
+    Monte Carlo run refines all its samples' patches so before its models ask."""
     edge = _validate.real("edge", edge, minimum=0.0, strict=True)
-    known = _REFINED.setdefault(patch, {})
-    if edge not in known:
+    todo, limits, seen = [], [], set()
+    for patch in patches:
+        if edge in _REFINED.get(patch, {}) or id(patch) in seen:
+            continue
+        seen.add(id(patch))
         max_edge = edge * max(patch.radius, 1e-12)
         V = patch.triangles
         lengths = np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1).max(axis=1)
@@ -191,8 +204,11 @@ def refined_patch(patch: ContactPatch, edge: float = FRICTION_EDGE) -> ContactPa
         estimate = float(np.sum(np.maximum(lengths / max_edge, 1.0) ** 2))
         if estimate > MAX_FRICTION_PIECES:
             max_edge *= np.sqrt(estimate / MAX_FRICTION_PIECES)
-        known[edge] = patch.subdivided(max_edge)
-    return known[edge]
+        todo.append(patch)
+        limits.append(max_edge)
+    for patch, refined in zip(todo, subdivide_many(todo, limits), strict=True):
+        _REFINED.setdefault(patch, {})[edge] = refined
+    return [_REFINED[patch][edge] for patch in patches]
 
 
 #: :func:`refined_patch`'s answers, per patch while it is alive.

@@ -40,10 +40,10 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
-from .errors import NoContactError
+from .errors import InvalidInputError, NoContactError
 from .geometry import corner_bounds, cross
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
@@ -167,7 +167,7 @@ class ContactPatch:
         """The same patch with its triangles split until no edge is longer than
         ``max_edge`` (longest-edge bisection: a sliver is cut across, into pieces about
         ``max_edge`` long, not into ``n^2`` slivers), each piece with its share of the
-        pressure.
+        pressure (:func:`subdivide_many` of this one patch).
 
         The pad's penetration is linear over a facet, so each piece's corner depths,
         force ``f_t (A_piece sum of its corner depths) / (A_t sum of the triangle's)``
@@ -177,58 +177,96 @@ class ContactPatch:
         coarse facet resists the torsion its area gives, not that of a point at its
         centroid.
         """
-        max_edge = _validate.real("max_edge", max_edge, minimum=0.0, strict=True)
-        # corners and their depths together, (m, 3, 4): one split moves both
-        VD = np.concatenate([self.triangles, self.depths[:, :, None]], axis=2)
-        rep = np.arange(len(VD))
-        done: list[tuple[NDArray, NDArray]] = []
-        for _ in range(64):  # each round halves the longest edge of every long triangle
-            V = VD[:, :, :3]
-            lengths = np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1)  # edge i: corner i to i+1
-            top = lengths.max(axis=1)
-            # the first of the edges as long as the longest up to rounding: the same
-            # split whatever the patch's pose (an isosceles facet has two)
-            longest = np.argmax(lengths >= top[:, None] * (1.0 - 1e-9), axis=1)
-            split = top > max_edge * (1.0 + 1e-9)  # an edge of exactly max_edge stays
-            if not split.any():
-                done.append((VD, rep))
-                break
-            done.append((VD[~split], rep[~split]))
-            # Rotate each cut triangle's corners so that its longest edge is 0 -> 1.
-            order = (longest[split][:, None] + np.arange(3)) % 3
-            C = np.take_along_axis(VD[split], order[:, :, None], axis=1)
-            mid = 0.5 * (C[:, 0] + C[:, 1])
-            k = len(C)
-            VD = np.empty((2 * k, 3, 4))
-            VD[:k, 0], VD[:k, 1], VD[:k, 2] = C[:, 0], mid, C[:, 2]
-            VD[k:, 0], VD[k:, 1], VD[k:, 2] = mid, C[:, 1], C[:, 2]
-            rep = np.tile(rep[split], 2)
-        if len(done) == 1:
-            return self
-        VD, rep = (np.concatenate(x) for x in zip(*done, strict=True))
-        order = np.argsort(rep, kind="stable")
-        VD, rep = VD[order], rep[order]
-        V, D = np.ascontiguousarray(VD[:, :, :3]), np.ascontiguousarray(VD[:, :, 3])
-        areas = _areas(V)
-        dsum = D.sum(axis=1)
-        whole = self.areas * self.depths.sum(axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            # a facet of no area or no depth: its force split evenly
-            even = 1.0 / np.bincount(rep, minlength=len(whole))[rep]
-            share = np.where(whole[rep] > 0.0, areas * dsum / whole[rep], even)
-            pressure = (np.einsum("mi,mij->mj", D, V) + dsum[:, None] * V.sum(axis=1)) / (
-                4.0 * dsum[:, None]
-            )
-        points = np.where((dsum > 0.0)[:, None], pressure, V.mean(axis=1))
-        return replace(
-            self,
-            triangles=V,
-            normals=self.normals[rep],
-            areas=areas,
-            depths=D,
-            points=points,
-            forces=self.forces[rep] * share,
+        return subdivide_many([self], [max_edge])[0]
+
+
+def subdivide_many(
+    patches: list[ContactPatch] | tuple[ContactPatch, ...], max_edges: ArrayLike
+) -> list[ContactPatch]:
+    """:meth:`ContactPatch.subdivided` of several patches, each to its own ``max_edge``,
+    in one pass over all their triangles: the same pieces, in the same order, to the bit
+    (every step acts on each triangle alone). A patch that needs no split comes back as
+    it is."""
+    patches = list(patches)
+    limits = np.array(
+        [_validate.real("max_edge", m, minimum=0.0, strict=True) for m in np.ravel(max_edges)]
+    )
+    if len(limits) != len(patches):
+        raise InvalidInputError(
+            f"max_edges: expected one per patch ({len(patches)}), got {len(limits)}"
         )
+    if not patches:
+        return []
+    counts = np.array([pt.n_triangles for pt in patches])
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    # corners and their depths together, (m, 3, 4): one split moves both
+    VD = np.concatenate(
+        [np.concatenate([pt.triangles, pt.depths[:, :, None]], axis=2) for pt in patches]
+    )
+    rep = np.arange(len(VD))  # each piece's source triangle, over all the patches
+    limit = np.repeat(limits, counts)  # per source triangle
+    done: list[tuple[NDArray, NDArray]] = []
+    cut = np.zeros(len(VD), dtype=bool)  # source triangles split at least once
+    for _ in range(64):  # each round halves the longest edge of every long triangle
+        V = VD[:, :, :3]
+        lengths = np.linalg.norm(V[:, [1, 2, 0]] - V, axis=-1)  # edge i: corner i to i+1
+        top = lengths.max(axis=1)
+        # the first of the edges as long as the longest up to rounding: the same split
+        # whatever the patch's pose (an isosceles facet has two)
+        longest = np.argmax(lengths >= top[:, None] * (1.0 - 1e-9), axis=1)
+        split = top > limit[rep] * (1.0 + 1e-9)  # an edge of exactly max_edge stays
+        if not split.any():
+            done.append((VD, rep))
+            break
+        done.append((VD[~split], rep[~split]))
+        cut[rep[split]] = True
+        # Rotate each cut triangle's corners so that its longest edge is 0 -> 1.
+        order = (longest[split][:, None] + np.arange(3)) % 3
+        C = np.take_along_axis(VD[split], order[:, :, None], axis=1)
+        mid = 0.5 * (C[:, 0] + C[:, 1])
+        k = len(C)
+        VD = np.empty((2 * k, 3, 4))
+        VD[:k, 0], VD[:k, 1], VD[:k, 2] = C[:, 0], mid, C[:, 2]
+        VD[k:, 0], VD[k:, 1], VD[k:, 2] = mid, C[:, 1], C[:, 2]
+        rep = np.tile(rep[split], 2)
+    VD, rep = (np.concatenate(x) for x in zip(*done, strict=True))
+    order = np.argsort(rep, kind="stable")
+    VD, rep = VD[order], rep[order]
+    bounds = np.searchsorted(rep, starts)
+    out = []
+    for i, pt in enumerate(patches):
+        if not cut[starts[i] : starts[i + 1]].any():
+            out.append(pt)
+            continue
+        a, b = bounds[i], bounds[i + 1]
+        out.append(_pieces(pt, VD[a:b], rep[a:b] - starts[i]))
+    return out
+
+
+def _pieces(pt: ContactPatch, VD: NDArray, rep: NDArray) -> ContactPatch:
+    """``pt`` made of the pieces ``VD`` (corners and depths, ``(m, 3, 4)``) of its
+    triangles ``rep``, each with its share of the pressure."""
+    V, D = np.ascontiguousarray(VD[:, :, :3]), np.ascontiguousarray(VD[:, :, 3])
+    areas = _areas(V)
+    dsum = D.sum(axis=1)
+    whole = pt.areas * pt.depths.sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # a facet of no area or no depth: its force split evenly
+        even = 1.0 / np.bincount(rep, minlength=len(whole))[rep]
+        share = np.where(whole[rep] > 0.0, areas * dsum / whole[rep], even)
+        pressure = (np.einsum("mi,mij->mj", D, V) + dsum[:, None] * V.sum(axis=1)) / (
+            4.0 * dsum[:, None]
+        )
+    points = np.where((dsum > 0.0)[:, None], pressure, V.mean(axis=1))
+    return replace(
+        pt,
+        triangles=V,
+        normals=pt.normals[rep],
+        areas=areas,
+        depths=D,
+        points=points,
+        forces=pt.forces[rep] * share,
+    )
 
 
 def pressed_area_integral(a: NDArray, presorted: bool = False) -> tuple[NDArray, NDArray]:

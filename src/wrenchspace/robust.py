@@ -346,6 +346,7 @@ def reliability(
         SolverError: a QP or LP failed.
     """
     from .jaws import jaw_load, settled_patches_many
+    from .limit_surface import refined_patches
     from .quality import holds_by_margin, load_margin
 
     n = _validate.integer("n", n, minimum=1)
@@ -385,7 +386,11 @@ def reliability(
         patch_method=patch_method,
     )
     closing_of = dict(zip(first, closings, strict=True))
-    t["patch"] += time.perf_counter() - t0
+    t1 = time.perf_counter()
+    t["patch"] += t1 - t0
+    # the friction models' refined patches, all samples' in one pass
+    refined_patches([p for c in closings if c.ok for p in c.patches])
+    t["model"] += time.perf_counter() - t1
     cache: dict[tuple, ContactGrasp] = {}
     previous = None
     for i, s in enumerate(samples):
