@@ -434,16 +434,22 @@ def footprint_surface(
     """
     R, c = grasp.rotation, grasp.center
     if faces is None:
-        local_v = (obj.vertices - c) @ R
-        # Cheap first: faces whose corners all lie to one side of the rectangle miss it.
-        yv, zv = local_v[:, 1], local_v[:, 2]
-        out = np.stack([yv < y[0], yv > y[1], zv < z[0], zv > z[1]], axis=1)
-        idx = np.flatnonzero(~out[obj.faces].all(axis=1).any(axis=1))
-        tris = local_v[obj.faces[idx]]
-    else:
-        idx = np.asarray(faces, dtype=np.int64)
-        tris = (obj.triangles[idx] - c) @ R
+        return footprint_of_vertices(obj, (obj.vertices - c) @ R, y, z)
+    idx = np.asarray(faces, dtype=np.int64)
+    tris = (obj.triangles[idx] - c) @ R
     return _clip_rect(tris, idx, y, z)
+
+
+def footprint_of_vertices(
+    obj: GraspableObject, local_v: NDArray, y: tuple[float, float], z: tuple[float, float]
+) -> tuple[NDArray, NDArray]:
+    """:func:`footprint_surface` of all faces from the object's vertices already in the
+    grasp frame (``local_v``), for several rectangles of one grasp."""
+    # Cheap first: faces whose corners all lie to one side of the rectangle miss it.
+    yv, zv = local_v[:, 1], local_v[:, 2]
+    out = np.stack([yv < y[0], yv > y[1], zv < z[0], zv > z[1]], axis=1)
+    idx = np.flatnonzero(~out[obj.faces].all(axis=1).any(axis=1))
+    return _clip_rect(local_v[obj.faces[idx]], idx, y, z)
 
 
 #: :func:`first_touches`' answers per grasp.
