@@ -8,8 +8,9 @@ One BLAS thread (one core). Three tables, in Markdown (recorded in benchmarks/RE
 1. per-grasp time of each model (patches, limit surfaces / wrench sets, QP) against the
    number of patch triangles, on spheres of radius 20 mm meshed ever finer, for random
    grasps through the centre (median over ``--grasps`` grasps);
-2. the 6DFC sampler against the dense sampler (Xu et al.) at equal numbers of wrenches:
-   time to sample, and the fitted ellipsoid's RMS support-function error;
+2. the 6DFC sampler against the dense twist grid and Xu et al.'s pipeline (the grid sampled
+   four times as densely, downsampled, fitted positive definite) at equal numbers of
+   wrenches: time to sample, and the fitted ellipsoid's RMS support-function error;
 3. the QP stage of 6DFC against REACH with every triangle, on the same patches.
 """
 
@@ -39,6 +40,7 @@ from wrenchspace.limit_surface import (  # noqa: E402
     fit_ellipsoid,
     sample_6dfc,
     sample_dense,
+    sample_xu,
 )
 from wrenchspace.objects import GraspableObject  # noqa: E402
 from wrenchspace.patch import contact_patches  # noqa: E402
@@ -118,10 +120,11 @@ def samplers(quick: bool) -> None:
     fr = PatchFriction.from_patch(patch, 0.5)
     print(f"\npatch: {patch.n_triangles} triangles (sphere, 20,480 faces)\n")
     print(
-        "| wrenches | 6DFC sampler ms | dense sampler ms | 6DFC rms (calibrated / LS) "
-        "| dense rms (calibrated / LS) |"
+        "| wrenches | 6DFC sampler ms | dense sampler ms | Xu sampler ms | "
+        "6DFC rms (calibrated / LS) | dense rms (calibrated / LS) | "
+        "Xu rms (calibrated / convex) | convex fit ms |"
     )
-    print("|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     for side in (8, 12, 16, 24) if quick else (8, 12, 16, 24, 32):
         k = side * side
         k2 = k // 4
@@ -134,14 +137,22 @@ def samplers(quick: bool) -> None:
         for _ in range(reps):
             Wd = sample_dense(fr, side, side)
         td = (time.perf_counter() - start) / reps
+        start = time.perf_counter()
+        for _ in range(reps):
+            Wx = sample_xu(fr, k)  # XU_DENSITY times as many twists, downsampled to k
+        tx = (time.perf_counter() - start) / reps
+        start = time.perf_counter()
+        fit_ellipsoid(Wx, fr.length, convex=True)
+        tf = time.perf_counter() - start
         err = [
-            ellipsoid_error(fit_ellipsoid(W, fr.length, friction=cal), fr)["rms"]
-            for W in (W6, Wd)
+            ellipsoid_error(fit_ellipsoid(W, fr.length, friction=cal, convex=cvx), fr)["rms"]
+            for W, cvx in ((W6, False), (Wd, False), (Wx, True))
             for cal in (fr, None)
         ]
         print(
-            f"| {k} | {1e3 * t6:.2f} | {1e3 * td:.2f} | {err[0]:.3f} / {err[1]:.3f} "
-            f"| {err[2]:.3f} / {err[3]:.3f} |"
+            f"| {k} | {1e3 * t6:.2f} | {1e3 * td:.2f} | {1e3 * tx:.2f} | "
+            f"{err[0]:.3f} / {err[1]:.3f} | {err[2]:.3f} / {err[3]:.3f} | "
+            f"{err[4]:.3f} / {err[5]:.3f} | {1e3 * tf:.1f} |"
         )
 
 

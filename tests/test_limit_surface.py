@@ -13,11 +13,13 @@ from wrenchspace.grasps import ParallelJawGrasp
 from wrenchspace.grippers import YUMI
 from wrenchspace.limit_surface import (
     PatchFriction,
+    downsample,
     ellipsoid_error,
     fit_ellipsoid,
     limit_surface,
     sample_6dfc,
     sample_dense,
+    sample_xu,
     tangent_planes,
     unit_directions,
 )
@@ -154,6 +156,113 @@ def test_hyperboloid_is_detected_and_replaced():
     ls = fit_ellipsoid(W, 1.0)
     assert ls.method == "moment"
     assert np.all(np.linalg.eigvalsh(ls.A) > 0)
+
+
+def test_psd_cone_gives_the_nearest_psd_matrix():
+    # min ||X - M||_F over X positive semidefinite has the closed form "clip M's negative
+    # eigenvalues" (Higham 1988); as a QP over svec(X) with one PSD cone (Clarabel).
+    from wrenchspace.solvers import PSDCone, QPProblem, smat, solve_qp, svec
+
+    rng = np.random.default_rng(2)
+    for n in (2, 3, 6):
+        G = rng.normal(size=(n, n))
+        M = 0.5 * (G + G.T)
+        m = n * (n + 1) // 2
+        cone = PSDCone(np.eye(m), np.zeros(m), n)
+        prob = QPProblem(2 * np.eye(m), -2 * svec(M), np.zeros((0, m)), np.zeros(0),
+                         np.zeros((0, m)), np.zeros(0), (cone,))  # fmt: skip
+        x = solve_qp(prob).x
+        lam, V = np.linalg.eigh(M)
+        np.testing.assert_allclose(smat(x, n), (V * np.maximum(lam, 0)) @ V.T, atol=1e-7)
+        assert svec(M) @ svec(M) == pytest.approx(np.trace(M @ M))
+
+
+def _ls_objective(W, A):
+    return float(np.sum((np.einsum("ki,ij,kj->k", W, A, W) - 1.0) ** 2))
+
+
+def test_convex_fit_recovers_an_ellipsoid_and_beats_any_other_on_a_saddle():
+    from scipy.optimize import minimize
+
+    rng = np.random.default_rng(8)
+    # Samples on a known 6D ellipsoid w^T A0 w = 1: both fits return A0.
+    G = rng.normal(size=(6, 6))
+    A0 = G @ G.T + 6 * np.eye(6)
+    u = rng.normal(size=(300, 6))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    lam, V = np.linalg.eigh(A0)
+    W = u @ (V / np.sqrt(lam)) @ V.T  # A0^(-1/2) u
+    for convex in (False, True):
+        ls = fit_ellipsoid(W, 1.0, convex=convex)
+        np.testing.assert_allclose(ls.A, A0, rtol=1e-5, atol=1e-6 * np.abs(A0).max())
+    assert fit_ellipsoid(W, 1.0, convex=True).method == "convex"
+    # The saddle of the hyperboloid test in 3D: the plain fit is indefinite (the moment
+    # ellipsoid replaces it); the convex fit is positive definite, and no positive
+    # definite B = L L^T found by a general minimiser from other starts fits better.
+    t = rng.uniform(-1.5, 1.5, 200)
+    S = np.column_stack([np.cosh(t) * rng.choice([-1, 1], 200), np.sinh(t),
+                         0.3 * rng.normal(size=200)])  # fmt: skip
+    W = np.zeros((200, 6))
+    W[:, :3] = S
+    conv = fit_ellipsoid(W, 1.0, convex=True, dim_tol=1e-12)
+    assert conv.dim == 3 and np.all(np.linalg.eigvalsh(conv.A) > 0)
+    B = conv.A[:3, :3]
+    best = np.inf
+    for start in range(4):
+        L0 = np.linalg.cholesky(np.eye(3) * (0.5 + start))
+        iu = np.tril_indices(3)
+
+        def f(x, iu=iu):
+            L = np.zeros((3, 3))
+            L[iu] = x
+            return _ls_objective(S, L @ L.T)
+
+        best = min(best, minimize(f, L0[iu], method="BFGS", options={"gtol": 1e-10}).fun)
+    # (up to 1e-4: the fit keeps B above 1e-6 of the moment matrix's largest eigenvalue,
+    # where this saddle's optimum is nearly singular)
+    assert _ls_objective(S, B) <= best * (1 + 1e-4)
+    assert fit_ellipsoid(W, 1.0, dim_tol=1e-12).method == "moment"
+    assert _ls_objective(S, B) < _ls_objective(S, fit_ellipsoid(W, 1.0, dim_tol=1e-12).A[:3, :3])
+
+
+def test_downsample_is_within_twice_the_best_spread():
+    # Farthest-point sampling is a 2-approximation of the k-centre problem (Gonzalez
+    # 1985): the largest distance from a sample to the kept ones is at most twice the
+    # best possible, found here by brute force over every subset.
+    from itertools import combinations
+
+    rng = np.random.default_rng(3)
+    W = np.zeros((12, 6))
+    W[:, :3] = rng.normal(size=(12, 3))
+
+    def radius(kept):
+        d = np.linalg.norm(W[:, None, :] - W[None, kept, :], axis=2)
+        return d.min(axis=1).max()
+
+    for k in (2, 3, 4):
+        kept = downsample(W, k)
+        idx = [int(np.flatnonzero((row == W).all(axis=1))[0]) for row in kept]
+        best = min(radius(list(c)) for c in combinations(range(12), k))
+        assert len(set(idx)) == k and radius(idx) <= 2 * best + 1e-12
+    np.testing.assert_array_equal(downsample(W, 4), downsample(W, 4))  # deterministic
+    assert len(downsample(W, 50)) == 12
+
+
+def test_xu_pipeline_on_a_curved_patch():
+    # Xu et al.'s pipeline (dense twists, downsampled, convex fit) on the sphere patch:
+    # k wrenches, a positive definite fit as close to the exact set as the others.
+    p = _patch(trimesh.creation.icosphere(4, radius=0.01))
+    fr = PatchFriction.from_patch(p, MU)
+    W = sample_xu(fr, 140)
+    assert W.shape == (140, 6)
+    np.testing.assert_array_equal(W, sample_xu(fr, 140))
+    ls, _ = limit_surface(p, MU, sampler="xu")
+    assert ls.method.startswith("convex") and np.all(np.linalg.eigvalsh(ls.A) > 0)
+    err = ellipsoid_error(ls, fr)
+    ELLIPSOID_ERRORS.append(("sphere patch, xu (convex fit)", *err.values()))
+    assert 0.8 < err["min_ratio"] <= err["max_ratio"] < 1.5
+    with pytest.raises(InvalidInputError, match="sampler"):
+        limit_surface(p, MU, sampler="xue")
 
 
 def test_fit_input_errors():

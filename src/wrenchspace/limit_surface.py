@@ -14,6 +14,8 @@ surface (sec. IV-C.1)::
   ``k2`` pure translations (large forces);
 - :func:`sample_dense`: the baseline in the manner of Xu et al. (6DLS): evenly spread
   rotation axes at many distances, the product of axis directions and axis positions;
+  :func:`sample_xu` samples it densely and :func:`downsample` s it, for the convex fit
+  (``fit_ellipsoid(..., convex=True)``), Xu et al.'s pipeline as the paper describes it;
 - :func:`fit_ellipsoid`: ``A* = argmin sum_i (w_i^T A w_i - 1)^2`` by linear least squares
   (sec. IV-C.2) in the principal subspace of the samples (PCA), the missing axes filled with
   a small ``eps``; a fit that is not positive definite (a hyperboloid) is detected and
@@ -56,6 +58,7 @@ __all__ = [
     "LimitSurface",
     "PatchFriction",
     "conservative_surface",
+    "downsample",
     "ellipsoid_error",
     "fit_ellipsoid",
     "fit_support",
@@ -65,6 +68,7 @@ __all__ = [
     "refined_patches",
     "sample_6dfc",
     "sample_dense",
+    "sample_xu",
     "tangent_planes",
     "unit_directions",
 ]
@@ -268,6 +272,44 @@ def sample_dense(
     return friction.twist_wrenches(np.cross(C, W), W)
 
 
+def downsample(W: ArrayLike, k: int, length: float = 1.0) -> NDArray:
+    """``k`` of the wrenches ``W`` spread over the set they sample: farthest-point
+    sampling in the scaled space (torques divided by ``length``), from the wrench of
+    largest norm, each next the one farthest from those kept. Deterministic; returns the
+    wrenches (all of them if ``k >= len(W)``)."""
+    W = np.asarray(W, dtype=float)
+    k = _validate.integer("k", k, minimum=1)
+    if k >= len(W):
+        return W.copy()
+    X = W * _scaling(length)
+    keep = [int(np.argmax(np.einsum("ij,ij->i", X, X)))]
+    gap = np.full(len(X), np.inf)
+    for _ in range(k - 1):
+        diff = X - X[keep[-1]]
+        gap = np.minimum(gap, np.einsum("ij,ij->i", diff, diff))
+        keep.append(int(np.argmax(gap)))
+    return W[keep]
+
+
+#: Dense wrenches per kept one in :func:`sample_xu` (its downsampling factor).
+XU_DENSITY = 4
+
+
+def sample_xu(
+    friction: PatchFriction, k: int = 140, r: float | None = None, density: int = XU_DENSITY
+) -> NDArray:
+    """Xu et al.'s sampler as the 6DFC paper describes it (sec. II: "densely sampling body
+    twists and ... the downsampled wrenches"): :func:`sample_dense` with about
+    ``density k`` twists, then :func:`downsample` to ``k`` wrenches. Fitted with
+    ``fit_ellipsoid(..., convex=True)`` (their "ellipsoid via convex optimization"), it is
+    the paper's baseline of Fig. 3c, ``sampler="xu"`` in :func:`limit_surface`. The paper
+    gives neither the density nor the downsampling; both are this library's choice."""
+    k = _validate.integer("k", k, minimum=1)
+    density = _validate.integer("density", density, minimum=1)
+    side = max(int(np.ceil(np.sqrt(density * k))), 1)
+    return downsample(sample_dense(friction, side, side, r), k, friction.length)
+
+
 @dataclass(frozen=True, eq=False)
 class LimitSurface:
     """A fitted friction ellipsoid ``{w : w^T A w <= 1}`` at unit closing force.
@@ -278,9 +320,11 @@ class LimitSurface:
         eps: the axis length given to the missing dimensions, in scaled units (torques
             divided by ``length``).
         length: the torque length used for scaling, metres.
-        method: ``"least-squares"`` (the paper's fit) or ``"moment"`` (the fallback when the
-            least-squares quadric was not an ellipsoid), with ``"+calibrated"`` when the
-            principal axes were scaled to the exact support function.
+        method: ``"least-squares"`` (the paper's fit), ``"moment"`` (the fallback when the
+            least-squares quadric was not an ellipsoid), ``"convex"`` (the least squares
+            constrained positive definite) or ``"support"`` (:func:`fit_support`), with
+            ``"+calibrated"`` when the principal axes were scaled to the exact support
+            function.
         residual: RMS of ``w_i^T A w_i - 1`` over the samples.
     """
 
@@ -342,6 +386,7 @@ def fit_ellipsoid(
     friction: PatchFriction | None = None,
     eps: float = 1e-3,
     dim_tol: float = 1e-8,
+    convex: bool = False,
 ) -> LimitSurface:
     """Fit ``w^T A w = 1`` to wrench samples (sec. IV-C.2).
 
@@ -352,6 +397,10 @@ def fit_ellipsoid(
     longest fitted axis. A fitted quadric that is not positive definite (a hyperboloid,
     from too few or badly spread samples) is replaced by the moment ellipsoid, the inverse
     second moment scaled so the samples average ``w^T A w = 1``, and ``method`` says so.
+    With ``convex`` the least-squares problem is solved with the matrix constrained
+    positive definite instead (a semidefinite program, Clarabel: ``B >= 1e-6 lambda_max``
+    of the moment ellipsoid's matrix), Xu et al.'s fit "via convex optimization", which
+    never needs the fallback (``method`` ``"convex"``).
 
     With ``friction``, each principal semi-axis of the fit is then scaled to the exact
     support ``h`` in its direction. This calibration is this library's addition to the
@@ -380,15 +429,16 @@ def fit_ellipsoid(
     Y = Ws @ V[:, :dim]
     iu, ju = np.triu_indices(dim)
     design = Y[:, iu] * Y[:, ju] * np.where(iu == ju, 1.0, 2.0)
-    coef, *_ = np.linalg.lstsq(design, np.ones(len(Y)), rcond=None)
-    B = np.zeros((dim, dim))
-    B[iu, ju] = coef
-    B[ju, iu] = coef
-    method = "least-squares"
-    if np.linalg.eigvalsh(B)[0] <= 0.0:
-        B = np.linalg.inv(Y.T @ Y / len(Y))
-        B /= np.mean(np.einsum("ki,ij,kj->k", Y, B, Y))
-        method = "moment"
+    if convex:
+        B, method = _convex_fit(Y), "convex"
+    else:
+        coef, *_ = np.linalg.lstsq(design, np.ones(len(Y)), rcond=None)
+        B = np.zeros((dim, dim))
+        B[iu, ju] = coef
+        B[ju, iu] = coef
+        method = "least-squares"
+        if np.linalg.eigvalsh(B)[0] <= 0.0:
+            B, method = _moment_matrix(Y), "moment"
     if friction is not None:
         # Calibrate: keep the fitted orientation and shape, and scale each principal axis
         # to the exact support in its direction, so that the ellipsoid touches the exact
@@ -405,6 +455,43 @@ def fit_ellipsoid(
     A = 0.5 * (A + A.T)
     r = np.einsum("ki,ij,kj->k", W, A, W) - 1.0
     return LimitSurface(A, dim, e, float(length), method, float(np.sqrt(np.mean(r * r))))
+
+
+def _moment_matrix(Y: NDArray) -> NDArray:
+    """The inverse second moment of the samples ``Y``, scaled so that they average
+    ``y^T B y = 1``."""
+    B = np.linalg.inv(Y.T @ Y / len(Y))
+    return B / np.mean(np.einsum("ki,ij,kj->k", Y, B, Y))
+
+
+def _convex_fit(Y: NDArray) -> NDArray:
+    """``argmin_B sum_i (y_i^T B y_i - 1)^2`` subject to ``B - delta I`` positive
+    semidefinite, ``delta`` 1e-6 of the moment matrix's largest eigenvalue: a quadratic
+    objective over :func:`~wrenchspace.solvers.svec` ``(B)``, one PSD cone (Clarabel).
+
+    Raises:
+        SolverError: the program failed.
+    """
+    from .solvers import PSDCone, QPProblem, smat, solve_qp, svec_indices
+
+    n = Y.shape[1]
+    rows, cols = svec_indices(n)
+    # y^T B y = sum_k D_k svec(B)_k: y_i^2 on the diagonal, sqrt(2) y_i y_j off it
+    D = Y[:, rows] * Y[:, cols] * np.where(rows == cols, 1.0, np.sqrt(2.0))
+    m = D.shape[1]
+    delta = 1e-6 * float(np.linalg.eigvalsh(_moment_matrix(Y))[-1])
+    offset = np.where(rows == cols, delta, 0.0)  # svec(delta I)
+    cone = PSDCone(np.eye(m), -offset, n)
+    prob = QPProblem(
+        P=2.0 * D.T @ D,
+        q=-2.0 * D.T @ np.ones(len(D)),
+        F=np.zeros((0, m)),
+        h=np.zeros(0),
+        E=np.zeros((0, m)),
+        e=np.zeros(0),
+        cones=(cone,),
+    )
+    return smat(solve_qp(prob, solver="clarabel").x, n)
 
 
 @cache
@@ -541,14 +628,25 @@ def limit_surface(
 ) -> tuple[LimitSurface, PatchFriction]:
     """Sample and fit the friction ellipsoid of ``patch`` (unit closing force).
 
-    ``calibrate=False`` gives the paper's plain least-squares fit (sec. IV-C.2)."""
+    ``calibrate=False`` gives the paper's plain least-squares fit (sec. IV-C.2);
+    ``sampler`` is one of :data:`SAMPLERS` (``"xu"``: ``k1 + k2`` wrenches kept, fitted
+    with the positive definite constraint)."""
     friction = PatchFriction.from_patch(patch, mu)
-    if _validate.choice("sampler", sampler, ("6dfc", "dense")) == "6dfc":
+    sampler = _validate.choice("sampler", sampler, SAMPLERS)
+    if sampler == "6dfc":
         W = sample_6dfc(friction, k1, k2, r, rng)
-    else:
+    elif sampler == "dense":
         side = max(int(np.ceil(np.sqrt(k1 + k2))), 1)
         W = sample_dense(friction, side, side, r)
-    return fit_ellipsoid(W, friction.length, friction=friction if calibrate else None), friction
+    else:
+        W = sample_xu(friction, k1 + k2, r)
+    cal = friction if calibrate else None
+    return fit_ellipsoid(W, friction.length, friction=cal, convex=sampler == "xu"), friction
+
+
+#: :func:`limit_surface`'s samplers: the paper's (sec. IV-C.1), the dense twist grid, and
+#: Xu et al.'s dense-then-downsampled wrenches with their convex fit (:func:`sample_xu`).
+SAMPLERS = ("6dfc", "dense", "xu")
 
 
 #: Directions on which :func:`conservative_surface` checks a linearisation against the
@@ -585,9 +683,9 @@ def _exact_subspace(friction: PatchFriction, n: int, rng) -> tuple[NDArray, NDAr
 
 
 def _exact_subspace_directions(friction: PatchFriction, n: int, rng) -> NDArray:
-    """``(n + 2k, 6)`` raw-wrench directions, uniform (torques scaled by the patch's
-    length) in the subspace the exact set spans, plus its basis vectors and their
-    opposites (:func:`_exact_subspace`)."""
+    """Raw-wrench directions, uniform (torques scaled by the patch's length) in the
+    subspace the exact set spans, plus the patch frame's axes projected into it, both ways
+    (:func:`_exact_subspace`)."""
     basis, q = _exact_subspace(friction, n, rng)
     return (q @ basis) * friction.scaling
 

@@ -8,7 +8,8 @@ QPs have the form (``cones`` optional)::
     minimise    1/2 x^T P x + q^T x
     subject to  F x <= h,   E x = e,   C_j x + d_j in Q^{k_j}
 
-with ``Q^k = {s | ||s[1:]|| <= s[0]}``. Registered back ends:
+with ``Q^k = {s | ||s[1:]|| <= s[0]}``, or positive semidefinite cones
+``C x + d in S^n_+`` (:class:`PSDCone`, Clarabel only). Registered back ends:
 
 - ``"daqp"`` (default for polyhedral problems): dense active-set solver, through qpsolvers.
   It takes a positive *semi*-definite ``P`` as it is.
@@ -41,14 +42,18 @@ from .tolerances import Tolerances, tol
 __all__ = [
     "QP_SOLVERS",
     "LPSolution",
+    "PSDCone",
     "QPProblem",
     "QPSolution",
     "register_qp_solver",
+    "smat",
     "solve_lp",
     "solve_qp",
     "solve_qp_or_infeasible",
     "solve_qp_or_infeasible_cone",
     "stack_rows",
+    "svec",
+    "svec_indices",
     "with_columns",
 ]
 
@@ -99,6 +104,54 @@ class SecondOrderCone:
         return SecondOrderCone(C, self.d, self.sizes)
 
 
+def svec(M: NDArray) -> NDArray:
+    """A symmetric ``(n, n)`` matrix as Clarabel's PSD cone vector: its upper triangle by
+    columns, the off-diagonal entries times ``sqrt(2)`` (so that ``svec(A) . svec(B)``
+    is ``trace(A B)``)."""
+    M = np.asarray(M, dtype=float)
+    rows, cols = svec_indices(M.shape[0])
+    return M[rows, cols] * np.where(rows == cols, 1.0, np.sqrt(2.0))
+
+
+def smat(v: NDArray, n: int) -> NDArray:
+    """The symmetric ``(n, n)`` matrix of the vector ``v`` (the inverse of :func:`svec`)."""
+    rows, cols = svec_indices(n)
+    vals = np.asarray(v, dtype=float) * np.where(rows == cols, 1.0, 1.0 / np.sqrt(2.0))
+    M = np.zeros((n, n))
+    M[rows, cols] = vals
+    M[cols, rows] = vals
+    return M
+
+
+def svec_indices(n: int) -> tuple[NDArray, NDArray]:
+    """Row and column of each entry of :func:`svec`'s order: ``(0,0), (0,1), (1,1), (0,2),
+    ...``."""
+    cols, rows = np.nonzero(
+        np.tril(np.ones((n, n), dtype=bool))
+    )  # lower by rows = upper by columns
+    return rows, cols
+
+
+@dataclass(frozen=True, eq=False)
+class PSDCone:
+    """The constraint ``smat(C x + d)`` positive semidefinite (``C x + d`` in the order
+    and scaling of :func:`svec`): a matrix inequality, for fits that must stay
+    ellipsoids. Only the conic back end (Clarabel) takes it.
+
+    Attributes:
+        C: ``(n (n + 1) / 2, m)`` matrix; d: its offset; n: the matrix size.
+    """
+
+    C: NDArray
+    d: NDArray
+    n: int
+
+    def margins(self, x: NDArray) -> NDArray:
+        """``-lambda_min`` of the matrix at ``x`` (``<= 0`` inside), as a ``(1,)`` array."""
+        M = smat(np.asarray(self.C @ x).reshape(-1) + self.d, self.n)
+        return np.array([-float(np.linalg.eigvalsh(M)[0])])
+
+
 def with_columns(M: NDArray | sp.spmatrix, after: int) -> NDArray | sp.spmatrix:
     """``M`` with ``after`` zero columns appended, dense or sparse as it is."""
     if sp.issparse(M):
@@ -119,7 +172,7 @@ def constraint_violation(
     h: NDArray,
     E: NDArray,
     e: NDArray,
-    cones: Sequence[SecondOrderCone] = (),
+    cones: Sequence[SecondOrderCone | PSDCone] = (),
 ) -> float:
     """Largest violation of ``F x <= h``, ``E x = e`` and the cones by ``x`` (0 if feasible)."""
     v = 0.0
@@ -140,7 +193,7 @@ class QPProblem:
         P: ``(n, n)`` symmetric PSD matrix (dense, or :mod:`scipy.sparse` for the conic
             back end); q: ``(n,)``.
         F, h: inequalities ``F x <= h``; E, e: equalities ``E x = e``.
-        cones: second-order cones on ``x``.
+        cones: second-order (or positive semidefinite) cones on ``x``.
     """
 
     P: NDArray | sp.spmatrix
@@ -149,7 +202,7 @@ class QPProblem:
     h: NDArray
     E: NDArray
     e: NDArray
-    cones: tuple[SecondOrderCone, ...] = ()
+    cones: tuple[SecondOrderCone | PSDCone, ...] = ()
 
     def violation(self, x: NDArray) -> float:
         """Largest constraint violation of ``x``."""
@@ -227,7 +280,10 @@ def _clarabel_solve(
         # Clarabel: A x + s = b, s in K.  With s = C x + d: A = -C, b = d.
         blocks.append(-cone.C)
         rhs.append(cone.d)
-        cones.extend(clarabel.SecondOrderConeT(k) for k in cone.block_sizes)
+        if isinstance(cone, PSDCone):
+            cones.append(clarabel.PSDTriangleConeT(cone.n))
+        else:
+            cones.extend(clarabel.SecondOrderConeT(k) for k in cone.block_sizes)
     if any(sp.issparse(blk) for blk in blocks):  # an area contact's cones: stay sparse
         A = sp.vstack([sp.csr_matrix(blk) for blk in blocks], format="csc")
     else:  # small dense problems: one dense stack, one conversion

@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from .. import _validate
 from ..geometry import contact_frame
 from ..limit_surface import (
+    SAMPLERS,
     LimitSurface,
     PatchFriction,
     conservative_surface,
@@ -296,7 +297,10 @@ class _EllipsoidRecipe:
         k1, k2: rotations and translations of the 6DFC sampler (sec. IV-C.1).
         r: radius about the pressure centre for the rotation axes, metres (default the
             patch radius).
-        sampler: ``"6dfc"`` or ``"dense"`` (the Xu et al. baseline, ``~k1 + k2`` wrenches).
+        sampler: ``"6dfc"``, ``"dense"`` (the twist grid, ``~k1 + k2`` wrenches) or
+            ``"xu"`` (Xu et al.'s pipeline: the grid sampled densely, downsampled to
+            ``k1 + k2`` wrenches and fitted constrained positive definite;
+            :func:`~wrenchspace.limit_surface.sample_xu`).
         calibrate: scale the fitted principal axes to the exact support function
             (:func:`~wrenchspace.limit_surface.fit_ellipsoid`); ``False`` is the paper's
             plain least-squares fit.
@@ -330,7 +334,7 @@ class _EllipsoidRecipe:
     fixed_load: ClassVar[bool] = False
 
     def __post_init__(self) -> None:
-        _validate.choice("sampler", self.sampler, ("6dfc", "dense"))
+        _validate.choice("sampler", self.sampler, SAMPLERS)
         _validate.choice("linearisation", self.linearisation, ("tangent-planes", "exact"))
         _validate.integer("planes", self.planes, minimum=12)
         _validate.choice("fit", self.fit, ("samples", "support"))
