@@ -359,6 +359,7 @@ def _reweighted(M: NDArray, cap: NDArray, w: NDArray) -> bool | None:
     The frictions tried are weighted least squares, ``u = -D M^T (M D M^T)^-1 w``: first
     with ``D_c = cap_c^2`` (the capacity-weighted one), then reweighted towards the
     minimax friction ``min_u max_c ||u_c|| / cap_c`` by ``D_c <- D_c cap_c / ||u_c||``
+    (a cell that carries nothing gains at most a thousandfold a round)
     (at that optimum every loaded cell carries ``u_c = -D_c M_c^T lam`` at one common
     ratio, so ``D_c`` is proportional to ``cap_c / ||M_c^T lam||``: a fixed point of the
     update; Lawson's iteration for minimax fits, C. L. Lawson, PhD thesis, UCLA, 1961),
@@ -386,7 +387,7 @@ def _reweighted(M: NDArray, cap: NDArray, w: NDArray) -> bool | None:
         if np.all(load <= cap * (1.0 + 1e-9)):
             return True
         ratio = np.repeat(load / cap, 2)
-        D = D / np.maximum(ratio, 1e-12 * float(ratio.max()))
+        D = D / np.maximum(ratio, 1e-3 * float(ratio.max()))
         D = D / float(D.max())
     return None
 
