@@ -525,6 +525,10 @@ class _Surface:
             self.left_radius = np.sqrt(np.einsum("fvi,fvi->fv", corners, corners).max(axis=1))
         self.faces = faces
         self.grasp = grasp
+        # the chosen faces' bounds and reach in this frame, for _states' first test
+        corners = local_v[self.obj.faces[faces]]
+        self.face_lo, self.face_hi = corner_bounds(corners)
+        self.face_radius = np.sqrt(np.einsum("fvi,fvi->fv", corners, corners).max(axis=1))
 
     def refresh(self, grasp: ParallelJawGrasp, jaws: tuple[float, float], body: float) -> None:
         """Choose the faces again about ``grasp``, from its first touches on all faces
@@ -566,6 +570,27 @@ def _turn(Ra: NDArray, Rb: NDArray) -> float:
     return float(np.arctan2(sin, 0.5 * (np.trace(R) - 1.0)))
 
 
+def _widened(
+    surfaces: Sequence[_Surface],
+    grasps: Sequence[ParallelJawGrasp],
+    of: NDArray,
+    lo: NDArray,
+    hi: NDArray,
+    radius: NDArray,
+) -> tuple[NDArray, NDArray]:
+    """Bounds ``lo, hi`` (``(m, 3)``) of faces in the frames their surfaces were chosen in
+    (face ``i`` of surface ``of[i]``, its corners within ``radius[i]`` of that frame's
+    origin) widened to hold the faces in the frames of ``grasps``: a point at ``l`` there
+    is now within ``theta |l| + |dc|`` of it (``theta`` the turn, ``dc`` the shift of the
+    hand's origin since), plus a nanometre for rounding."""
+    pairs = zip(surfaces, grasps, strict=True)
+    turn = np.array([_turn(sf.grasp.rotation, g.rotation) for sf, g in pairs])
+    centres = np.stack([g.center for g in grasps])
+    shift = np.linalg.norm(centres - np.stack([sf.grasp.center for sf in surfaces]), axis=1)
+    slack = (turn[of] * radius + shift[of]) * (1.0 + 1e-9) + 1e-9
+    return lo - slack[:, None], hi + slack[:, None]
+
+
 def _misses(
     surfaces: Sequence[_Surface],
     grasps: Sequence[ParallelJawGrasp],
@@ -595,18 +620,16 @@ def _misses(
             (hi >= s1[k] - d) & (lo <= jaws[k, 1] + body[k])
         )
 
-    # First the bounds kept in each surface's own frame, widened by how far the object
-    # has moved since: a point at l there is now within theta |l| + |dc| of it (theta the
-    # turn, dc the shift of the hand's origin). Only the faces that might then be near
-    # are moved into the hand frame.
-    lo = np.concatenate([sf.left_lo for sf in surfaces])
-    hi = np.concatenate([sf.left_hi for sf in surfaces])
-    pairs = zip(surfaces, grasps, strict=True)
-    turn = np.array([_turn(sf.grasp.rotation, g.rotation) for sf, g in pairs])
-    shift = np.linalg.norm(c - np.stack([sf.grasp.center for sf in surfaces]), axis=1)
-    slack = turn[of] * np.concatenate([sf.left_radius for sf in surfaces]) + shift[of]
-    slack = slack * (1.0 + 1e-9) + 1e-9  # and a nanometre for rounding
-    lo, hi = lo - slack[:, None], hi + slack[:, None]
+    # First the bounds kept in each surface's own frame, widened by the motion since
+    # (_widened); only the faces that might then be near are moved into the hand frame.
+    lo, hi = _widened(
+        surfaces,
+        grasps,
+        of,
+        np.concatenate([sf.left_lo for sf in surfaces]),
+        np.concatenate([sf.left_hi for sf in surfaces]),
+        np.concatenate([sf.left_radius for sf in surfaces]),
+    )
     under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
     maybe = np.flatnonzero(under & near(lo[:, 0], hi[:, 0], of))
     faces, of = faces[maybe], of[maybe]
@@ -727,12 +750,26 @@ def _states(
     closing_from = [_closing_from(r.near, r.grasp, gripper) for r in reqs]
     jaws = np.array([c[0] for c in closing_from], dtype=float)
     body = np.array([c[1] for c in closing_from], dtype=float)
-    faces = np.concatenate([r.surface.faces for r in reqs])
-    of = np.repeat(np.arange(len(reqs)), [len(r.surface.faces) for r in reqs])
+    surfaces = [r.surface for r in reqs]
+    faces = np.concatenate([sf.faces for sf in surfaces])
+    of = np.repeat(np.arange(len(reqs)), [len(sf.faces) for sf in surfaces])
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    # Only faces whose bounds, widened by the motion since their surface was chosen, reach
+    # the pads' footprint are moved into the hand frame and clipped (the rest clip to
+    # nothing): the same triangles, in the same order.
+    lo, hi = _widened(
+        surfaces,
+        [r.grasp for r in reqs],
+        of,
+        np.concatenate([sf.face_lo for sf in surfaces]),
+        np.concatenate([sf.face_hi for sf in surfaces]),
+        np.concatenate([sf.face_radius for sf in surfaces]),
+    )
+    near = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
+    faces, of = faces[near], of[near]
     R = np.stack([r.grasp.rotation for r in reqs])
     c = np.stack([r.grasp.center for r in reqs])
     tris = _to_hand(obj.triangles[faces] - c[of][:, None, :], R[of])
-    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
     local, at = _clip_rect(tris, np.arange(len(faces)), (-w, w), (-h, h))
     req, src = of[at], faces[at]
     s0, s1, status = first_touches(local, req, None, body, jaws)
