@@ -466,3 +466,53 @@ def test_closing_several_grasps_together_gives_each_its_own_answer():
             )
     with pytest.raises(ws.InvalidInputError, match="mu: expected one per grasp"):
         close_jaws_many(mug, grasps[:2], ws.YUMI, mu=[0.5])
+
+
+def test_the_bounds_prefilters_change_no_closing(monkeypatch):
+    # A round's states clip, and check for faces coming into reach, only the faces whose
+    # bounds, kept in their surface's frame and widened by the motion since, can reach
+    # the pads (closing._widened). Brute force: with the bounds made infinite every face
+    # goes through the exact clip and check, and the mug's closings (which turn by tens
+    # of degrees and choose their faces again) must come out exactly the same.
+    from wrenchspace.bundled import bundled
+    from wrenchspace.sampling import antipodal_grasps
+
+    mug = bundled("mug")
+    grasps = antipodal_grasps(mug, ws.YUMI, 8, rng=2)
+    fast = closing.close_jaws_many(mug, grasps, ws.YUMI)
+
+    def everything(surfaces, grasps, of, lo, hi, radius):
+        return np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
+
+    monkeypatch.setattr(closing, "_widened", everything)
+    slow = closing.close_jaws_many(mug, grasps, ws.YUMI)
+    for a, b in zip(fast, slow, strict=True):
+        assert (a.outcome, a.iterations) == (b.outcome, b.iterations)
+        assert np.array_equal(a.grasp.center, b.grasp.center)
+        assert np.array_equal(a.grasp.rotation, b.grasp.rotation)
+    assert max(c.turned for c in fast if c.ok) > np.radians(10.0)
+
+
+def test_widened_bounds_hold_the_faces_after_any_motion():
+    # closing._widened: a face's bounds in the frame its surface was chosen in, widened
+    # by theta |l| + |dc|, must contain its bounds in the frame of the moved hand
+    # (computed here directly), for turns and shifts of any size.
+    from wrenchspace.bundled import bundled
+    from wrenchspace.geometry import corner_bounds, so3_exp
+
+    obj = bundled("bracket")
+    g = ws.ParallelJawGrasp([0.03, 0.01, 0.003], [0, 0, 1], [-1, 0, 0])
+    surface = closing._Surface(obj, g, ws.YUMI, 0.01)
+    corners = obj.triangles[surface.faces]
+    rng = np.random.default_rng(6)
+    for scale in (1e-4, 1e-2, 0.3):
+        R = so3_exp(scale * rng.normal(size=3)) @ g.rotation
+        moved = ws.ParallelJawGrasp._of_rotation(
+            R, g.center + scale * 0.01 * rng.normal(size=3), None
+        )
+        of = np.zeros(len(surface.faces), dtype=int)
+        lo, hi = closing._widened(
+            [surface], [moved], of, surface.face_lo, surface.face_hi, surface.face_radius
+        )
+        true_lo, true_hi = corner_bounds((corners - moved.center) @ moved.rotation)
+        assert np.all(lo <= true_lo) and np.all(true_hi <= hi)
