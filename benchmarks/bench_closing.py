@@ -7,8 +7,9 @@ simgrasps set with its own gripper): the median and mean milliseconds of
 ``close_jaws(settle="quasi-static")``, of ``close_jaws(settle="none")`` (the commanded pose:
 first touch and patches only) and their difference, what settling adds; the same grasps
 closed together by ``close_jaws_many`` (lockstep, each round's pressed states computed in
-one batch: what a Monte Carlo run does with a grasp's samples), per grasp; and how the
-closings ended. Prints Markdown (recorded in benchmarks/README.md).
+one batch: what a Monte Carlo run does with a grasp's samples), per grasp; the mean number
+of pressed states a settled closing computed (``Closing.states``: the work, whatever the
+machine's speed); and how the closings ended. Prints Markdown (recorded in benchmarks/README.md).
 """
 
 from __future__ import annotations
@@ -34,13 +35,13 @@ from wrenchspace.closing import close_jaws, close_jaws_many  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402
 
 
-def timed(obj, grasp, gripper, settle) -> tuple[float, str]:
+def timed(obj, grasp, gripper, settle) -> tuple[float, str, int]:
     best = np.inf
     for _ in range(2):
         start = time.perf_counter()
         c = close_jaws(obj, grasp, gripper, settle=settle)
         best = min(best, time.perf_counter() - start)
-    return 1e3 * best, c.outcome
+    return 1e3 * best, c.outcome, c.states
 
 
 def together(jobs) -> float:
@@ -62,15 +63,16 @@ def together(jobs) -> float:
 def row(name, faces, jobs) -> None:
     settled = [timed(o, g, gr, "quasi-static") for o, g, gr in jobs]
     fixed = [timed(o, g, gr, "none")[0] for o, g, gr in jobs]
-    ms = np.array([t for t, _ in settled])
+    ms = np.array([t for t, _, _ in settled])
+    states = np.array([n for _, _, n in settled])
     added = ms - np.array(fixed)
-    outcomes = collections.Counter(out for _, out in settled)
-    held = np.array([out == "held" for _, out in settled])
+    outcomes = collections.Counter(out for _, out, _ in settled)
+    held = np.array([out == "held" for _, out, _ in settled])
     print(
         f"| {name} | {faces} | {len(jobs)} | {np.median(ms):.1f} / {ms.mean():.1f} | "
         f"{np.median(fixed):.1f} | {np.median(added):.1f} / {added.mean():.1f} | "
         f"{np.median(ms[held]) if held.any() else float('nan'):.1f} | {together(jobs):.1f} | "
-        f"{', '.join(f'{k} {v}' for k, v in outcomes.most_common())} |"
+        f"{states.mean():.1f} | {', '.join(f'{k} {v}' for k, v in outcomes.most_common())} |"
     )
 
 
@@ -85,9 +87,9 @@ def main() -> None:
     )
     print(
         "| object | faces | grasps | settled ms (median / mean) | commanded ms | "
-        "added by settling | held ms | together ms | outcomes |"
+        "added by settling | held ms | together ms | states | outcomes |"
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for name in bundled_names():
         obj = bundled(name)
         jobs = [(obj, g, ws.YUMI) for g in antipodal_grasps(obj, ws.YUMI, args.grasps, rng=0)]

@@ -457,6 +457,7 @@ def test_closing_several_grasps_together_gives_each_its_own_answer():
     assert len({c.outcome for c in alone}) > 1 and len({c.iterations for c in alone}) > 2
     for a, b in zip(alone, together, strict=True):
         assert (a.outcome, a.iterations, a.reason) == (b.outcome, b.iterations, b.reason)
+        assert a.states == b.states
         assert np.array_equal(a.grasp.rotation, b.grasp.rotation)
         assert np.array_equal(a.grasp.center, b.grasp.center)
         if a.ok:
@@ -516,3 +517,18 @@ def test_widened_bounds_hold_the_faces_after_any_motion():
         )
         true_lo, true_hi = corner_bounds((corners - moved.center) @ moved.rotation)
         assert np.all(lo <= true_lo) and np.all(true_hi <= hi)
+
+
+def test_a_closing_counts_its_pressed_states():
+    # A cube pinched square is held where the pads first touch it: one state at the
+    # vanishing first-touch force, one pressed to the full force (module docstring, steps
+    # 1-2); at the commanded pose (settle="none") the one full-force state. A tilted pinch
+    # settles: the descent's states come on top.
+    cube = GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1, mu=0.5)
+    square = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
+    held = close_jaws(cube, square, ws.YUMI)
+    assert held.outcome == "held" and held.states == 2 and held.to_dict()["states"] == 2
+    assert close_jaws(cube, square, ws.YUMI, settle="none").states == 1
+    tilted = ws.ParallelJawGrasp([0, 0, 0], [np.cos(0.2), np.sin(0.2), 0], [0, 0, 1])
+    settled = close_jaws(cube, tilted, ws.YUMI)
+    assert settled.outcome == "settled" and settled.states > 2 + settled.iterations

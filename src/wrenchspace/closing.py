@@ -174,6 +174,9 @@ class Closing:
         pads: the two pad faces' coordinates along the settled grasp's axis after closing
             (``None`` without patches): jaw 0's face at ``pads[0]``, jaw 1's at
             ``pads[1]``.
+        states: how many pressed states of the pads the closing computed (its cost: each
+            is a clip, a first-touch search and a depth solve, most also a friction
+            test).
     """
 
     outcome: str
@@ -187,6 +190,7 @@ class Closing:
     residual: float = float("nan")
     com: NDArray = field(default_factory=lambda: np.zeros(3))
     pads: tuple[float, float] | None = None
+    states: int = 0
 
     @property
     def ok(self) -> bool:
@@ -230,6 +234,7 @@ class Closing:
             "turned_deg": float(np.degrees(self.turned)),
             "shift": self.shift.tolist(),
             "iterations": self.iterations,
+            "states": self.states,
             "residual": None if not np.isfinite(self.residual) else self.residual,
         }
 
@@ -1003,17 +1008,19 @@ def close_jaws_many(
             pending[i] = next(gen)
         except StopIteration as stop:
             out[i] = stop.value
+    count = [0] * len(steps)
     while pending:
         keys = list(pending)
         answers = _states(obj, gripper, [pending[i] for i in keys])
         for i, answer in zip(keys, answers, strict=True):
+            count[i] += 1
             try:
                 if isinstance(answer, NoContactError):
                     pending[i] = steps[i].throw(answer)
                 else:
                     pending[i] = steps[i].send(answer)
             except StopIteration as stop:
-                out[i] = stop.value
+                out[i] = replace(stop.value, states=count[i])
                 del pending[i]
     return out  # type: ignore[return-value]
 
