@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 import trimesh
+from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from wrenchspace.contacts.area import (
@@ -22,6 +23,7 @@ from wrenchspace.errors import InvalidInputError
 from wrenchspace.grasps import ParallelJawGrasp, weight_wrench
 from wrenchspace.grippers import YUMI, parse_gripper, read_gripper
 from wrenchspace.jaws import jaw_contacts, resists_gravity
+from wrenchspace.limit_surface import unit_directions as ws_unit_directions
 from wrenchspace.objects import GraspableObject
 from wrenchspace.quality import wrench_resistance
 
@@ -108,10 +110,14 @@ def test_wrench_sets_views_agree():
     rows = ws.F[:-2]
     x = np.hstack([ws.generators, np.ones((len(ws.generators), 1))])
     assert np.all(np.max(x @ rows.T, axis=1) > -1e-9)
-    # the polytope reaches 1 / inradius of the ellipsoid at most (in the fitted subspace:
-    # 6D, inradius 0.789 (unit_directions); 5D, the same structured set, 0.813)
+    # the polytope reaches 1 / inradius of the ellipsoid at most (in the fitted subspace).
+    # 6D: the 136 directions' hull has its nearest facets (through three pair directions
+    # and four corner directions) at (3 + sqrt 3) / 6 = 0.78867513; 5D, 4D, 3D: the
+    # subspace sets' hulls, by Qhull, rounded (checked for 6D just below).
     surface = jc.grasp.contacts[0].model.surface
-    inradius = {6: 0.78867513, 5: 0.8129, 4: 0.8536, 3: 0.9715}[surface.dim]
+    inradius = {6: (3 + np.sqrt(3)) / 6, 5: 0.8129, 4: 0.8536, 3: 0.9715}[surface.dim]
+    U = ws_unit_directions(136)[0]
+    assert -np.max(ConvexHull(U).equations[:, -1]) == pytest.approx((3 + np.sqrt(3)) / 6)
     assert ws.linearisation == "outer" and ws.error == pytest.approx(1 / inradius - 1, rel=1e-3)
 
 
@@ -194,9 +200,14 @@ def test_gripper_json(tmp_path):
 
 def test_every_metric_accepts_area_contacts():
     from wrenchspace.jaws import warm_up
+    from wrenchspace.limit_surface import _unit_set
     from wrenchspace.quality import force_closure, task_scale
 
-    assert warm_up() >= 0.0
+    # warm_up builds the tangent-plane table up front: asking for it afterwards is a hit.
+    assert warm_up(planes=52) > 0.0
+    misses = _unit_set.cache_info().misses
+    _unit_set(52)
+    assert _unit_set.cache_info().misses == misses
     obj = GraspableObject.from_mesh(trimesh.creation.icosphere(2, radius=0.015), mass=0.1)
     w = weight_wrench(obj.mass, obj.com, obj.com, (0, 0, -9.81))
     for name in ("point", "mfe", "6dfc"):

@@ -302,20 +302,25 @@ def test_frictionless_box_face_centres_are_not_force_closure():
 
 
 def test_force_closure_methods_agree(rng):
-    for _ in range(10):
-        contacts = tuple(
-            ws.Contact.at(
-                ws.PointWithFriction(0.5, edges=6),
-                rng.standard_normal(3) * 0.03,
-                rng.standard_normal(3),
+    # Three contacts on a sphere, normals inward and tilted at random: well spread and
+    # little tilted they close (three frictional contacts can, Nguyen 1988), bunched or
+    # tilted past the friction angle they do not. The draw must reach both outcomes, or
+    # a method hard-wired to either answer would pass.
+    verdicts = []
+    for _ in range(40):
+        p = rng.standard_normal((3, 3))
+        p *= 0.03 / np.linalg.norm(p, axis=1, keepdims=True)
+        n = -p / 0.03 + rng.uniform(0.0, 0.8) * rng.standard_normal((3, 3))
+        grasp = ws.ContactGrasp(
+            tuple(
+                ws.Contact.at(ws.PointWithFriction(0.5, edges=6), pi, ni)
+                for pi, ni in zip(p, n, strict=True)
             )
-            for _ in range(3)
         )
-        grasp = ws.ContactGrasp(contacts)
-        assert (
-            ws.force_closure(grasp, "lp").force_closure
-            == ws.force_closure(grasp, "hull").force_closure
-        )
+        lp = ws.force_closure(grasp, "lp").force_closure
+        assert lp == ws.force_closure(grasp, "hull").force_closure
+        verdicts.append(lp)
+    assert 5 <= sum(verdicts) <= 35
 
 
 # ---------------------------------------------------------- caliber and intensity

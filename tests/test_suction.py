@@ -79,17 +79,31 @@ def test_surface_too_curved_for_the_cup():
             assert s.reason == "curvature" and s.max_stretch > CUP.max_stretch
 
 
-def test_ring_derivation_from_the_linear_pressure(rng):
-    # Supplement sec. IV-B: with p(theta) = p0 + px cos + py sin on a ring of radius r,
+def test_ring_limits_from_the_linear_pressure(rng):
+    # Supplement sec. IV-B: the ring's pressure p(theta) = p0 + px cos + py sin gives
     # f_N = 2 pi p0, tau_x = pi r py, tau_y = pi r px (sign as printed: tau_y from px).
-    r = 0.01
-    p0, px, py = rng.uniform(1, 2, 3)
+    # With every point of the ring slipping (Coulomb, |t| = mu p), tangentially it resists
+    # the torsion mu r f_N, all along x the shear mu f_N, whatever px and py: by quadrature
+    # here, independently of the model, whose exact ellipsoid must hold just below each
+    # limit (with the tilting torques of the pressure on top) and not just above.
+    r, V, mu = 0.01, 18.0, 0.5
     th = np.linspace(0, 2 * np.pi, 200001)
-    p = p0 + px * np.cos(th) + py * np.sin(th)
+    px, py = rng.uniform(0.1, 0.5, 2)
+    p = V / (2 * np.pi) + px * np.cos(th) + py * np.sin(th)
     integrate = lambda f: np.trapezoid(f, th)  # noqa: E731
-    assert integrate(p) == pytest.approx(2 * np.pi * p0, rel=1e-9)
-    assert integrate(r * np.sin(th) * p) == pytest.approx(np.pi * r * py, rel=1e-9)
-    assert integrate(r * np.cos(th) * p) == pytest.approx(np.pi * r * px, rel=1e-9)
+    fN = integrate(p)
+    tau_x, tau_y = integrate(r * np.sin(th) * p), integrate(r * np.cos(th) * p)
+    assert fN == pytest.approx(V, rel=1e-9)
+    assert (tau_x, tau_y) == pytest.approx((np.pi * r * py, np.pi * r * px), rel=1e-9)
+    torsion, shear = integrate(mu * r * p), integrate(mu * p)
+    ring = SuctionRing(mu, r, V, 1.0, 10.0, linearisation="exact")
+    assert np.hypot(tau_x, tau_y) < ring.torque_limit  # the material holds the tilt
+    c = ws.ContactGrasp((ws.Contact.at(ring, [0, 0, 0], [0, 0, 1], [1, 0, 0]),))
+    for load in ([0, 0, 0, tau_x, tau_y, torsion], [shear, 0, 0, tau_x, tau_y, 0]):
+        load = np.array(load)
+        tilt = np.array([0, 0, 0, 1, 1, 0]) * load
+        assert wrench_resistance(c, tilt + 0.99 * (load - tilt)).resists
+        assert not wrench_resistance(c, tilt + 1.01 * (load - tilt)).resists
 
 
 def test_inscribed_box_lies_in_the_friction_ellipsoid():
@@ -153,6 +167,16 @@ def test_metrics(slab):
     m = suction_metrics(slab, SuctionGrasp([0.005, 0, 0.02], DOWN), CUP, mass=0.3, n=10)
     assert m["pc3d"] == pytest.approx(1 / np.hypot(0.005, 0.02))
     assert m["ss"] == pytest.approx(1.0) and m["wr"] == 1.0 and 0 <= m["rwr"] <= 1
+    # Unperturbed, RWR is WR, with the same mass: 0.3 kg holds there, the slab's own 1 kg
+    # does not (d* = 7.5 mm at 0.3 kg).
+    still = SuctionUncertainty().scaled(0.0)
+    for mass, held in ((0.3, 1.0), (None, 0.0)):
+        m = suction_metrics(slab, SuctionGrasp([0.005, 0, 0.02], DOWN), CUP, mass=mass, n=4,
+                            uncertainty=still)  # fmt: skip
+        assert m["wr"] == m["rwr"] == held
+    with pytest.raises(ws.InvalidInputError, match="mass"):
+        suction_metrics(slab, SuctionGrasp([0, 0, 0.02], DOWN), CUP, mass=0.3,
+                        uncertainty=SuctionUncertainty(mass=1.0))  # fmt: skip
     edge = suction_metrics(slab, SuctionGrasp([0.05, 0, 0.02], DOWN), CUP, n=5)
     assert edge["ss"] == 0.0 and edge["wr"] == 0.0 and edge["rwr"] == 0.0
 

@@ -1069,7 +1069,7 @@ def _load_mesh_object(args: argparse.Namespace) -> Any:
 def _cmd_suction(args: argparse.Namespace) -> int:
     from .grasps import SuctionGrasp
     from .grippers import BELLOWS_20MM, read_cup
-    from .suction import METRICS, SuctionUncertainty, nearest_surface_normal, suction_metrics
+    from .suction import METRICS, nearest_surface_normal, suction_metrics
 
     obj = _load_mesh_object(args)
     cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
@@ -1083,19 +1083,19 @@ def _cmd_suction(args: argparse.Namespace) -> int:
         METRICS if args.metric == "all" else (() if args.metric == "seal" else (args.metric,))
     )
     _check_counts(args, "samples")
+    mass = args.mass if args.mass is not None else obj.mass
     out = suction_metrics(
         obj,
         grasp,
         cup,
         metrics=tuple(metrics),
-        mass=args.mass if args.mass is not None else obj.mass,
+        mass=mass,
         gravity=args.g * _unit(args.gravity_dir),
         n=args.samples,
-        uncertainty=SuctionUncertainty(mass=args.mass if args.mass is not None else obj.mass),
         model=args.model,
         rng=args.seed,
     )
-    out = {"grasp": grasp.to_dict(), "cup": cup.to_dict(), "mass": obj.mass, **out}
+    out = {"grasp": grasp.to_dict(), "cup": cup.to_dict(), "mass": mass, **out}
     if args.json:
         print(json.dumps(out, default=float))
         return 0

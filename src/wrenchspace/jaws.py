@@ -65,10 +65,10 @@ def warm_up(planes: int = 136) -> float:
     the QP back ends, so that later timings are per grasp. Returns the seconds spent."""
     import qpsolvers  # noqa: F401  (imported here: its first import is slow)
 
-    from .limit_surface import _unit_set
+    from .limit_surface import unit_directions
 
     start = time.perf_counter()
-    _unit_set(planes)
+    unit_directions(planes)  # builds and caches the directions and their polytope
     return time.perf_counter() - start
 
 

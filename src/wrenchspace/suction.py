@@ -30,7 +30,7 @@ robust wrench resistance, target sampling and planning.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -40,7 +40,7 @@ from scipy.stats import truncnorm
 from . import _validate
 from .contacts.base import Contact
 from .contacts.suction import SoftSuction, SuctionRing
-from .errors import NoContactError
+from .errors import InvalidInputError, NoContactError
 from .geometry import so3_exp
 from .grasps import ContactGrasp, SuctionGrasp, weight_wrench
 from .grippers import SuctionCup
@@ -231,9 +231,19 @@ def suction_metrics(
     model: str = "ring",
     rng=0,
 ) -> dict[str, Any]:
-    """The requested metrics of one target (see the module docstring), with the seal."""
+    """The requested metrics of one target (see the module docstring), with the seal.
+
+    ``mass`` (default the object's) is the mass whose weight WR and RWR resist; RWR takes
+    it as its ``uncertainty.mass``, which, if set, must agree."""
     for m in metrics:
         _validate.choice("metric", m, METRICS)
+    if mass is not None:
+        mass = _validate.real("mass", mass, minimum=0.0, strict=True)
+        if uncertainty.mass is not None and uncertainty.mass != mass:
+            raise InvalidInputError(
+                f"mass: {mass} kg differs from uncertainty.mass {uncertainty.mass} kg"
+            )
+        uncertainty = replace(uncertainty, mass=mass)
     seal = seal_formation(obj, grasp, cup)
     out: dict[str, Any] = {"seal": seal.to_dict()}
     if "pc3d" in metrics:
