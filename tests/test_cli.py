@@ -168,6 +168,15 @@ def test_bad_file_field_from_the_console_script(tmp_path):
     assert proc.stderr.strip() == "wrenchspace: error: contacts[0].mu: must be > 0, got -1"
 
 
+def test_python_dash_m():
+    proc = subprocess.run(
+        [sys.executable, "-m", "wrenchspace", "--version"], capture_output=True, text=True
+    )
+    assert proc.returncode == 0 and proc.stdout.split() == ["wrenchspace", __version__]
+    proc = subprocess.run([sys.executable, "-m", "wrenchspace", "grasp"], capture_output=True)
+    assert proc.returncode == 2
+
+
 def test_examples(capsys):
     code, out, _ = run(capsys, "examples", "--json")
     rows = {r["example"]: r for r in json.loads(out)}

@@ -123,3 +123,40 @@ def test_a_union_of_parts_touching_at_an_edge_loads(tmp_path):
         obj = ws.load_object(path)
         assert obj.mesh.is_watertight and obj.mesh.volume == pytest.approx(1.6e-5, rel=1e-6)
         _ = obj.manifold  # a valid solid for the patch Booleans
+
+
+def test_without_embree_the_ray_users_agree():
+    # Embree (embreex) has wheels for x86-64 only; elsewhere trimesh casts rays itself
+    # (with rtree). Both engines must give the project's ray users the same answers: the
+    # suction seal (a ring of rays) and antipodal sampling (a ray per candidate).
+    from trimesh.ray.ray_triangle import RayMeshIntersector
+
+    from wrenchspace.bundled import BUNDLED, _to_trimesh
+    from wrenchspace.grasps import SuctionGrasp
+    from wrenchspace.grippers import BELLOWS_20MM, YUMI
+    from wrenchspace.sampling import antipodal_grasps
+    from wrenchspace.suction_seal import seal_formation
+
+    def vase(engine: bool) -> ws.GraspableObject:
+        obj = ws.GraspableObject.from_mesh(_to_trimesh(BUNDLED["vase"]()), mass=0.1)
+        if engine:
+            obj.mesh.ray = RayMeshIntersector(obj.mesh)
+        return obj
+
+    fast, own = vase(False), vase(True)
+    assert type(own.mesh.ray) is not type(fast.mesh.ray) or not trimesh.ray.has_embree
+    for point in ([0.0, 0.0, 0.1], [0.02, 0.0, 0.05], [0.0, 0.0, -0.2]):
+        g = SuctionGrasp(point, [0.0, 0.0, -1.0] if point[2] > 0.06 else [-1.0, 0.0, 0.0])
+        try:
+            a = seal_formation(fast, g, BELLOWS_20MM)
+        except ws.NoContactError:
+            with pytest.raises(ws.NoContactError):
+                seal_formation(own, g, BELLOWS_20MM)
+            continue
+        b = seal_formation(own, g, BELLOWS_20MM)
+        assert a.formed == b.formed and a.reason == b.reason
+        np.testing.assert_allclose(a.point, b.point, atol=1e-6)
+    ga = antipodal_grasps(fast, YUMI, 20, rng=0)
+    gb = antipodal_grasps(own, YUMI, 20, rng=0)
+    assert len(ga) == len(gb) == 20
+    np.testing.assert_allclose([g.center for g in ga], [g.center for g in gb], atol=1e-5)

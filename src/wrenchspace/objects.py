@@ -212,6 +212,31 @@ class GraspableObject:
         """Largest distance from the COM to a vertex, metres (the default torque length)."""
         return float(np.max(np.linalg.norm(self.mesh.vertices - self.com, axis=1)))
 
+    def first_hits(self, origins: ArrayLike, directions: ArrayLike) -> tuple[NDArray, ...]:
+        """The first hit ahead of each ray's origin on the mesh (object frame): the hit
+        points ``(k, 3)``, the indices of the rays that hit ``(k,)`` and of the faces they
+        hit ``(k,)``. Through the mesh's ray engine: Embree where ``embreex`` is installed
+        (x86-64), else trimesh's own (with ``rtree``), which also reports a face at or just
+        behind the origin, so there every hit is taken and the nearest one ahead kept."""
+        from trimesh import ray
+
+        starts = np.asarray(origins, dtype=float)
+        dirs = np.broadcast_to(np.asarray(directions, dtype=float), starts.shape)
+        engine = self.mesh.ray
+        embree = ray.has_embree and isinstance(engine, ray.ray_pyembree.RayMeshIntersector)
+        loc, hit_ray, tri = engine.intersects_location(starts, dirs, multiple_hits=not embree)
+        loc = np.asarray(loc, dtype=float).reshape(-1, 3)
+        hit_ray = np.asarray(hit_ray, dtype=np.intp).reshape(-1)
+        tri = np.asarray(tri, dtype=np.intp).reshape(-1)
+        if embree:
+            return loc, hit_ray, tri
+        t = np.einsum("ij,ij->i", loc - starts[hit_ray], dirs[hit_ray])
+        ahead = np.flatnonzero(t > 0.0)
+        order = ahead[np.lexsort((t[ahead], hit_ray[ahead]))]
+        if len(order):
+            order = order[np.r_[True, hit_ray[order][1:] != hit_ray[order][:-1]]]
+        return loc[order], hit_ray[order], tri[order]
+
     def stable_poses(
         self,
         max_poses: int | None = None,

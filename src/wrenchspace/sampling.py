@@ -130,7 +130,7 @@ def antipodal_grasps(
         inward = -obj.face_normals[faces]
         v = _cone_directions(inward, alpha, rng)
         eps = 1e-6 * max(obj.extent, 1e-3)
-        loc, ray, hit = mesh.ray.intersects_location(p + eps * v, v, multiple_hits=False)
+        loc, ray, hit = obj.first_hits(p + eps * v, v)
         q = np.full((k, 3), np.nan)
         n_out = np.full((k, 3), np.nan)
         q[ray], n_out[ray] = loc, obj.face_normals[hit]

@@ -108,8 +108,7 @@ def cup_frame(approach: NDArray, angle: float = 0.0) -> tuple[NDArray, NDArray]:
 
 def _first_hits(obj: GraspableObject, origins: NDArray, direction: NDArray):
     """First hit of each ray (NaN where it misses) and the hit face's outward normal."""
-    d = np.broadcast_to(direction, origins.shape)
-    loc, ray, tri = obj.mesh.ray.intersects_location(origins, d, multiple_hits=False)
+    loc, ray, tri = obj.first_hits(origins, direction)
     pts = np.full(origins.shape, np.nan)
     nrm = np.full(origins.shape, np.nan)
     pts[ray], nrm[ray] = loc, obj.face_normals[tri]

@@ -430,7 +430,7 @@ def synthetic_snapshot(
         P, N = pad.local_taxels()
         C, Nw = P @ np.asarray(R).T + p, N @ np.asarray(R).T
         origins = C - far * Nw
-        loc, ray, _ = obj.mesh.ray.intersects_location(origins, Nw, multiple_hits=False)
+        loc, ray, _ = obj.first_hits(origins, Nw)
         depth = np.zeros(len(C))
         hit = np.linalg.norm(loc - origins[ray], axis=1)
         depth[ray] = np.maximum(far - hit, 0.0)  # the pad surface is inside by this much

@@ -1,0 +1,7 @@
+"""``python -m wrenchspace``: the command line (:func:`wrenchspace.cli.main`)."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
