@@ -7,7 +7,9 @@ import subprocess
 import sys
 
 import pytest
+import trimesh
 
+import wrenchspace as ws
 from wrenchspace import __version__, cli
 
 
@@ -339,3 +341,37 @@ def test_a_closed_pipe_ends_quietly(tmp_path):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 141
     assert b"Traceback" not in err
+
+
+def test_library_errors_name_fields_and_the_cli_names_its_flags(tmp_path, capsys):
+    # The library names its own fields (a Python caller has no MESH or --out); the command
+    # line says which of its arguments was wrong.
+    from wrenchspace.engine import read_run
+
+    missing = str(tmp_path / "missing.stl")
+    with pytest.raises(ws.InvalidInputError, match=r"^mesh: no such file"):
+        ws.load_object(missing)
+    with pytest.raises(ws.InvalidInputError, match=r"^results: no results store"):
+        read_run(tmp_path)
+    cases = [
+        (["grasp", missing, "--center", "0", "0", "0", "--axis", "1", "0", "0"], "MESH: "),
+        (["report", str(tmp_path)], "RESULTS: no results store"),
+        (["export", str(tmp_path), str(tmp_path / "x.csv")], "RESULTS: no results store"),
+    ]
+    for argv, needle in cases:
+        code = cli.main(argv)
+        err = capsys.readouterr().err
+        assert code == 2 and err.startswith(f"wrenchspace: error: {needle}"), err
+    code = cli.main(["label", str(tmp_path / "ds"), "--out", str(tmp_path / "out")])
+    assert code == 2 and "error: DATASET: no grasps.csv" in capsys.readouterr().err
+    from wrenchspace.evaluation import LabelledGrasp, write_dataset
+
+    box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1)
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, -1])
+    write_dataset(tmp_path / "ds", {"box": box}, [LabelledGrasp("box", g, 1.0, [0, 0, -9.81])])
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "notes.txt").write_text("mine")
+    code = cli.main(["label", str(tmp_path / "ds"), "--out", str(tmp_path / "out")])
+    assert code == 2 and "error: --out: " in capsys.readouterr().err
+    code = cli.main(["evaluate", str(tmp_path / "ds"), "--results", str(tmp_path / "out")])
+    assert code == 2 and "error: --results: no results store" in capsys.readouterr().err

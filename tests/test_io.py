@@ -95,6 +95,34 @@ def test_round_trip(tmp_path):
         assert a.model == b.model
 
 
+def test_every_parametric_model_round_trips_and_the_others_are_refused(tmp_path):
+    from wrenchspace.contacts.area import MaxForceEllipsoid
+    from wrenchspace.contacts.suction import SoftSuction, SuctionRing
+    from wrenchspace.grippers import YUMI
+    from wrenchspace.jaws import jaw_contacts
+
+    models = [
+        ws.Frictionless(),
+        ws.PointWithFriction(0.4, edges=6, max_force=3.0),
+        ws.SoftPoint(0.5, 0.004, max_force=2.0),
+        SuctionRing(0.5, 0.01, 18.0, 1.0, 20.0, linearisation="exact"),
+        SoftSuction(0.5, 0.005, 18.0, 20.0),
+    ]
+    assert {io._MODEL_NAMES[type(m)] for m in models} == set(io.CONTACT_MODELS)
+    grasp = ws.ContactGrasp(
+        tuple(ws.Contact.at(m, [0.01 * i, 0, 0], [0, 0, 1]) for i, m in enumerate(models))
+    )
+    io.write_contacts(grasp, tmp_path / "all.json")
+    back = io.read_contacts(tmp_path / "all.json").grasp
+    assert [c.model for c in back.contacts] == models
+    np.testing.assert_allclose(back.grasp_map, grasp.grasp_map, atol=1e-15)
+    box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1)
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, -1])
+    area = jaw_contacts(box, g, YUMI, MaxForceEllipsoid(), rng=0).grasp
+    with pytest.raises(ws.InvalidInputError, match=r"contacts\[0\]: a \w+ contact has no"):
+        io.write_contacts(area, tmp_path / "area.json")
+
+
 def test_bundled_examples_load():
     names = io.example_names()
     assert {"golf_ball_soft", "golf_ball_thimbles", "box_frictionless", "can_tripod"} <= set(names)

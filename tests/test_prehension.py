@@ -281,3 +281,53 @@ def test_mesh_surface_pwa_and_force_closure(rng):
         )
         fc = force_closure_conditions(lay, pwa)
         assert fc["force_closure"] is closure and fc["rank"] == rank
+
+
+def test_layout_file_fields(tmp_path):
+    import json
+
+    import trimesh
+
+    from wrenchspace.errors import InvalidInputError
+    from wrenchspace.prehension import read_layout
+
+    digit = {"name": "th", "position": [0, 0, 0]}
+
+    def layout(data) -> str:
+        (tmp_path / "l.json").write_text(json.dumps(data))
+        return str(tmp_path / "l.json")
+
+    bad = [
+        (
+            {"mass": 1, "digits": [{**digit, "mu_torsion": 0.01}]},
+            r"digits\[0\]\.mu_torsion: unknown",
+        ),
+        ([digit], "layout: expected an object, got list"),
+        ({"mass": 1, "digits": []}, "digits: expected a non-empty list"),
+        ({"mass": 1}, r"layout\.digits: missing"),
+        ({"mass": 1, "digits": [{**digit, "surface": "flat"}]}, r"surface: expected an object"),
+        ({"mass": 1, "digits": [{**digit, "surface": {"type": "sphere"}}]}, r"surface\.radius"),
+        ({"mass": 1, "digits": [{**digit, "rotation": "I"}]}, r"rotation: expected a rotation"),
+        ({"mass": 1, "digits": [digit, digit]}, "names must differ"),
+        ({"mass": 1, "digits": [{**digit, "surface": {"type": "mesh"}}]}, "no such mesh file"),
+    ]
+    for data, message in bad:
+        with pytest.raises(InvalidInputError, match=message):
+            read_layout(layout(data))
+    (tmp_path / "sub").mkdir()
+    with pytest.raises(InvalidInputError, match="cannot read"):
+        read_layout(tmp_path / "sub")
+    # A mesh surface, its file relative to the layout and scaled from millimetres.
+    trimesh.creation.icosphere(2, radius=15.0).export(tmp_path / "dome.stl")
+    lay = read_layout(
+        layout(
+            {
+                "mass": 1,
+                "digits": [
+                    {**digit, "surface": {"type": "mesh", "file": "dome.stl", "scale": 0.001}}
+                ],
+            }
+        )
+    )
+    assert lay.digits[0].surface.kind == "mesh"
+    assert lay.digits[0].surface.mesh.extents == pytest.approx([0.03] * 3, rel=0.05)

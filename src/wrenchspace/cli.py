@@ -1668,7 +1668,7 @@ def _add_plan_parsers(sub: Any) -> None:
         "resumable)",
     )
     _add_engine_options(pl, " (with --out)")
-    pl.set_defaults(func=_cmd_plan)
+    pl.set_defaults(func=_cmd_plan, fields={"results": "--out"})
 
     d = sub.add_parser(
         "demo",
@@ -1928,7 +1928,7 @@ def _add_plan_parsers(sub: Any) -> None:
         "--seed", type=int, default=0, help="seed; each grasp's samples come from it and its row"
     )
     lb.add_argument("--json", action="store_true", help="print one JSON object")
-    lb.set_defaults(func=_cmd_label)
+    lb.set_defaults(func=_cmd_label, fields={"results": "--out"})
 
     ex = sub.add_parser(
         "export",
@@ -2026,7 +2026,7 @@ def _add_plan_parsers(sub: Any) -> None:
     ev.add_argument("--cup", metavar="FILE", help="suction cup JSON (with --gripper suction)")
     ev.add_argument("--seed", type=int, default=0, help="seed")
     ev.add_argument("--json", action="store_true", help="print one JSON object")
-    ev.set_defaults(func=_cmd_evaluate)
+    ev.set_defaults(func=_cmd_evaluate, fields={"results": "--results"})
 
     si = sub.add_parser(
         "simulate",
@@ -2060,7 +2060,7 @@ def _add_plan_parsers(sub: Any) -> None:
     si.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
     si.add_argument("--seed", type=int, default=0, help="seed")
     si.add_argument("--json", action="store_true", help="print one JSON object")
-    si.set_defaults(func=_cmd_simulate)
+    si.set_defaults(func=_cmd_simulate, fields={"dataset": "--out"})
 
     o = sub.add_parser(
         "objects",
@@ -2313,6 +2313,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The command-line names of the library's file and folder fields, for its error messages
+#: (the library names its own fields: ``mesh: no such file ...``; a command whose flag for
+#: a field differs sets ``fields`` in its parser's defaults).
+_FIELDS = {
+    "mesh": "MESH",
+    "dataset": "DATASET",
+    "results": "RESULTS",
+    "trials": "TRIALS.csv",
+    "snapshot": "SNAPSHOT.json",
+    "layout": "--layout",
+    "figure": "--plot",
+    "predictions": "--predictions",
+    "scheduler": "--scheduler",
+    "report": "--out",
+}
+
+
+def _in_cli_terms(message: str, fields: dict[str, str]) -> str:
+    """``message`` with its leading library field named as the command line names it."""
+    field, sep, rest = message.partition(": ")
+    names = {**_FIELDS, **fields}
+    return f"{names[field]}: {rest}" if sep and field in names else message
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``wrenchspace`` console script."""
     parser = build_parser()
@@ -2320,13 +2344,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    fields = getattr(args, "fields", {})
     try:
         return args.func(args)
     except SolverError as exc:
-        print(f"wrenchspace: solver error: {exc}", file=sys.stderr)
+        print(f"wrenchspace: solver error: {_in_cli_terms(str(exc), fields)}", file=sys.stderr)
         return 1
     except WrenchSpaceError as exc:
-        print(f"wrenchspace: error: {exc}", file=sys.stderr)
+        print(f"wrenchspace: error: {_in_cli_terms(str(exc), fields)}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader went away (``| head``): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)

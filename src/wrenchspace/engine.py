@@ -84,14 +84,16 @@ class ResultsStore:
             foreign = sorted(p.name for p in self.folder.iterdir() if p.name not in _OWN)
             if foreign:
                 raise InvalidInputError(
-                    f"--out: {str(self.folder)!r} holds other files ({', '.join(foreign[:3])}"
+                    f"results: {str(self.folder)!r} holds other files ({', '.join(foreign[:3])}"
                     f"{', ...' if len(foreign) > 3 else ''}) and no results store; "
                     "use a new or empty folder"
                 )
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise InvalidInputError(f"--out: cannot create {str(self.folder)!r} ({exc})") from None
+            raise InvalidInputError(
+                f"results: cannot create {str(self.folder)!r} ({exc})"
+            ) from None
         try:
             self.db = sqlite3.connect(self.path)
             if existed:
@@ -117,7 +119,7 @@ class ResultsStore:
                     self.db.execute("INSERT INTO run VALUES ('magic', ?)", (_MAGIC,))
         except sqlite3.DatabaseError as exc:
             raise InvalidInputError(
-                f"--out: {str(self.path)!r} is not a wrenchspace results store ({exc})"
+                f"results: {str(self.path)!r} is not a wrenchspace results store ({exc})"
             ) from None
 
     @property
@@ -139,7 +141,7 @@ class ResultsStore:
         if stored != json.loads(json.dumps(params)):
             diff = sorted(k for k in set(stored) | set(params) if stored.get(k) != params.get(k))
             raise InvalidInputError(
-                f"--out: {str(self.path)!r} holds a run with other parameters "
+                f"results: {str(self.path)!r} holds a run with other parameters "
                 f"({', '.join(diff)} differ); use another folder or the same parameters"
             )
 
@@ -162,7 +164,7 @@ class ResultsStore:
             what = f"{count} results for {total} finished grasps x {models} models"
         if count != expected or int(done.sum()) != total:
             raise InvalidInputError(
-                f"--out: {str(self.path)!r} is inconsistent: {what} (was it edited?)"
+                f"results: {str(self.path)!r} is inconsistent: {what} (was it edited?)"
             )
         return done
 
@@ -289,7 +291,7 @@ def read_run(folder: str | Path) -> StoredRun:
 
 def _open_existing(folder: str | Path) -> ResultsStore:
     if not (Path(folder) / _STORE).is_file():
-        raise InvalidInputError(f"RESULTS: no results store in {str(folder)!r}")
+        raise InvalidInputError(f"results: no results store in {str(folder)!r}")
     return ResultsStore(folder)
 
 
@@ -369,7 +371,7 @@ def export_results(folder: str | Path, path: str | Path) -> Path:
     try:
         params = store.parameters
         if params.get("kind") != "label":
-            raise InvalidInputError(f"RESULTS: {str(folder)!r} holds no labelling run")
+            raise InvalidInputError(f"results: {str(folder)!r} holds no labelling run")
         names = params["models"]
         index = scan_dataset(params["dataset"])
         rows = _prediction_rows(store, index, names)
@@ -633,7 +635,7 @@ def label_dataset(
                 Path(out) / "predictions.csv", _prediction_rows(store, index, models), models
             )
         except OSError as exc:
-            raise InvalidInputError(f"--out: cannot write predictions.csv ({exc})") from None
+            raise InvalidInputError(f"results: cannot write predictions.csv ({exc})") from None
         return LabelResult(
             Path(out),
             n,
@@ -777,7 +779,7 @@ def _run_dask(
                 )
             client = Client(cluster)
     except (OSError, TimeoutError) as exc:
-        raise InvalidInputError(f"--scheduler: cannot connect to {scheduler!r} ({exc})") from None
+        raise InvalidInputError(f"scheduler: cannot connect to {scheduler!r} ({exc})") from None
     try:
         slots = 2 * max(sum(client.nthreads().values()), 1)
         plugin = None

@@ -201,7 +201,7 @@ def _csv_rows(root: Path) -> Iterator[tuple[Path, Iterator[tuple[int, dict[str, 
     checks; read as they are consumed."""
     csv_path = root / "grasps.csv"
     if not csv_path.is_file():
-        raise InvalidInputError(f"DATASET: no grasps.csv in {str(root)!r}")
+        raise InvalidInputError(f"dataset: no grasps.csv in {str(root)!r}")
     with csv_path.open(newline="") as f:
         reader = csv.DictReader(f)
         columns = [c.strip() for c in (reader.fieldnames or [])]
@@ -602,7 +602,7 @@ def write_predictions(
             for lg, q in zip(dataset.grasps, scores, strict=True):
                 w.writerow([lg.row, lg.object, lg.label, *(f"{v:.6g}" for v in q)])
     except OSError as exc:
-        raise InvalidInputError(f"--predictions: cannot write {str(path)!r} ({exc})") from None
+        raise InvalidInputError(f"predictions: cannot write {str(path)!r} ({exc})") from None
     return path
 
 

@@ -15,8 +15,10 @@ Top level: ``contacts`` (required, non-empty); ``com`` (metres, default the orig
 Per contact: ``position`` (m) and ``normal`` (inward, normalised on load) are required;
 ``model`` is one of :data:`CONTACT_MODELS` and its parameters are the fields of that model's
 class (``mu``, ``gamma``, ``max_force`` (N, default 1), ``edges`` (default 8),
-``linearisation``, ``planes``); ``tangent`` (optional) fixes the direction of the first
-cone edge. Unknown fields are errors, so a typo does not silently fall back to a default.
+``linearisation``, ``planes``; the suction models' ``radius``, ``vacuum``, ``kappa``);
+``tangent`` (optional) fixes the direction of the first cone edge. Unknown fields are
+errors, so a typo does not silently fall back to a default. Area, tactile and exact contacts
+have no file form: they are built from patches or readings.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from typing import Any
 
 from . import _validate
 from .contacts import Contact, Frictionless, PointWithFriction, SoftPoint
+from .contacts.suction import SoftSuction, SuctionRing
 from .errors import InvalidInputError
 from .grasps import ContactGrasp
 
@@ -49,6 +52,8 @@ CONTACT_MODELS: dict[str, type] = {
     "frictionless": Frictionless,
     "point": PointWithFriction,
     "soft_point": SoftPoint,
+    "suction_ring": SuctionRing,
+    "soft_suction": SoftSuction,
 }
 _MODEL_NAMES = {cls: name for name, cls in CONTACT_MODELS.items()}
 _PLACEMENT = ("position", "normal", "tangent", "model")
@@ -156,12 +161,19 @@ def read_contacts(path: str | Path) -> GraspFile:
 def grasp_to_dict(grasp: ContactGrasp, mass: float | None = None) -> dict[str, Any]:
     """The contacts-file form of a grasp (normals and tangents from the contact frames)."""
     contacts = []
-    for c in grasp.contacts:
+    for i, c in enumerate(grasp.contacts):
+        name = _MODEL_NAMES.get(type(c.model))
+        if name is None:
+            raise InvalidInputError(
+                f"grasp.contacts[{i}]: a {type(c.model).__name__} contact has no contacts-file "
+                f"form (the file's models: {', '.join(CONTACT_MODELS)}); area, tactile and "
+                "exact contacts are built from their patches or readings, not from parameters"
+            )
         entry: dict[str, Any] = {
             "position": c.p_OC.tolist(),
             "normal": c.normal.tolist(),
             "tangent": c.R_OC[:, 0].tolist(),
-            "model": _MODEL_NAMES[type(c.model)],
+            "model": name,
         }
         entry.update(dataclasses.asdict(c.model))
         contacts.append(entry)

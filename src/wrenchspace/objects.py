@@ -320,14 +320,14 @@ def load_object(
 
     path = Path(path)
     if not path.is_file():
-        raise InvalidInputError(f"MESH: no such file: {str(path)!r}")
+        raise InvalidInputError(f"mesh: no such file: {str(path)!r}")
     scale = _validate.real("scale", scale, minimum=0.0, strict=True)
     try:
         mesh = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types for unreadable files
-        raise InvalidInputError(f"MESH: cannot read {str(path)!r} as a mesh ({exc})") from None
+        raise InvalidInputError(f"mesh: cannot read {str(path)!r} as a mesh ({exc})") from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise InvalidInputError(f"MESH: {str(path)!r} holds no triangles")
+        raise InvalidInputError(f"mesh: {str(path)!r} holds no triangles")
     mesh.apply_scale(scale)
     return GraspableObject.from_mesh(
         mesh, mass=mass, com=com, mu=mu, density=density, name=path.stem

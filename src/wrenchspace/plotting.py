@@ -194,7 +194,7 @@ def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) 
     try:
         fig.savefig(path, dpi=150)
     except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
+        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
     finally:
         plt.close(fig)
     return path
@@ -379,7 +379,7 @@ def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path, obj: Any =
     try:
         fig.savefig(path, dpi=110)
     except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
+        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
     finally:
         plt.close(fig)
     return path
@@ -421,7 +421,7 @@ def evaluation_figure(
     try:
         fig.savefig(path, dpi=130)
     except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
+        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
     finally:
         plt.close(fig)
     return path

@@ -85,6 +85,9 @@ def in_friction_cone(f: ArrayLike, mu: float, mu_tor: float | None = None) -> ND
     return ok
 
 
+_SURFACE_KINDS = ("flat", "sphere", "cylinder", "mesh")
+
+
 @dataclass(frozen=True)
 class Surface:
     """A sensor's contact surface in the sensor frame, facing +z (towards the digit).
@@ -107,7 +110,7 @@ class Surface:
     mesh: Any = None
 
     def __post_init__(self) -> None:
-        _validate.choice("surface.type", self.kind, ("flat", "sphere", "cylinder", "mesh"))
+        _validate.choice("surface.type", self.kind, _SURFACE_KINDS)
         if self.kind in ("sphere", "cylinder") and not self.radius > 0:
             raise InvalidInputError(f"surface.radius: must be > 0 for a {self.kind}")
         if self.kind == "mesh" and self.mesh is None:
@@ -498,68 +501,99 @@ def compare_conditions(a: ArrayLike, b: ArrayLike) -> dict[str, float]:
 # ------------------------------------------------------------------------ files
 
 
-def _surface_from_json(s: dict, root: Path) -> Surface:
-    kind = s.get("type", "flat")
+_LAYOUT_FIELDS = ("mass", "com", "gravity", "digits")
+_DIGIT_FIELDS = ("name", "rotation", "position", "model", "mu", "mu_tor", "surface")
+_SURFACE_FIELDS = ("type", "offset", "radius", "extent", "file", "scale")
+
+
+def _fields(where: str, value: Any, known: tuple[str, ...], required: tuple[str, ...] = ()):
+    """``value`` as a JSON object with only ``known`` fields and all ``required`` ones."""
+    if not isinstance(value, dict):
+        raise InvalidInputError(f"{where}: expected an object, got {type(value).__name__}")
+    unknown = sorted(set(value) - set(known))
+    if unknown:
+        raise InvalidInputError(f"{where}.{unknown[0]}: unknown field (known: {', '.join(known)})")
+    for name in required:
+        if name not in value:
+            raise InvalidInputError(f"{where}.{name}: missing")
+    return value
+
+
+def _surface_from_json(where: str, s: Any, root: Path) -> Surface:
+    s = _fields(where, s, _SURFACE_FIELDS)
+    kind = _validate.choice(f"{where}.type", s.get("type", "flat"), _SURFACE_KINDS)
     mesh = None
     if kind == "mesh":
         import trimesh
 
         f = root / str(s.get("file", ""))
-        if not f.is_file():
-            raise InvalidInputError(f"surface.file: no such mesh file: {str(f)!r}")
-        mesh = trimesh.load(f, force="mesh")
-        mesh.apply_scale(float(s.get("scale", 1.0)))
-    return Surface(
-        kind,
-        float(s.get("offset", 0.0)),
-        float(s.get("radius", 0.0)),
-        float(s.get("extent", 0.02)),
-        mesh,
-    )
+        if "file" not in s or not f.is_file():
+            raise InvalidInputError(f"{where}.file: no such mesh file: {str(f)!r}")
+        try:
+            mesh = trimesh.load(f, force="mesh")
+        except Exception as exc:  # trimesh raises many kinds on a bad file
+            raise InvalidInputError(f"{where}.file: cannot read {str(f)!r} ({exc})") from None
+        mesh.apply_scale(
+            _validate.real(f"{where}.scale", s.get("scale", 1.0), minimum=0, strict=True)
+        )
+    try:
+        return Surface(
+            kind,
+            _validate.real(f"{where}.offset", s.get("offset", 0.0)),
+            _validate.real(f"{where}.radius", s.get("radius", 0.0), minimum=0),
+            _validate.real(f"{where}.extent", s.get("extent", 0.02), minimum=0, strict=True),
+            mesh,
+        )
+    except InvalidInputError as exc:  # the surface's own checks name "surface.*"
+        raise InvalidInputError(f"{where.rsplit('.', 1)[0]}.{exc}") from None
 
 
 def read_layout(path: str | Path) -> Layout:
-    """Read a layout JSON file (format in the README)."""
+    """Read a layout JSON file (format in the README). Unknown fields are errors; a mesh
+    surface's ``file`` is relative to the layout file."""
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise InvalidInputError(f"--layout: no such file: {str(path)!r}") from None
+        raise InvalidInputError(f"layout: no such file: {str(path)!r}") from None
+    except (IsADirectoryError, UnicodeDecodeError, RecursionError, OSError) as exc:
+        raise InvalidInputError(f"layout: cannot read {str(path)!r} ({exc})") from None
     except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"--layout: {str(path)!r} is not valid JSON ({exc})") from None
+        raise InvalidInputError(f"layout: {str(path)!r} is not valid JSON ({exc})") from None
     try:
+        data = _fields("layout", data, _LAYOUT_FIELDS, ("mass", "digits"))
+        if not isinstance(data["digits"], list) or not data["digits"]:
+            raise InvalidInputError("digits: expected a non-empty list of digits")
         digits = []
         for i, d in enumerate(data["digits"]):
-            s = d.get("surface", {})
-            R = np.asarray(d.get("rotation", np.eye(3)), dtype=float)
+            where = f"digits[{i}]"
+            d = _fields(where, d, _DIGIT_FIELDS, ("name", "position"))
+            try:
+                R = np.asarray(d.get("rotation", np.eye(3)), dtype=float)
+            except (TypeError, ValueError):
+                R = np.zeros(0)
             if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-6):
-                raise InvalidInputError(f"digits[{i}].rotation: expected a rotation matrix")
+                raise InvalidInputError(f"{where}.rotation: expected a rotation matrix")
             digits.append(
                 Digit(
                     str(d["name"]),
                     R,
-                    _validate.vector(f"digits[{i}].position", d["position"], 3),
-                    Surface(
-                        s.get("type", "flat"),
-                        float(s.get("offset", 0.0)),
-                        float(s.get("radius", 0.0)),
-                        float(s.get("extent", 0.02)),
-                    ),
-                    _validate.choice(
-                        f"digits[{i}].model", d.get("model", "soft"), ("soft", "hard")
-                    ),
-                    _validate.real(f"digits[{i}].mu", d.get("mu", 1.0), minimum=0, strict=True),
-                    _validate.real(f"digits[{i}].mu_tor", d.get("mu_tor", 0.005), minimum=0),
+                    _validate.vector(f"{where}.position", d["position"], 3),
+                    _surface_from_json(f"{where}.surface", d.get("surface", {}), path.parent),
+                    _validate.choice(f"{where}.model", d.get("model", "soft"), ("soft", "hard")),
+                    _validate.real(f"{where}.mu", d.get("mu", 1.0), minimum=0, strict=True),
+                    _validate.real(f"{where}.mu_tor", d.get("mu_tor", 0.005), minimum=0),
                 )
             )
+        names = [d.name for d in digits]
+        if len(set(names)) != len(names):
+            raise InvalidInputError(f"digits: names must differ, got {names}")
         return Layout(
             tuple(digits),
             _validate.real("mass", data["mass"], minimum=0, strict=True),
             _validate.vector("com", data.get("com", [0, 0, 0]), 3),
             _validate.vector("gravity", data.get("gravity", [0, 0, -9.81]), 3),
         )
-    except KeyError as exc:
-        raise InvalidInputError(f"{path.name}: missing field {exc.args[0]!r}") from None
     except InvalidInputError as exc:
         raise InvalidInputError(f"{path.name}: {exc}") from None
 
@@ -570,7 +604,7 @@ def read_trial(path: str | Path, layout: Layout) -> Trial:
     (m) and ``handle_qw, handle_qx, handle_qy, handle_qz`` (unit quaternion)."""
     path = Path(path)
     if not path.is_file():
-        raise InvalidInputError(f"TRIALS: no such file: {str(path)!r}")
+        raise InvalidInputError(f"trials: no such file: {str(path)!r}")
     with path.open(newline="") as f:
         reader = csv.reader(f)
         header = [h.strip() for h in next(reader, [])]

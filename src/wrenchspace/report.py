@@ -54,12 +54,12 @@ def write_report(
     run = read_run(results)
     params, stored, version = run.params, run.results, run.version
     if not params or "dataset" not in params:
-        raise InvalidInputError(f"RESULTS: {str(results)!r} holds no finished run")
+        raise InvalidInputError(f"results: {str(results)!r} holds no finished run")
     ds = read_dataset(params["dataset"])
     names = [m for m in params["models"] if m in stored]
     n = len(ds.grasps)
     if not names or any(len(stored[m]) < n for m in names):
-        raise InvalidInputError(f"RESULTS: {str(results)!r} is not complete; run 'label' again")
+        raise InvalidInputError(f"results: {str(results)!r} is not complete; run 'label' again")
     scores = np.array([[stored[m][i] for m in names] for i in range(n)])
     timings = run.timings
     per_grasp = 1e3 / max(timings["grasps"], 1.0)  # seconds summed -> ms per grasp
@@ -193,5 +193,5 @@ per-object average precision and recall (the 6DFC paper's Table I).</p>
     try:
         out.write_text(page)
     except OSError as exc:
-        raise InvalidInputError(f"--out: cannot write {str(out)!r} ({exc})") from None
+        raise InvalidInputError(f"report: cannot write {str(out)!r} ({exc})") from None
     return out

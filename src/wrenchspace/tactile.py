@@ -359,9 +359,9 @@ def read_snapshot(path: str | Path) -> TactileSnapshot:
     try:
         data = json.loads(path.read_text())
     except FileNotFoundError:
-        raise InvalidInputError(f"SNAPSHOT: no such file: {str(path)!r}") from None
+        raise InvalidInputError(f"snapshot: no such file: {str(path)!r}") from None
     except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"SNAPSHOT: {str(path)!r} is not valid JSON ({exc})") from None
+        raise InvalidInputError(f"snapshot: {str(path)!r} is not valid JSON ({exc})") from None
     return parse_snapshot(data, path.name)
 
 
@@ -567,7 +567,7 @@ def plot_snapshot(result: TactileResult, snapshot: TactileSnapshot, path: str | 
     try:
         fig.savefig(path, dpi=130)
     except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"--plot: cannot write {str(path)!r} ({exc})") from None
+        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
     finally:
         plt.close(fig)
     return path
