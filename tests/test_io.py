@@ -188,3 +188,26 @@ def test_without_embree_the_ray_users_agree():
     gb = antipodal_grasps(own, YUMI, 20, rng=0)
     assert len(ga) == len(gb) == 20
     np.testing.assert_allclose([g.center for g in ga], [g.center for g in gb], atol=1e-5)
+
+
+def test_the_api_is_reachable_from_the_package():
+    # Every exported name resolves, to the object its module defines; the submodules are
+    # attributes; heavy dependencies wait until a workflow needs them.
+    import importlib
+    import subprocess
+    import sys
+
+    for name in ws.__all__:
+        value = getattr(ws, name)
+        if name in ws._LAZY:
+            module = importlib.import_module(f"wrenchspace.{ws._LAZY[name]}")
+            assert getattr(module, name) is value, name
+    for name in ws._SUBMODULES:
+        assert getattr(ws, name).__name__ == f"wrenchspace.{name}"
+    assert set(ws._LAZY) & set(ws._SUBMODULES) == set()
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        _ = ws.nope
+    heavy = "{'mujoco', 'sklearn', 'dask', 'matplotlib', 'manifold3d'}"
+    code = f"import sys, wrenchspace; print(sorted({heavy} & set(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

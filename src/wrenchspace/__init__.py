@@ -9,6 +9,12 @@ every metric in :mod:`wrenchspace.quality` consumes wrench sets.
 ...                          ws.Contact.at(soft, [0, 0, 0.02], [0, 0, -1])))
 >>> ws.force_closure(grasp).force_closure
 True
+
+Every workflow is reachable from here: the contact models and metrics above are imported
+with the package; the rest (closing the jaws, reliability, planning, suction, tactile,
+prehension, ICR, evaluation, dataset runs, simulation) and the submodules themselves
+(``ws.closing``, ``ws.suction``, ...) are imported when first used, so that ``import
+wrenchspace`` stays light.
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -46,6 +52,112 @@ from .quality import (
 )
 from .tolerances import Tolerances, tol
 from .wrench import grasp_map
+
+#: Names imported on first use (``ws.NAME``), and the module each comes from.
+_LAZY = {
+    **dict.fromkeys(["Closing", "close_jaws", "close_jaws_many"], "closing"),
+    **dict.fromkeys(["Reliability", "Uncertainty", "reliability"], "robust"),
+    **dict.fromkeys(["Plan", "plan_grasps"], "planning"),
+    "antipodal_grasps": "sampling",
+    **dict.fromkeys(["JawContacts", "exact_load_margin"], "jaws"),
+    "bundled_names": "bundled",  # the objects themselves: ws.bundled.bundled(name)
+    **dict.fromkeys(["ExactPatch", "area_model"], "contacts.area"),
+    "SuctionGrasp": "grasps",
+    **dict.fromkeys(["BELLOWS_20MM", "SuctionCup", "read_cup"], "grippers"),
+    **dict.fromkeys(["SoftSuction", "SuctionRing"], "contacts.suction"),
+    "seal_formation": "suction_seal",
+    **dict.fromkeys(
+        [
+            "SuctionUncertainty",
+            "plan_suction",
+            "robust_wrench_resistance",
+            "suction_metrics",
+            "suction_resistance",
+        ],
+        "suction",
+    ),
+    "TactileContact": "contacts.tactile",
+    **dict.fromkeys(
+        [
+            "Hand",
+            "TactilePad",
+            "TactileSnapshot",
+            "evaluate_predictions",
+            "predict_tactile",
+            "read_snapshot",
+            "three_finger_hand",
+        ],
+        "tactile",
+    ),
+    **dict.fromkeys(
+        ["Digit", "Layout", "analyse_trial", "compare_conditions", "read_layout", "read_trial"],
+        "prehension",
+    ),
+    **dict.fromkeys(["ContactGraph", "ews_approximation", "grow_regions", "prototype_gws"], "icr"),
+    **dict.fromkeys(
+        [
+            "Dataset",
+            "LabelledGrasp",
+            "cross_validate",
+            "evaluate",
+            "predict",
+            "read_dataset",
+            "write_dataset",
+        ],
+        "evaluation",
+    ),
+    **dict.fromkeys(["export_results", "label_dataset", "plan_objects", "read_run"], "engine"),
+    "write_report": "report",
+    **dict.fromkeys(["SimSettings", "simulate_grasp", "simulate_trials"], "sim"),
+    **dict.fromkeys(["read_contacts", "write_contacts"], "io"),
+}
+
+#: Submodules reachable as attributes (``ws.closing``), imported on first use.
+_SUBMODULES = (
+    "bundled",
+    "closing",
+    "contacts",
+    "engine",
+    "evaluation",
+    "geometry",
+    "grasps",
+    "grippers",
+    "icr",
+    "io",
+    "jaws",
+    "limit_surface",
+    "patch",
+    "planning",
+    "plotting",
+    "prehension",
+    "quality",
+    "report",
+    "robust",
+    "sampling",
+    "sim",
+    "suction",
+    "suction_seal",
+    "tactile",
+)
+
+
+def __getattr__(name: str):
+    """PEP 562: the lazily imported names and submodules."""
+    from importlib import import_module
+
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    elif name in _SUBMODULES:
+        value = import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY, *_SUBMODULES})
+
 
 try:
     __version__ = version("wrenchspace")
@@ -91,4 +203,5 @@ __all__ = [
     "task_scale",
     "tol",
     "wrench_resistance",
+    *sorted(_LAZY),
 ]

@@ -7,11 +7,19 @@ field and the offending value, and returns the value converted to its working ty
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import InvalidInputError
+
+#: What every stochastic function takes as ``rng`` (``numpy.random.default_rng``'s
+#: argument): a seed, a sequence of seeds, a ``SeedSequence``, a ``Generator``, or
+#: ``None`` for fresh entropy. The default is ``0`` everywhere, so that results are
+#: reproducible unless asked otherwise.
+RNG: TypeAlias = int | Sequence[int] | np.random.SeedSequence | np.random.Generator | None
 
 
 def real(name: str, value: object, *, minimum: float | None = None, strict: bool = False) -> float:

@@ -57,6 +57,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _validate
+from ._validate import RNG
 from .errors import InvalidInputError, WrenchSpaceError
 from .grasps import ParallelJawGrasp
 from .grippers import YUMI, ParallelJawGripper, read_gripper
@@ -432,7 +433,7 @@ def reliabilities(
     uncertainty: Any = None,
     mu: float | None = None,
     gripper: ParallelJawGripper | None = None,
-    rng=0,
+    rng: RNG = 0,
     patch_method: str = "clip",
     settle: str = "quasi-static",
     lift_accel: float = 0.0,
@@ -473,7 +474,7 @@ def predict(
     uncertainty: Any = None,
     mu: float | None = None,
     gripper: ParallelJawGripper | None = None,
-    rng=0,
+    rng: RNG = 0,
     patch_method: str = "clip",
     settle: str = "quasi-static",
     lift_accel: float = 0.0,
@@ -524,7 +525,7 @@ def predict_suction(
     cup: Any = None,
     *,
     robust: int = 50,
-    rng=0,
+    rng: RNG = 0,
     progress: Callable[[int, int], None] | None = None,
 ) -> NDArray:
     """``(n_grasps, n_metrics)`` suction metrics (``pc3d``, ``ss``, ``wr``, ``rwr``) of every
@@ -630,7 +631,7 @@ def evaluate(
     objects: NDArray,
     names: Sequence[str],
     threshold: float = 0.5,
-    rng=0,
+    rng: RNG = 0,
     ar_thresholds: NDArray = AR_THRESHOLDS,
 ) -> dict[str, dict[str, Any]]:
     """Metrics of each model's scores (``(n, n_models)``) against ``labels`` (``(n,)``);
@@ -757,7 +758,7 @@ def cv_predictions(
     grid: Sequence[tuple],
     *,
     robust: int = 10,
-    rng=0,
+    rng: RNG = 0,
     patch_method: str = "clip",
     settle: str = "quasi-static",
     lift_accel: float = 0.0,

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from ._validate import RNG
 from .errors import InvalidInputError
 from .tolerances import tol
 
@@ -241,12 +242,12 @@ def contact_frame(
 # ------------------------------------------------------------------------ sampling
 
 
-def sample_unit_vectors(n: int, rng=None, dim: int = 3) -> NDArray[np.float64]:
+def sample_unit_vectors(n: int, rng: RNG = 0, dim: int = 3) -> NDArray[np.float64]:
     """``(n, dim)`` unit vectors uniform on the sphere (normalised Gaussians).
 
     Args:
         n: number of samples.
-        rng: ``numpy.random.Generator``, seed or ``None``.
+        rng: ``numpy.random.Generator``, seed or ``None`` (default 0; see ``RNG``).
         dim: ambient dimension.
     """
     rng = np.random.default_rng(rng)
@@ -259,7 +260,7 @@ def sample_unit_vectors(n: int, rng=None, dim: int = 3) -> NDArray[np.float64]:
     return v / norms
 
 
-def sample_rotations(n: int, rng=None) -> NDArray[np.float64]:
+def sample_rotations(n: int, rng: RNG = 0) -> NDArray[np.float64]:
     """``(n, 3, 3)`` rotations uniform (Haar) on SO(3), from uniform unit quaternions."""
     q = sample_unit_vectors(n, rng, dim=4)
     return Rotation.from_quat(q).as_matrix().reshape(int(n), 3, 3)
@@ -324,7 +325,7 @@ def perturb_pose(
     sigma_translation: float,
     sigma_rotation: float,
     n: int,
-    rng=None,
+    rng: RNG = 0,
 ) -> tuple[NDArray, NDArray]:
     """``n`` small random perturbations of a pose through the SE(3) exponential map.
 
@@ -336,7 +337,7 @@ def perturb_pose(
         sigma_translation: standard deviation of each translation component, metres.
         sigma_rotation: standard deviation of each rotation-vector component, radians.
         n: number of samples.
-        rng: ``numpy.random.Generator``, seed or ``None``.
+        rng: ``numpy.random.Generator``, seed or ``None`` (default 0; see ``RNG``).
 
     Returns:
         ``(n, 3, 3)`` rotations and ``(n, 3)`` positions.

@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from . import _validate
+from ._validate import RNG
 from .errors import InvalidInputError
 from .objects import GraspableObject
 from .solvers import QPProblem, solve_qp_or_infeasible
@@ -371,7 +372,9 @@ def grow_regions_brute_force(
     return regions
 
 
-def random_prototype(graph: ContactGraph, n: int = 7, rng=None, tries: int = 10_000) -> NDArray:
+def random_prototype(
+    graph: ContactGraph, n: int = 7, rng: RNG = 0, tries: int = 10_000
+) -> NDArray:
     """``n`` random vertices whose frictionless contacts are in form closure."""
     rng = np.random.default_rng(rng)
     for _ in range(tries):

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _validate
+from ._validate import RNG
 from .closing import Closing, close_jaws_many
 from .contacts.area import AreaModel, ExactPatch, area_model
 from .errors import NoContactError
@@ -167,7 +168,7 @@ def jaw_contacts(
     *,
     force: float | None = None,
     mu: float | None = None,
-    rng=None,
+    rng: RNG = 0,
     patch_method: str = "clip",
     settle: str = "quasi-static",
     patch_depth: str = "force",
@@ -337,7 +338,7 @@ def resists_gravity(
     mu: float | None = None,
     exact: bool = False,
     solver: str | None = None,
-    rng=None,
+    rng: RNG = 0,
     patch_method: str = "clip",
     settle: str = "quasi-static",
     check_exact: bool = False,

@@ -50,6 +50,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull
 
 from . import _validate
+from ._validate import RNG
 from .errors import InvalidInputError
 from .geometry import sample_unit_vectors
 from .patch import ContactPatch, subdivide_many
@@ -224,7 +225,7 @@ def sample_6dfc(
     k1: int = 100,
     k2: int = 40,
     r: float | None = None,
-    rng=None,
+    rng: RNG = 0,
 ) -> NDArray:
     """The 6DFC sampler (sec. IV-C.1): ``(k1 + k2, 6)`` wrenches on the limit surface.
 
@@ -234,7 +235,7 @@ def sample_6dfc(
             ball of radius ``r`` about the pressure centre.
         k2: translations: unit velocities uniform on the sphere.
         r: the ball's radius, metres; default the patch radius.
-        rng: generator, seed or ``None``.
+        rng: generator, seed or ``None`` (default 0).
     """
     rng = np.random.default_rng(rng)
     k1 = _validate.integer("k1", k1, minimum=0)
@@ -622,7 +623,7 @@ def limit_surface(
     k1: int = 100,
     k2: int = 40,
     r: float | None = None,
-    rng=None,
+    rng: RNG = 0,
     sampler: str = "6dfc",
     calibrate: bool = True,
 ) -> tuple[LimitSurface, PatchFriction]:
@@ -771,7 +772,7 @@ def conservative_surface(
 
 
 def ellipsoid_error(
-    surface: LimitSurface, friction: PatchFriction, n: int = 2000, rng=0
+    surface: LimitSurface, friction: PatchFriction, n: int = 2000, rng: RNG = 0
 ) -> dict[str, float]:
     """How far the fitted ellipsoid is from the exact set, in support-function terms.
 

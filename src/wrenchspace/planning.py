@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _validate
+from ._validate import RNG
 from .contacts.area import AreaModel, area_model
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
@@ -169,7 +170,7 @@ def plan_grasps(
     uncertainty: Uncertainty = DEFAULT_UNCERTAINTY,
     min_distance: float = 0.005,
     min_angle: float = float(np.radians(20.0)),
-    rng=0,
+    rng: RNG = 0,
     patch_method: str = "clip",
     settle: str = "quasi-static",
     lift_accel: float = 0.0,

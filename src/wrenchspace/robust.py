@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.stats import truncnorm
 
 from . import _validate
+from ._validate import RNG
 from .contacts.area import AreaModel, area_model
 from .errors import InvalidInputError
 from .geometry import perturb_pose, sample_unit_vectors, so3_exp
@@ -312,7 +313,7 @@ def reliability(
     gravity: ArrayLike = (0.0, 0.0, -9.81),
     lift_accel: float = 0.0,
     force: float | None = None,
-    rng=None,
+    rng: RNG = 0,
     patch_method: str = "clip",
     settle: str = "quasi-static",
     patch_depth: str = "force",

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _validate
+from ._validate import RNG
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -92,7 +93,7 @@ def antipodal_grasps(
     *,
     mu: float | None = None,
     approaches: int = 4,
-    rng=None,
+    rng: RNG = 0,
     margin: float = 0.002,
     max_rounds: int = 10,
     pose: NDArray | None = None,

@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.stats import truncnorm
 
 from . import _validate
+from ._validate import RNG
 from .contacts.base import Contact
 from .contacts.suction import SoftSuction, SuctionRing
 from .errors import InvalidInputError, NoContactError
@@ -168,7 +169,7 @@ def robust_wrench_resistance(
     uncertainty: SuctionUncertainty = SuctionUncertainty(),
     gravity: ArrayLike = (0.0, 0.0, -9.81),
     model: str = "ring",
-    rng=None,
+    rng: RNG = 0,
 ) -> RobustResult:
     """RWR: wrench resistance averaged over ``n`` perturbed samples (seeded)."""
     from .robust import wilson_interval
@@ -229,7 +230,7 @@ def suction_metrics(
     uncertainty: SuctionUncertainty = SuctionUncertainty(),
     planarity_tol: float = 0.0005,
     model: str = "ring",
-    rng=0,
+    rng: RNG = 0,
 ) -> dict[str, Any]:
     """The requested metrics of one target (see the module docstring), with the seal.
 
@@ -283,7 +284,7 @@ def nearest_surface_normal(obj: GraspableObject, point: ArrayLike) -> tuple[NDAr
     return q[i], -obj.face_normals[i]
 
 
-def suction_targets(obj: GraspableObject, n: int, rng=None) -> list[SuctionGrasp]:
+def suction_targets(obj: GraspableObject, n: int, rng: RNG = 0) -> list[SuctionGrasp]:
     """``n`` targets uniform over the surface, approaching along the inward normal."""
     rng = np.random.default_rng(rng)
     n = _validate.integer("n", n, minimum=1)
@@ -345,7 +346,7 @@ def plan_suction(
     n: int = 20,
     min_distance: float = 0.01,
     reach: float = 0.1,
-    rng=0,
+    rng: RNG = 0,
     progress: Callable[[int, int], None] | None = None,
 ) -> SuctionPlan:
     """Rank suction targets by ``metric`` in each of the ``poses`` most probable stable

@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _validate
+from .._validate import RNG
 from ..geometry import contact_frame
 from ..limit_surface import (
     SAMPLERS,
@@ -83,7 +84,7 @@ class AreaModel(Protocol):
     name: ClassVar[str]
 
     def contacts(
-        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+        self, patch: ContactPatch, mu: float, max_force: float, rng: RNG = 0
     ) -> tuple[Contact, ...]:
         """The placed contacts that model ``patch`` (object frame)."""
         ...
@@ -280,7 +281,7 @@ class ExactPatch:
     name: ClassVar[str] = "6dfc-exact"
 
     def contacts(
-        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+        self, patch: ContactPatch, mu: float, max_force: float, rng: RNG = 0
     ) -> tuple[Contact, ...]:
         """One :class:`PatchCone` at the patch frame."""
         model = PatchCone(
@@ -339,7 +340,7 @@ class _EllipsoidRecipe:
         _validate.integer("planes", self.planes, minimum=12)
         _validate.choice("fit", self.fit, ("samples", "support"))
 
-    def surface(self, patch: ContactPatch, mu: float, rng=None) -> LimitSurface:
+    def surface(self, patch: ContactPatch, mu: float, rng: RNG = 0) -> LimitSurface:
         """The patch's fitted friction ellipsoid at unit closing force (shrunk to the
         exact set along probe directions if ``conservative``)."""
         if self.fit == "support":
@@ -361,7 +362,7 @@ class _EllipsoidRecipe:
         return surface
 
     def contacts(
-        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+        self, patch: ContactPatch, mu: float, max_force: float, rng: RNG = 0
     ) -> tuple[Contact, ...]:
         """One :class:`EllipsoidCone` at the patch frame."""
         model = EllipsoidCone(
@@ -419,7 +420,7 @@ class SoftPointFromPatch:
     name: ClassVar[str] = "point"
 
     def contacts(
-        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+        self, patch: ContactPatch, mu: float, max_force: float, rng: RNG = 0
     ) -> tuple[Contact, ...]:
         """One soft point contact in the patch frame."""
         gamma = self.gamma
@@ -490,7 +491,7 @@ class Reach:
             _validate.integer("k", self.k, minimum=1)
 
     def contacts(
-        self, patch: ContactPatch, mu: float, max_force: float, rng=None
+        self, patch: ContactPatch, mu: float, max_force: float, rng: RNG = 0
     ) -> tuple[Contact, ...]:
         """One soft point contact per kept triangle."""
         idx = np.arange(patch.n_triangles)

@@ -43,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _validate
+from .._validate import RNG
 from ..errors import InvalidInputError, MissingDependencyError
 from ..grasps import ParallelJawGrasp
 from ..grippers import ParallelJawGripper
@@ -302,7 +303,7 @@ def simulate_trials(
     gravity: ArrayLike = (0.0, 0.0, -9.81),
     force: float | None = None,
     settings: SimSettings = SimSettings(),
-    rng=0,
+    rng: RNG = 0,
 ) -> tuple[float, list[SimResult]]:
     """The empirical success rate of ``trials`` perturbed trials (the perturbations of
     :class:`~wrenchspace.robust.Uncertainty`: grasp and object pose, friction, mass, COM).
