@@ -21,6 +21,7 @@ exits with status 1. Nothing here is imported by the library.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import sys
@@ -28,7 +29,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, Literal, NoReturn
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class _Job:
     """What a metric needs, resolved from the arguments and the file."""
 
     data: GraspFile
-    norm: str
+    norm: Literal["L1", "Linf"]
     torque_scale: float | None
     wrenches: tuple[np.ndarray, ...]  # external wrenches to resist (about the COM)
     solver: str | None
@@ -562,12 +563,23 @@ def _plan_inputs(args: argparse.Namespace) -> list[Any]:
     ]
 
 
+def _demo_progress(bar: Any, task: Any, offset: int, size: int, done: int, total: int) -> None:
+    """One object's share ``size`` of the demo's bar, starting at ``offset``."""
+    bar.update(task, completed=offset + done * size / max(total, 1))
+
+
+def _scaled_progress(bar: Any, task: Any, scale: int, done: int, total: int) -> None:
+    bar.update(task, completed=done * scale)
+
+
 class _LazyBar:
     """A progress bar (:func:`_progress`) that appears at the first update, so that errors
     found before any work are not printed under an empty bar."""
 
     def __init__(self, description: str, quiet: bool, unit: str) -> None:
-        self.args, self.bar, self.task = (description, 1, quiet, unit), None, None
+        self.args = (description, 1, quiet, unit)
+        self.bar: Any = None  # the rich Progress, once shown
+        self.task: Any = None
 
     def update(self, done: int, total: int) -> None:
         if self.bar is None:
@@ -722,9 +734,7 @@ def demo_rows(
                 candidates=candidates,
                 robust=robust,
                 rng=seed,
-                progress=lambda done, total, k=k: bar.update(
-                    task, completed=k * candidates + done * candidates / max(total, 1)
-                ),
+                progress=functools.partial(_demo_progress, bar, task, k * candidates, candidates),
             )
             seconds = time.perf_counter() - start
             figures = [str(plan_figure(plan, obj.mesh, YUMI, out / f"{name}_plan.png", obj))]
@@ -908,7 +918,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                     settle=args.settle,
                     lift_accel=args.lift_accel,
                     score=args.score,
-                    progress=lambda done, total, t=task_cv: bar.update(t, completed=done * n),
+                    progress=functools.partial(_scaled_progress, bar, task_cv, n),
                 )
                 cv[m.name] = cross_validate(dataset.labels, dataset.object_names, preds, threshold)
     metrics = evaluate(
@@ -997,7 +1007,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     else:
         obj = (
             bundled(args.object)
-            if args.object
+            if args.object or source is None
             else load_object(
                 source,
                 scale=args.scale,
@@ -1498,7 +1508,9 @@ def _cmd_icr(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(out, default=float))
         return 0
-    tws_text = f"ball of radius {tws:.4g}" if np.isscalar(tws) else f"{len(tws)} wrenches"
+    tws_text = (
+        f"ball of radius {tws:.4g}" if isinstance(tws, (int, float)) else f"{len(tws)} wrenches"
+    )
     print(f"{obj.name}: {len(graph.points)} vertices, prototype {proto.tolist()}, TWS {tws_text}")
     print(
         f"{args.method}: {out['points']} points in {len(regions)} regions {out['sizes']}, "

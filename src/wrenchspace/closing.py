@@ -430,7 +430,7 @@ def _cell_maps(
     Fc = np.bincount(cell, weights=f, minlength=C)
     fn = f[:, None] * n
     nbar = np.stack([np.bincount(cell, weights=fn[:, k], minlength=C) for k in range(3)], 1)
-    nbar /= np.sqrt(np.einsum("ci,ci->c", nbar, nbar))[:, None]
+    nbar = nbar / np.sqrt(np.einsum("ci,ci->c", nbar, nbar))[:, None]
     helper = np.where(np.abs(nbar[:, :1]) < 0.9, np.eye(3)[0], np.eye(3)[1])
     b1 = cross(nbar, helper)
     b1 /= np.sqrt(np.einsum("ci,ci->c", b1, b1))[:, None]
@@ -755,7 +755,7 @@ def _states(
     closing_from = [_closing_from(r.near, r.grasp, gripper) for r in reqs]
     jaws = np.array([c[0] for c in closing_from], dtype=float)
     body = np.array([c[1] for c in closing_from], dtype=float)
-    surfaces = [r.surface for r in reqs]
+    surfaces = [sf for r in reqs if (sf := r.surface) is not None]  # all: see batch
     faces = np.concatenate([sf.faces for sf in surfaces])
     of = np.repeat(np.arange(len(reqs)), [len(sf.faces) for sf in surfaces])
     w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
@@ -781,7 +781,7 @@ def _states(
     alone = status != TOUCHED
     ok = np.flatnonzero(~alone)
     alone[ok] = _misses(
-        [reqs[k].surface for k in ok],
+        [surfaces[k] for k in ok],
         [reqs[k].grasp for k in ok],
         s0[ok],
         s1[ok],
@@ -796,10 +796,11 @@ def _states(
     index[use] = np.arange(len(use))
     req = index[req]
     normals = -_to_hand(obj.face_normals[src][:, None, :], R[use][req])[:, 0, :]
-    guess = np.array(
-        [[np.nan, np.nan] if reqs[k].near is None else reqs[k].near.pressed.depth for k in use],
-        dtype=float,
-    ).reshape(-1, 2)
+    guess = np.full((len(use), 2), np.nan)
+    for row, k in enumerate(use):
+        nearby = reqs[k].near
+        if nearby is not None:
+            guess[row] = nearby.pressed.depth
     forces = np.array([reqs[k].force for k in use], dtype=float)
     pressed = press_many(local, src, normals, req, s0[use], s1[use], gripper, forces, guess)
     for k, p in zip(use, pressed, strict=True):
@@ -994,7 +995,9 @@ def close_jaws_many(
     coefficient or one per grasp), the same answers: the closings step in lockstep and each
     round's pressed states are computed together (:func:`_states`), which is what costs
     (a Monte Carlo run's perturbed samples of one grasp)."""
-    mus = [mu] * len(grasps) if mu is None or np.ndim(mu) == 0 else list(mu)
+    mus: list[Any] = (
+        [mu] * len(grasps) if mu is None or np.ndim(mu) == 0 else list(np.asarray(mu).ravel())
+    )
     if len(mus) != len(grasps):
         raise InvalidInputError(f"mu: expected one per grasp ({len(grasps)}), got {len(mus)}")
     steps = [

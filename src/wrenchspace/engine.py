@@ -669,7 +669,7 @@ def _run_local(
     source = iter(tasks)
     retry: list[tuple[int, tuple]] = []
     attempts: dict[int, int] = {}
-    init = {"initializer": _init_worker, "initargs": shared} if shared else {}
+    init: dict[str, Any] = {"initializer": _init_worker, "initargs": shared} if shared else {}
     exhausted = False
     while True:
         with ProcessPoolExecutor(max_workers=workers, **init) as pool:
@@ -788,7 +788,7 @@ def _run_dask(
             client.register_plugin(plugin)
         source = iter(tasks)
         running = as_completed(loop=client.loop)  # this client's loop, not the default one
-        keys: dict[str, int] = {}
+        keys: dict[Any, int] = {}  # Dask's future keys
 
         def submit() -> bool:
             task = next(source, None)

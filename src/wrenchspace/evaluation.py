@@ -727,10 +727,10 @@ def cross_validate(
     if not params:
         raise InvalidInputError("predictions: give at least one parameter set")
     scores = np.zeros(len(labels))
-    chosen = {}
+    chosen: dict[str, tuple] = {}
     for o in dict.fromkeys(objects):
         train = objects != o
-        best, key = None, None
+        best, key = params[0], None
         for p in params:
             m = evaluate(labels[train], predictions[p][train][:, None], objects[train], ["m"])["m"]
             k = (np.nan_to_num(m["mAP"], nan=-1.0), np.nan_to_num(m["mAR"], nan=-1.0))
@@ -749,7 +749,8 @@ def parameter_grid(
 ) -> list[tuple[float | None, float | None, float | None]]:
     """All combinations ``(mu, modulus, sigma_r)``; ``None`` where a list is empty (keep
     the dataset's value)."""
-    return list(itertools.product(mu or [None], modulus or [None], sigma_r or [None]))
+    keep: list[float | None] = [None]
+    return list(itertools.product(mu or keep, modulus or keep, sigma_r or keep))
 
 
 def cv_predictions(

@@ -130,7 +130,8 @@ class ParallelJawGrasp:
 
     center: NDArray
     axis: NDArray
-    approach: NDArray | None = None
+    # None (choose one) is replaced by __post_init__: once built, approach is an array.
+    approach: NDArray = None  # type: ignore[assignment]
     opening: float | None = None
 
     def __post_init__(self) -> None:

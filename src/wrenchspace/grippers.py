@@ -391,8 +391,8 @@ class TactilePad:
     def _make_taxels(self) -> tuple[NDArray, NDArray]:
         x = (np.arange(self.cols) - 0.5 * (self.cols - 1)) * self.pitch[0]
         y = (np.arange(self.rows) - 0.5 * (self.rows - 1)) * self.pitch[1]
-        X, Y = np.meshgrid(x, y)
-        X, Y = X.ravel(), Y.ravel()
+        gx, gy = np.meshgrid(x, y)
+        X, Y = gx.ravel(), gy.ravel()
         if self.radius > 0:
             phi = X / self.radius  # arc length -> angle about y
             P = np.column_stack([self.radius * np.sin(phi), Y, self.radius * (np.cos(phi) - 1.0)])

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import itertools
 from collections import deque
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -155,7 +156,7 @@ def _separate(B: NDArray, T: NDArray) -> NDArray | None:
 def ews_approximation(
     graph: ContactGraph,
     prototype: ArrayLike,
-    regions: list[ArrayLike],
+    regions: Sequence[ArrayLike],
     tws: ArrayLike | float,
     hull: ConvexHull | None = None,
 ) -> EWSResult:
@@ -164,13 +165,13 @@ def ews_approximation(
     proto = np.asarray(prototype, dtype=np.int64)
     hull = prototype_gws(graph, proto) if hull is None else hull
     T, rho = _tws_points(tws)
-    regions = [np.asarray(r, dtype=np.int64) for r in regions]
-    if len(regions) != len(proto):
+    regs = [np.asarray(r, dtype=np.int64) for r in regions]
+    if len(regs) != len(proto):
         raise InvalidInputError("regions: give one region per prototype contact")
     H = len(hull.simplices)
     normals, offsets, svm = np.zeros((H, 6)), np.zeros(H), np.zeros((H, 7))
     for h, facet in enumerate(hull.simplices):
-        B = graph.wrenches[np.concatenate([regions[k] for k in facet])]
+        B = graph.wrenches[np.concatenate([regs[k] for k in facet])]
         x = _separate(B, T)
         if x is None:
             return EWSResult(False, normals[:h], offsets[:h], svm[:h], h, hull.simplices)
@@ -187,7 +188,7 @@ def ews_approximation(
 def remove_restrictive(
     graph: ContactGraph,
     prototype: ArrayLike,
-    regions: list[ArrayLike],
+    regions: Sequence[ArrayLike],
     tws: ArrayLike | float,
     max_removals: int = 1000,
 ) -> tuple[list[NDArray], EWSResult, list[int]]:
@@ -196,17 +197,17 @@ def remove_restrictive(
     Returns the regions, the final result and the removed vertices."""
     proto = np.asarray(prototype, dtype=np.int64)
     hull = prototype_gws(graph, proto)
-    regions = [np.asarray(r, dtype=np.int64) for r in regions]
+    regs = [np.asarray(r, dtype=np.int64) for r in regions]
     removed: list[int] = []
     for _ in range(max_removals):
-        res = ews_approximation(graph, proto, regions, tws, hull)
+        res = ews_approximation(graph, proto, regs, tws, hull)
         if res.valid:
-            return regions, res, removed
+            return regs, res, removed
         h = res.failed
         a, c = hull.equations[h, :6], hull.equations[h, 6]
         best, where = None, None
         for k in hull.simplices[h]:
-            cand = regions[k][regions[k] != proto[k]]
+            cand = regs[k][regs[k] != proto[k]]
             if not len(cand):
                 continue
             depth = graph.wrenches[cand] @ a + c  # < 0 inside the facet's half-space
@@ -214,11 +215,20 @@ def remove_restrictive(
             if best is None or depth[i] < best:
                 best, where = depth[i], (k, int(cand[i]))
         if where is None:
-            return regions, res, removed
+            return regs, res, removed
         k, v = where
-        regions[k] = regions[k][regions[k] != v]
+        regs[k] = regs[k][regs[k] != v]
         removed.append(v)
-    return regions, ews_approximation(graph, proto, regions, tws, hull), removed
+    return regs, ews_approximation(graph, proto, regs, tws, hull), removed
+
+
+def _order_and_fixed(
+    N: int, order: ArrayLike | None, fixed: Mapping[int, ArrayLike] | None
+) -> tuple[list[int], dict[int, NDArray]]:
+    """The growth's priority order (default ``0, 1, ...``) and its fixed regions."""
+    ranks = list(range(N)) if order is None else [int(i) for i in np.asarray(order).ravel()]
+    kept = {} if fixed is None else {int(k): np.asarray(v, np.int64) for k, v in fixed.items()}
+    return ranks, kept
 
 
 def grow_regions(
@@ -227,7 +237,7 @@ def grow_regions(
     tws: ArrayLike | float,
     *,
     order: ArrayLike | None = None,
-    fixed: dict[int, ArrayLike] | None = None,
+    fixed: Mapping[int, ArrayLike] | None = None,
     depth: int | None = None,
     max_points: int | None = None,
 ) -> tuple[list[NDArray], EWSResult, dict[str, Any]]:
@@ -239,17 +249,16 @@ def grow_regions(
     hull = prototype_gws(graph, proto)
     T, rho = _tws_points(tws)
     N = len(proto)
-    order = list(range(N)) if order is None else [int(i) for i in order]
-    fixed = {} if fixed is None else {int(k): np.asarray(v, np.int64) for k, v in fixed.items()}
-    regions = [fixed.get(k, np.array([proto[k]], dtype=np.int64)) for k in range(N)]
+    ranks, kept = _order_and_fixed(N, order, fixed)
+    regions = [kept.get(k, np.array([proto[k]], dtype=np.int64)) for k in range(N)]
     res = ews_approximation(graph, proto, regions, tws, hull)
     if not res.valid:
         raise InvalidInputError("prototype/fixed regions: Algorithm 1 fails before growing")
     normals, offsets, svm = res.normals.copy(), res.offsets.copy(), res.svm.copy()
     facets_of = [np.flatnonzero(np.any(hull.simplices == k, axis=1)) for k in range(N)]
     qps = 0
-    for k in order:
-        if k in fixed:
+    for k in ranks:
+        if k in kept:
             continue
         members = set(regions[k].tolist())
         queue = deque((int(v), 0) for v in regions[k])
@@ -340,7 +349,7 @@ def grow_regions_brute_force(
     tws: ArrayLike | float,
     *,
     order: ArrayLike | None = None,
-    fixed: dict[int, ArrayLike] | None = None,
+    fixed: Mapping[int, ArrayLike] | None = None,
     depth: int = 1,
     limit: int = 200_000,
 ) -> list[NDArray]:
@@ -349,11 +358,10 @@ def grow_regions_brute_force(
     TWS (:func:`brute_force_valid`). Exponential: small regions only."""
     proto = np.asarray(prototype, dtype=np.int64)
     N = len(proto)
-    order = list(range(N)) if order is None else [int(i) for i in order]
-    fixed = {} if fixed is None else {int(k): np.asarray(v, np.int64) for k, v in fixed.items()}
-    regions = [fixed.get(k, np.array([proto[k]], dtype=np.int64)) for k in range(N)]
-    for k in order:
-        if k in fixed:
+    ranks, kept = _order_and_fixed(N, order, fixed)
+    regions = [kept.get(k, np.array([proto[k]], dtype=np.int64)) for k in range(N)]
+    for k in ranks:
+        if k in kept:
             continue
         queue, seen = deque([(int(proto[k]), 0)]), {int(proto[k])}
         while queue:
@@ -388,16 +396,16 @@ def random_prototype(
 
 
 def brute_force_valid(
-    graph: ContactGraph, regions: list[ArrayLike], tws: ArrayLike | float, limit: int = 200_000
+    graph: ContactGraph, regions: Sequence[ArrayLike], tws: ArrayLike | float, limit: int = 200_000
 ) -> bool:
     """Whether every grasp with one point per region contains the TWS in its GWS (each
     combination's hull checked directly; at most ``limit`` combinations)."""
     T, rho = _tws_points(tws)
-    regions = [np.asarray(r, dtype=np.int64) for r in regions]
-    count = int(np.prod([len(r) for r in regions]))
+    regs = [np.asarray(r, dtype=np.int64) for r in regions]
+    count = int(np.prod([len(r) for r in regs]))
     if count > limit:
         raise InvalidInputError(f"regions: {count} combinations exceed the limit {limit}")
-    for combo in itertools.product(*regions):
+    for combo in itertools.product(*regs):
         try:
             hull = ConvexHull(graph.wrenches[list(combo)])
         except QhullError:

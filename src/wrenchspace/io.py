@@ -175,7 +175,8 @@ def grasp_to_dict(grasp: ContactGrasp, mass: float | None = None) -> dict[str, A
             "tangent": c.R_OC[:, 0].tolist(),
             "model": name,
         }
-        entry.update(dataclasses.asdict(c.model))
+        params: Any = c.model  # one of CONTACT_MODELS' dataclasses
+        entry.update(dataclasses.asdict(params))
         contacts.append(entry)
     out: dict[str, Any] = {
         "com": grasp.com.tolist(),

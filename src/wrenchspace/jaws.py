@@ -216,6 +216,7 @@ def jaw_contacts(
     if not closing.ok:
         raise ClosingFailed(closing)
     patches = closing.patches
+    assert patches is not None  # a closing that is ok carries its patches
     t1 = time.perf_counter()
     contacts = tuple(c for p in patches for c in model.contacts(p, mu, F, rng))
     cgrasp = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
@@ -386,14 +387,14 @@ def resists_gravity(
     margin = load_margin(cgrasp, load, solver=solver)
     t2 = time.perf_counter()
     timings = {**jc.timings, "solve": t2 - t1, "total": t2 - t0}
-    exact = None
+    exact_margin = None
     if check_exact:
-        exact = exact_load_margin(jc, obj.mu if mu is None else mu, obj.com, load)
+        exact_margin = exact_load_margin(jc, obj.mu if mu is None else mu, obj.com, load)
         timings["exact"] = time.perf_counter() - t2
         timings["total"] = time.perf_counter() - t0
     # exact (conic) sets: the margin's verdict (monotone in the load, no residual tolerance)
     resists = holds_by_margin(margin) if cgrasp.is_conic else res.resists
-    return JawResult(resists, jc.closing, res, margin, jc, load, timings, exact)
+    return JawResult(resists, jc.closing, res, margin, jc, load, timings, exact_margin)
 
 
 def exact_load_margin(
@@ -405,4 +406,5 @@ def exact_load_margin(
     certified bracket."""
     model = ExactPatch()
     exact = tuple(c for p in contacts.patches for c in model.contacts(p, mu, contacts.force))
-    return load_margin(ContactGrasp(exact, com, contacts.grasp.torque_scale), load)
+    centre = np.asarray(com, dtype=float)
+    return load_margin(ContactGrasp(exact, centre, contacts.grasp.torque_scale), load)

@@ -150,7 +150,8 @@ class GraspableObject:
         m = clean_mesh(mesh, name)
         if mass is None:
             mass = _validate.real("density", density, minimum=0.0, strict=True) * m.volume
-        return cls(m, mass, m.center_mass if com is None else com, mu, name)
+        centre = m.center_mass if com is None else _validate.vector("com", com, 3)
+        return cls(m, mass, centre, mu, name)
 
     def __getstate__(self) -> dict[str, Any]:
         # The manifold3d solid does not pickle; it is rebuilt on first use (worker processes).

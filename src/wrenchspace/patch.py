@@ -516,7 +516,7 @@ def first_touch(
     """
     req = np.zeros(len(local), dtype=np.int64)
     at = None if jaws is None else np.array([jaws], dtype=float)
-    s0, s1, status = first_touches(local, req, [opening], body, at)
+    s0, s1, status = first_touches(local, req, np.array([opening], dtype=float), body, at)
     _raise_touch(int(status[0]), opening)
     return float(s0[0]), float(s1[0])
 
@@ -866,10 +866,10 @@ def press_many(
     seg_force = np.repeat(np.asarray(forces, dtype=float), 2)
     guess = None if depths is None else np.asarray(depths, dtype=float).reshape(-1)
     if depth_rule == "force":
-        depth, saturated = _depths_for_force(pad_area, base, seg, seg_force, dmax, guess)
+        pad_depth, saturated = _depths_for_force(pad_area, base, seg, seg_force, dmax, guess)
     else:  # the pad at its largest depth, its pressures scaled to the force below
-        depth = np.full(2 * n, dmax)
-    ctris, delta, src = clip_below(tris, base + depth[seg][:, None])
+        pad_depth = np.full(2 * n, dmax)
+    ctris, delta, src = clip_below(tris, base + pad_depth[seg][:, None])
     areas = _areas(ctris)
     dsum = delta.sum(axis=1)
     fn = k_pad * areas * dsum / 3.0
@@ -893,11 +893,12 @@ def press_many(
     bounds = np.concatenate([[0], np.cumsum(np.bincount(which, minlength=n))])
     kept = idx[src]
     out: list[Pressed | NoContactError] = []
-    for k in range(n):
-        if errors[k] is not None:
-            out.append(errors[k])
+    for i in range(n):
+        err = errors[i]
+        if err is not None:
+            out.append(err)
             continue
-        sel = order[bounds[k] : bounds[k + 1]]
+        sel = order[bounds[i] : bounds[i + 1]]
         out.append(
             Pressed(
                 jaw=jaw[sel],
@@ -909,12 +910,12 @@ def press_many(
                 normals=normals[kept[sel]],
                 cos=cos[sel],
                 source=source[kept[sel]],
-                force=float(forces[k]),
-                depth=depth[2 * k : 2 * k + 2],
-                elastic=elastic[2 * k : 2 * k + 2],
-                saturated=saturated[2 * k : 2 * k + 2],
-                s0=float(s0[k]),
-                s1=float(s1[k]),
+                force=float(forces[i]),
+                depth=pad_depth[2 * i : 2 * i + 2],
+                elastic=elastic[2 * i : 2 * i + 2],
+                saturated=saturated[2 * i : 2 * i + 2],
+                s0=float(s0[i]),
+                s1=float(s1[i]),
             )
         )
     return out

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,16 +40,27 @@ def axis_angle(a: NDArray, b: NDArray) -> float:
     return float(np.arccos(min(1.0, c)))
 
 
+class Posed(Protocol):
+    """What :func:`suppress` compares: a grasp's centre and axis (object frame)."""
+
+    @property
+    def center(self) -> NDArray: ...
+
+    @property
+    def axis(self) -> NDArray: ...
+
+
 def suppress(
-    grasps: Sequence[ParallelJawGrasp],
+    grasps: Sequence[Posed],
     scores: NDArray,
     top: int,
     min_distance: float,
     min_angle: float,
-    rng,
+    rng: RNG,
     secondary: NDArray | None = None,
 ) -> list[int]:
-    """Indices of up to ``top`` grasps, best score first, none near a better one.
+    """Indices of up to ``top`` grasps (anything with a ``center`` and an ``axis``), best
+    score first, none near a better one.
 
     Equal scores are ordered by ``secondary`` (higher first; the mean load margin in
     :func:`plan_grasps`), then by a random key drawn from ``rng``; only grasps with a
@@ -204,24 +215,25 @@ def plan_grasps(
     robust = _validate.integer("robust", robust, minimum=1)
     min_distance = _validate.real("min_distance", min_distance, minimum=0.0)
     min_angle = _validate.real("min_angle", min_angle, minimum=0.0)
-    single = not isinstance(models, (list, tuple))
-    models = [area_model(m) if isinstance(m, str) else m for m in ([models] if single else models)]
-    names = tuple(m.name for m in models)
+    given: list[Any] = list(models) if isinstance(models, (list, tuple)) else [models]
+    chosen: list[AreaModel] = [area_model(m) if isinstance(m, str) else m for m in given]
+    names = tuple(m.name for m in chosen)
     T, prob = obj.stable_poses(max_poses=poses)
     gravity = np.stack([t[:3, :3].T @ [0.0, 0.0, -STANDARD_GRAVITY] for t in T])
     cands = antipodal_grasps(obj, gripper, candidates, rng=rng)
     blocked = np.stack([collides_with_table(cands, gripper, t) for t in T]) if cands else None
-    q = np.full((len(models), len(T), len(cands)), np.nan)
+    q = np.full((len(chosen), len(T), len(cands)), np.nan)
     low, high, margin = np.full_like(q, np.nan), np.full_like(q, np.nan), np.full_like(q, np.nan)
     seeds = rng.integers(0, 2**63, size=len(cands))
     for i, g in enumerate(cands):
+        assert blocked is not None  # there are candidates
         free = ~blocked[:, i]
         if np.any(free):
             r = reliability(
                 obj,
                 g,
                 gripper,
-                models,
+                chosen,
                 uncertainty=uncertainty,
                 n=robust,
                 gravity=gravity[free],
@@ -251,7 +263,7 @@ def plan_grasps(
                 )
                 for i in keep
             ]
-        n_free = int(np.sum(~blocked[k])) if cands else 0
+        n_free = 0 if blocked is None else int(np.sum(~blocked[k]))
         plans.append(PosePlan(k, T[k], float(prob[k]), gravity[k], n_free, per_model))
     settings = {
         "poses": poses,

@@ -187,7 +187,7 @@ def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) 
             plot_closing(mesh, closing, gripper, ax)
         elif panel == "patch":
             plot_patches(mesh, jc.patches[:1], ax)
-        else:
+        elif cone is not None:
             plot_friction_cone(cone.surface, cone.normal_wrench, cone.max_force, ax=ax)
     fig.tight_layout()
     path = Path(path)
@@ -268,7 +268,7 @@ def plot_grasps(
 def _gripper_edges(gripper: Any, grasp: Any, opening: float, offset: float = 0.0) -> NDArray:
     """``(k, 2, 3)`` the edges of the gripper's boxes at ``opening`` (shifted ``offset``
     along the axis) in the object frame of ``grasp``."""
-    segs = []
+    segs: list[tuple[NDArray, NDArray]] = []
     for lo, hi in gripper.named_boxes(opening).values():
         shift = np.array([offset, 0.0, 0.0])
         lo, hi = lo + shift, hi + shift

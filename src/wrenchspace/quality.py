@@ -443,7 +443,7 @@ def task_scale(
     if sol.status == "unbounded":  # cannot happen with bounded lambda; report it if it does
         raise InvalidInputError("task_wrenches: the task scale is unbounded")
     # Clamp solver round-off below 0 (and -0.0) to 0.
-    q = max(float(sol.x[-1]), 0.0) + 0.0 if sol.status == "optimal" else 0.0
+    q = max(float(sol.x[-1]), 0.0) + 0.0 if sol.status == "optimal" and sol.x is not None else 0.0
     return TaskScaleResult(
         q=q,
         feasible=sol.status == "optimal",
@@ -690,7 +690,7 @@ def force_closure(
     b_eq = np.append(np.zeros(6), 1.0)
     bounds = [(0, None)] * N + [(None, None)]
     sol = solve_lp(c, A_eq=A_eq, b_eq=b_eq, bounds=bounds)
-    margin = float(sol.x[-1]) * N if sol.status == "optimal" else 0.0
+    margin = float(sol.x[-1]) * N if sol.status == "optimal" and sol.x is not None else 0.0
     return ForceClosureResult(margin > tolerances.closure_margin, rank, max(margin, 0.0), method)
 
 

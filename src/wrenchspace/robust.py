@@ -351,8 +351,8 @@ def reliability(
     from .quality import holds_by_margin, load_margin
 
     n = _validate.integer("n", n, minimum=1)
-    single = not isinstance(models, (list, tuple))
-    models = [area_model(m) if isinstance(m, str) else m for m in ([models] if single else models)]
+    given: list[Any] = list(models) if isinstance(models, (list, tuple)) else [models]
+    chosen: list[AreaModel] = [area_model(m) if isinstance(m, str) else m for m in given]
     g = np.atleast_2d(np.asarray(gravity, dtype=float))
     if g.shape[1] != 3 or not np.all(np.isfinite(g)):
         raise InvalidInputError(f"gravity: expected (3,) or (k, 3) vectors, got {g}")
@@ -364,12 +364,12 @@ def reliability(
     )
     seq = seed_sequence(rng)
     samples = _samples(obj, grasp, uncertainty, n, sample_stream(seq))
-    held = np.zeros((len(models), len(g), n), dtype=bool)
-    margins = np.zeros((len(models), len(g), n))
+    held = np.zeros((len(chosen), len(g), n), dtype=bool)
+    margins = np.zeros((len(chosen), len(g), n))
     turned = np.full(n, np.nan)
     failures: dict[str, int] = {}
     t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
-    per_model = np.zeros(len(models))
+    per_model = np.zeros(len(chosen))
     # The samples' closings, computed together; samples that move nothing share one.
     keys = [(i if uncertainty.moves_pose else 0, float(s.mu)) for i, s in enumerate(samples)]
     first: dict[tuple, int] = {}
@@ -390,9 +390,9 @@ def reliability(
     t1 = time.perf_counter()
     t["patch"] += t1 - t0
     # the friction models' refined patches, all samples' in one pass
-    refined_patches([p for c in closings if c.ok for p in c.patches])
+    refined_patches([p for c in closings if c.patches is not None for p in c.patches])
     t["model"] += time.perf_counter() - t1
-    cache: dict[tuple, ContactGrasp] = {}
+    cache: dict[int, ContactGrasp] = {}
     previous = None
     for i, s in enumerate(samples):
         closing = closing_of[keys[i]]
@@ -403,14 +403,14 @@ def reliability(
             failures[closing.outcome] = failures.get(closing.outcome, 0) + 1
             continue
         turned[i] = closing.turned
-        for k, model in enumerate(models):
+        patches = closing.patches
+        assert patches is not None  # a closing that is ok carries its patches
+        for k, model in enumerate(chosen):
             t1 = time.perf_counter()
             cg = cache.get(k)
             if cg is None:  # the same patches and friction give the same contacts
                 m_rng = model_rng(seq, i, model.name)
-                contacts = tuple(
-                    c for p in closing.patches for c in model.contacts(p, s.mu, F, m_rng)
-                )
+                contacts = tuple(c for p in patches for c in model.contacts(p, s.mu, F, m_rng))
                 cg = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
                 _ = cg.grasp_map, cg.constraints
                 cache[k] = cg
@@ -438,7 +438,7 @@ def reliability(
         failures=failures,
         turned=turned,
         n=n,
-        models=tuple(m.name for m in models),
+        models=tuple(m.name for m in chosen),
         timings=t,
-        model_seconds={m.name: float(s) for m, s in zip(models, per_model, strict=True)},
+        model_seconds={m.name: float(s) for m, s in zip(chosen, per_model, strict=True)},
     )

@@ -354,8 +354,8 @@ def solve_qp(
     name = solver or ("clarabel" if problem.cones or large else "daqp")
     if name not in QP_SOLVERS:
         raise InvalidInputError(f"solver: must be one of {', '.join(QP_SOLVERS)}; got {name!r}")
-    backend = QP_SOLVERS[name]
-    if problem.cones and not backend.conic:
+    backend: QPBackend | None = QP_SOLVERS[name]
+    if problem.cones and not QP_SOLVERS[name].conic:
         raise InvalidInputError(f"solver: {name!r} cannot solve second-order cone constraints")
     scale = max(1.0, float(np.max(np.abs(problem.h)))) if problem.h.size else 1.0
     failures = []

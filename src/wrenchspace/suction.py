@@ -39,7 +39,7 @@ from scipy.stats import truncnorm
 
 from . import _validate
 from ._validate import RNG
-from .contacts.base import Contact
+from .contacts.base import Contact, ContactModel
 from .contacts.suction import SoftSuction, SuctionRing
 from .errors import InvalidInputError, NoContactError
 from .geometry import so3_exp
@@ -70,6 +70,7 @@ def suction_contact(
     """The cup's contact at the sealed target: ``"ring"`` (the compliant suction ring) or
     ``"soft"`` (the soft-finger suction baseline, torsion of the ring: ``gamma = r mu``)."""
     _validate.choice("model", model, ("ring", "soft"))
+    m: ContactModel
     if model == "ring":
         m = SuctionRing(mu, cup.radius, cup.vacuum, cup.kappa, cup.max_force)
     else:
@@ -213,7 +214,8 @@ def robust_wrench_resistance(
             continue
         held[i] = ok
         if not seal.formed:
-            reasons[seal.reason] = reasons.get(seal.reason, 0) + 1
+            why = seal.reason or "no seal"
+            reasons[why] = reasons.get(why, 0) + 1
     lo, hi = wilson_interval(int(held.sum()), n)
     return RobustResult(float(held.mean()), float(lo), float(hi), held, reasons)
 

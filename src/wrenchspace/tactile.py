@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -490,10 +491,10 @@ def evaluate_predictions(q: ArrayLike, labels: ArrayLike, fpr_target: float = 0.
 def sensitivity(
     snapshot: TactileSnapshot,
     *,
-    samples: ArrayLike = (6, 8, 10, 14, 20, 26, 38, 50, 98),
-    sigmas: ArrayLike = (0.0, 0.0033, 0.0067, 0.01, 0.0133, 0.02),
-    mass_offsets: ArrayLike = (-0.2, -0.1, 0.0, 0.1, 0.2),
-    mu_offsets: ArrayLike = (-0.2, -0.1, 0.0, 0.1, 0.2),
+    samples: Sequence[int] = (6, 8, 10, 14, 20, 26, 38, 50, 98),
+    sigmas: Sequence[float] = (0.0, 0.0033, 0.0067, 0.01, 0.0133, 0.02),
+    mass_offsets: Sequence[float] = (-0.2, -0.1, 0.0, 0.1, 0.2),
+    mu_offsets: Sequence[float] = (-0.2, -0.1, 0.0, 0.1, 0.2),
 ) -> dict[str, list[tuple[float, float]]]:
     """``q*`` against the ellipsoid samples (Fig. 8), the task radius ``sigma`` (Fig. 12)
     and relative offsets of mass and friction (Table II)."""

@@ -52,7 +52,7 @@ from ..limit_surface import (
     unit_directions,
 )
 from ..patch import ContactPatch
-from .base import Contact, SecondOrderCone, WrenchSet
+from .base import Contact, ContactModel, SecondOrderCone, WrenchSet
 from .soft_point import SoftPoint
 
 __all__ = [
@@ -137,6 +137,8 @@ class EllipsoidCone:
         if self.fixed_load:
             n = 6
             W = np.eye(6)
+            cones: tuple[SecondOrderCone, ...]
+            variables: tuple[str, ...]
             if exact:
                 C = np.vstack([np.zeros((1, 6)), half])
                 d = np.concatenate([[F], -F * (half @ fN)])
@@ -428,11 +430,10 @@ class SoftPointFromPatch:
             gamma = PatchFriction.from_patch(patch, mu).spin_torque
         # A patch too small to twist (a sliver) still gets a torsion of 1 um: the model's
         # constraint rows scale with 1 / gamma, and QP solvers fail on 1e12.
-        model = SoftPoint(
+        soft = SoftPoint(
             mu, max(gamma, MIN_GAMMA), max_force, self.edges, self.linearisation, self.planes
         )
-        if self.at_max_force:
-            model = AtMaxForce(model)
+        model: ContactModel = AtMaxForce(soft) if self.at_max_force else soft
         return (Contact(model, patch.R, patch.p),)
 
 

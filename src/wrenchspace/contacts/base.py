@@ -123,7 +123,10 @@ class WrenchSet:
 class ContactModel(Protocol):
     """What every contact model offers: its wrench set in the contact frame."""
 
-    max_force: float
+    @property
+    def max_force(self) -> float:
+        """The largest normal force the contact can apply, newtons."""
+        ...
 
     def wrench_set(self) -> WrenchSet:
         """The contact wrench set in the contact frame."""
