@@ -549,8 +549,10 @@ def label_dataset(
             metrics (``pc3d``, ``ss``, ``wr``, ``rwr``; rows read as suction grasps, see
             :func:`~wrenchspace.evaluation.predict_suction`), not both.
         robust: Monte Carlo samples per grasp (RWR samples for suction).
-        settle, lift_accel, score: as for :func:`~wrenchspace.evaluation.predict`
-            (parallel jaws; ``score`` is what the store holds per grasp and model).
+        settle: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws).
+        lift_accel: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws).
+        score: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws): what the
+            store holds per grasp and model.
         cup: the :class:`~wrenchspace.grippers.SuctionCup` (suction only; default
             :data:`~wrenchspace.grippers.BELLOWS_20MM`).
         chunk_size: grasps per chunk; ``None``: up to :data:`CHUNK_SIZE`, smaller when

@@ -713,7 +713,8 @@ def cross_validate(
     """Leave-one-object-out choice of parameters for one model.
 
     Args:
-        labels, objects: ``(n,)`` as in :func:`evaluate`.
+        labels: ``(n,)`` as in :func:`evaluate`.
+        objects: ``(n,)`` as in :func:`evaluate`.
         predictions: parameters (any hashable tuple, e.g. ``(mu, modulus, sigma_r)``) ->
             ``(n,)`` predicted reliabilities with those parameters.
 

@@ -333,7 +333,8 @@ def perturb_pose(
     and ``omega_i ~ N(0, sigma_rotation^2 I)``: perturbations in the body frame of X.
 
     Args:
-        R, p: the nominal pose (``(3, 3)``, ``(3,)``).
+        R: the nominal pose's rotation, ``(3, 3)``.
+        p: the nominal pose's translation, ``(3,)``.
         sigma_translation: standard deviation of each translation component, metres.
         sigma_rotation: standard deviation of each rotation-vector component, radians.
         n: number of samples.

@@ -349,8 +349,16 @@ def resists_gravity(
     jaws have closed on it.
 
     Args:
-        obj, grasp, gripper, model, force, mu, rng, patch_method, settle, patch_depth: as
-            for :func:`jaw_contacts`.
+        obj: as for :func:`jaw_contacts`.
+        grasp: as for :func:`jaw_contacts`.
+        gripper: as for :func:`jaw_contacts`.
+        model: as for :func:`jaw_contacts`.
+        force: as for :func:`jaw_contacts`.
+        mu: as for :func:`jaw_contacts`.
+        rng: as for :func:`jaw_contacts`.
+        patch_method: as for :func:`jaw_contacts`.
+        settle: as for :func:`jaw_contacts`.
+        patch_depth: as for :func:`jaw_contacts`.
         gravity: gravity in the mesh frame at the commanded pose, m/s^2 (fixed in the
             hand: it does not turn with the settling object).
         lift_accel: the lift's acceleration margin, m/s^2, added to ``|g|``.

@@ -798,7 +798,8 @@ def press(
         local: ``(m, 3, 3)`` the surface in the pads' reach, grasp frame
             (:func:`pad_surface`); source: its mesh faces.
         normals: ``(m, 3)`` their inward unit normals, grasp frame.
-        s0, s1: the jaws' first touches.
+        s0: jaw 0's first touch along x.
+        s1: jaw 1's first touch along x.
         gripper: pads' stiffness and largest depth.
         force: closing force per jaw, newtons.
         depths: guesses of the two depths (a nearby pose's), or ``None``.

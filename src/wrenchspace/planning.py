@@ -199,7 +199,8 @@ def plan_grasps(
         robust: Monte Carlo samples per candidate (``N_r``; 1 with ``uncertainty=NOMINAL``
             is the nominal grasp only).
         uncertainty: the perturbations (:class:`~wrenchspace.robust.Uncertainty`).
-        min_distance, min_angle: non-maximum suppression radii, metres and radians.
+        min_distance: non-maximum suppression radius in position, metres.
+        min_angle: non-maximum suppression radius in axis angle, radians.
         rng: seed: the same seed gives the same plan.
         patch_method: ``"clip"`` or ``"csg"``.
         settle: ``"quasi-static"`` (each sample's jaws close on the free object, which

@@ -258,7 +258,8 @@ def predict_tactile(
         sigma: radius of the COM uncertainty circle, metres (the paper: 20/3 mm).
         task_wrenches: wrenches on that circle (the paper: 20).
         samples: vertices of each friction ellipsoid (the paper: 14).
-        mass, mu: override the snapshot's (for sensitivity studies, Table II).
+        mass: overrides the snapshot's, kg (for sensitivity studies, Table II).
+        mu: overrides the snapshot's friction coefficient (Table II).
     """
     t0 = time.perf_counter()
     mu = snapshot.mu if mu is None else _validate.real("mu", mu, minimum=0, strict=True)
@@ -422,8 +423,9 @@ def synthetic_snapshot(
         obj: a :class:`~wrenchspace.objects.GraspableObject`.
         pads: ``(pad, R, p)``: each pad and its pose in the object frame.
         stiffness: taxel stiffness per area, Pa/m.
-        jacobians, torque_limits: per pad; by default a one-joint finger whose joint,
-            0.05 m behind the pad, resists the normal force with 1.6 N m (so ``g* = 32 N``).
+        jacobians: per pad; by default a one-joint finger whose joint, 0.05 m behind the
+            pad, resists the normal force (so ``g* = 32 N`` with the default limit).
+        torque_limits: per pad, N m; by default 1.6 N m.
     """
     readings = []
     far = 2.0 * obj.extent
