@@ -344,7 +344,7 @@ def test_plan_cli_several_objects(tmp_path, capsys):
 def test_scan_runs_and_chunk_ranges(tmp_path):
     """Chunks are ranges of consecutive rows on one object, skipping finished rows; the
     dataset is checked in one streaming pass (expected values written out by hand)."""
-    from wrenchspace.engine import _ranges
+    from wrenchspace.engine.label import _ranges
     from wrenchspace.evaluation import read_dataset, scan_dataset
 
     vase, mug = bundled("vase"), bundled("mug")

@@ -952,7 +952,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             for name, c in cv.items()
         }
     if args.predictions:
-        out["predictions"] = str(write_predictions(args.predictions, dataset, names, scores))
+        rows = zip(dataset.grasps, scores, strict=True)
+        out["predictions"] = str(write_predictions(args.predictions, rows, names))
     if args.plot:
         from .plotting import evaluation_figure
 
@@ -1236,7 +1237,8 @@ def _evaluate_suction(args: argparse.Namespace) -> int:
     metrics = evaluate(dataset.labels, scores, dataset.object_names, names, threshold)
     out = {"dataset": str(args.dataset), "grasps": n, "gripper": "suction", "metrics": metrics}
     if args.predictions:
-        out["predictions"] = str(write_predictions(args.predictions, dataset, names, scores))
+        rows = zip(dataset.grasps, scores, strict=True)
+        out["predictions"] = str(write_predictions(args.predictions, rows, names))
     if args.plot:
         from .plotting import evaluation_figure
 
@@ -1940,7 +1942,7 @@ def _add_plan_parsers(sub: Any) -> None:
         "--seed", type=int, default=0, help="seed; each grasp's samples come from it and its row"
     )
     lb.add_argument("--json", action="store_true", help="print one JSON object")
-    lb.set_defaults(func=_cmd_label, fields={"results": "--out"})
+    lb.set_defaults(func=_cmd_label, fields={"results": "--out", "predictions": "--out"})
 
     ex = sub.add_parser(
         "export",
@@ -1952,7 +1954,7 @@ def _add_plan_parsers(sub: Any) -> None:
     ex.add_argument("results", metavar="RESULTS", help="results folder of 'wrenchspace label'")
     ex.add_argument("file", metavar="FILE", help="predictions.csv or predictions.parquet")
     ex.add_argument("--json", action="store_true", help="print one JSON object")
-    ex.set_defaults(func=_cmd_export)
+    ex.set_defaults(func=_cmd_export, fields={"predictions": "FILE"})
 
     rp = sub.add_parser(
         "report",

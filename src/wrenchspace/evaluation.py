@@ -47,7 +47,7 @@ from __future__ import annotations
 import csv
 import itertools
 import math
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -592,15 +592,20 @@ def _with(obj: GraspableObject, mass, com, mu) -> GraspableObject:
 
 
 def write_predictions(
-    path: str | Path, dataset: Dataset, names: Sequence[str], scores: NDArray
+    path: str | Path,
+    rows: Iterable[tuple[LabelledGrasp, Sequence[float]]],
+    names: Sequence[str],
 ) -> Path:
-    """One CSV row per grasp: its row, object, label and predicted reliability per model."""
+    """The predictions CSV (the one writer of it: ``evaluate --predictions``, ``label``'s
+    ``predictions.csv`` and ``export``): one row per grasp, its row number, object, label
+    and score per model (``q_<name>``; ``nan`` where there is none). ``rows``: ``(grasp,
+    scores)`` pairs, e.g. ``zip(dataset.grasps, scores)``; streamed, not kept."""
     path = Path(path)
     try:
         with path.open("w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["row", "object", "label", *(f"q_{n}" for n in names)])
-            for lg, q in zip(dataset.grasps, scores, strict=True):
+            for lg, q in rows:
                 w.writerow([lg.row, lg.object, lg.label, *(f"{v:.6g}" for v in q)])
     except OSError as exc:
         raise InvalidInputError(f"predictions: cannot write {str(path)!r} ({exc})") from None

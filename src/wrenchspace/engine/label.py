@@ -1,0 +1,270 @@
+"""Labelling a dataset in chunks (:func:`label_dataset`; see :mod:`wrenchspace.engine`)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import _validate
+from ..errors import InvalidInputError, WrenchSpaceError
+from ..evaluation import write_predictions
+from .executors import _WORKER_CACHE, _limit_threads, _run_dask, _run_local
+from .store import ResultsStore, _mesh_digest, _prediction_rows
+
+__all__ = ["CHUNK_SIZE", "JAW_MODELS", "LabelResult", "label_dataset"]
+
+JAW_MODELS = ("point", "reach", "mfe", "6dfc", "6dfc-exact")
+#: The default (largest automatic) chunk: Dask costs ~2 ms a task, a 6DFC grasp ~40 ms.
+CHUNK_SIZE = 100
+
+
+def _run_chunk(
+    key: str, start: int, grasps: list[Any], params: dict[str, Any]
+) -> tuple[int, np.ndarray, float, dict[str, float]]:
+    """Predict one chunk (runs in a worker): its first row, ``(len(grasps), n_models)``
+    reliabilities, seconds, and seconds per part."""
+    from ..evaluation import Dataset, predict, predict_suction
+
+    _limit_threads()
+    begin = time.perf_counter()
+    try:
+        root, gripper, objects = _WORKER_CACHE[key]
+    except KeyError:
+        raise WrenchSpaceError(f"worker has no data for run {key!r}") from None
+    sub = Dataset(root, gripper, objects, grasps)
+    timings: dict[str, float] = {}
+    if params["gripper"] == "suction":
+        from ..grippers import SuctionCup
+
+        q = predict_suction(
+            sub,
+            params["models"],
+            SuctionCup(**params["cup"]),
+            robust=params["robust"],
+            rng=params["seed"],
+        )
+    else:
+        from ..contacts.area import Reach, area_model
+        from ..robust import Uncertainty
+
+        models = [
+            Reach(k=params["reach_k"]) if m == "reach" else area_model(m) for m in params["models"]
+        ]
+        q = predict(
+            sub,
+            models,
+            robust=params["robust"],
+            uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
+            rng=params["seed"],
+            patch_method=params["patch"],
+            settle=params["settle"],
+            lift_accel=params["lift_accel"],
+            score=params["score"],
+            timings=timings,
+        )
+    return start, q, time.perf_counter() - begin, timings
+
+
+@dataclass(frozen=True)
+class LabelResult:
+    """Summary of a labelling run.
+
+    Attributes:
+        folder: the results folder.
+        grasps: grasps in the dataset.
+        computed: grasps computed by this run.
+        skipped: grasps already in the store (resumed).
+        chunks: chunks computed by this run.
+        seconds: wall-clock seconds of this run.
+        engine, workers: where it ran.
+    """
+
+    folder: Path
+    grasps: int
+    computed: int
+    skipped: int
+    chunks: int
+    seconds: float
+    engine: str
+    workers: int
+
+    @property
+    def grasps_per_second(self) -> float:
+        return self.computed / max(self.seconds, 1e-9)
+
+
+def _dataset_checksum(index: Any) -> str:
+    """SHA-1 of the dataset's contents (grasps.csv, the gripper and the loaded objects), so
+    that a run is not resumed on a dataset that was edited in between."""
+    import hashlib
+
+    h = hashlib.sha1()
+    with (Path(index.root) / "grasps.csv").open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    h.update(json.dumps(index.gripper.to_dict(), sort_keys=True).encode())
+    for name in sorted(index.objects):
+        h.update(f"{name}:{_mesh_digest(index.objects[name])}".encode())
+    return h.hexdigest()
+
+
+def _ranges(runs: Sequence[tuple[str, int, int]], done: np.ndarray, size: int):
+    """``(start, stop)`` ranges of at most ``size`` rows not yet done, each within one run of
+    rows on one object, in file order."""
+    for _, a, b in runs:
+        todo = np.flatnonzero(~done[a:b]) + a
+        if len(todo) == 0:
+            continue
+        breaks = np.flatnonzero(np.diff(todo) != 1) + 1
+        for seg in np.split(todo, breaks):
+            for i in range(0, len(seg), size):
+                yield int(seg[i]), int(seg[min(i + size, len(seg)) - 1]) + 1
+
+
+def _label_tasks(
+    index: Any, ranges: Iterable[tuple[int, int]], first: int, key: str, params: dict
+) -> Iterator[tuple[int, tuple]]:
+    """The chunks' tasks, their grasps read from the CSV in one pass as they are needed."""
+    grasps = index.grasps()
+    pos = 0
+    for k, (a, b) in enumerate(ranges, first):
+        if a > pos:
+            next(itertools.islice(grasps, a - pos - 1, None), None)  # skip finished rows
+        yield k, (key, a, list(itertools.islice(grasps, b - a)), params)
+        pos = b
+
+
+def label_dataset(
+    dataset: str | Path,
+    out: str | Path,
+    *,
+    models: Sequence[str] = ("6dfc",),
+    robust: int = 10,
+    sigma_r: float = 0.003,
+    seed: int = 0,
+    reach_k: int = 10,
+    patch: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
+    score: str = "reliability",
+    cup: Any = None,
+    engine: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk_size: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    retries: int = 2,
+) -> LabelResult:
+    """Label a dataset (see the module docstring); results go to ``out/results.sqlite``
+    and, at the end, ``out/predictions.csv``.
+
+    Args:
+        models: parallel-jaw models (``point``, ``reach``, ``mfe``, ``6dfc``) or suction
+            metrics (``pc3d``, ``ss``, ``wr``, ``rwr``; rows read as suction grasps, see
+            :func:`~wrenchspace.evaluation.predict_suction`), not both.
+        robust: Monte Carlo samples per grasp (RWR samples for suction).
+        settle: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws).
+        lift_accel: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws).
+        score: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws): what the
+            store holds per grasp and model.
+        cup: the :class:`~wrenchspace.grippers.SuctionCup` (suction only; default
+            :data:`~wrenchspace.grippers.BELLOWS_20MM`).
+        chunk_size: grasps per chunk; ``None``: up to :data:`CHUNK_SIZE`, smaller when
+            the grasps left would otherwise give fewer than four chunks per worker.
+        progress: called with (grasps done, grasps in the dataset) as chunks finish.
+        retries: how many times a chunk whose worker died is retried.
+
+    Raises:
+        InvalidInputError: a bad dataset or parameter, parameters that differ from a stored
+            run, or a results folder that is not a wrenchspace store.
+        WrenchSpaceError: a chunk failed ``retries`` times.
+    """
+    from ..evaluation import scan_dataset
+    from ..grippers import BELLOWS_20MM
+    from ..suction import METRICS
+
+    _validate.choice("engine", engine, ("local", "dask"))
+    _validate.choice("patch", patch, ("csg", "clip"))
+    robust = _validate.integer("robust", robust, minimum=1)
+    if chunk_size is not None:
+        chunk_size = _validate.integer("chunk_size", chunk_size, minimum=1)
+    retries = _validate.integer("retries", retries, minimum=0)
+    models = list(models)
+    suction = bool(models) and all(m in METRICS for m in models)
+    known = METRICS if suction else JAW_MODELS
+    if not models or any(m not in known for m in models) or len(set(models)) < len(models):
+        raise InvalidInputError(
+            f"models: expected distinct names from {', '.join(JAW_MODELS)} (parallel jaws) "
+            f"or from {', '.join(METRICS)} (suction), got {models}"
+        )
+    if workers is not None:
+        workers = _validate.integer("workers", workers, minimum=1)
+    root = str(Path(dataset).resolve())
+    index = scan_dataset(root)  # checks every row before any work, keeping none
+    n = index.n
+    params: dict[str, Any] = {
+        "kind": "label",
+        "dataset": root,
+        "grasps": n,
+        "gripper": "suction" if suction else "jaws",
+        "models": models,
+        "robust": robust,
+        "seed": int(seed),
+    }
+    params["checksum"] = _dataset_checksum(index)
+    if suction:
+        params["cup"] = (BELLOWS_20MM if cup is None else cup).to_dict()
+    else:
+        params.update(
+            sigma_r=float(sigma_r),
+            reach_k=int(reach_k),
+            patch=patch,
+            settle=_validate.choice("settle", settle, ("quasi-static", "none")),
+            lift_accel=_validate.real("lift_accel", lift_accel, minimum=0.0),
+            score=_validate.choice("score", score, ("reliability", "margin")),
+        )
+    store = ResultsStore(out)
+    start = time.perf_counter()
+    try:
+        store.check_parameters(params)
+        done = store.done_mask(n)
+        skipped = int(done.sum())
+        workers = workers or os.cpu_count() or 1
+        size = chunk_size or max(1, min(CHUNK_SIZE, -(-(n - skipped) // (4 * workers))))
+        ranges = list(_ranges(index.runs, done, size))
+        finished = skipped
+        if progress is not None:
+            progress(finished, n)
+        key = f"{root}#{os.getpid()}-{time.time_ns()}"
+        tasks = _label_tasks(index, ranges, store.next_chunk(), key, params)
+        shared = (key, (index.root, index.gripper, index.objects))
+        runner = _run_local if engine == "local" else _run_dask
+        for k, (first_row, q, seconds, timings) in runner(
+            _run_chunk, tasks, workers, scheduler, retries, shared
+        ):
+            store.commit(k, first_row, models, q, seconds, timings)
+            finished += len(q)
+            if progress is not None:
+                progress(finished, n)
+        rows = _prediction_rows(store, index, models)
+        write_predictions(Path(out) / "predictions.csv", rows, models)
+        return LabelResult(
+            Path(out),
+            n,
+            n - skipped,
+            skipped,
+            len(ranges),
+            time.perf_counter() - start,
+            engine,
+            workers,
+        )
+    finally:
+        store.close()

@@ -1,0 +1,182 @@
+"""Planning many objects (:func:`plan_objects`; see :mod:`wrenchspace.engine`)."""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .. import _validate
+from ..errors import InvalidInputError
+from .executors import _limit_threads, _run_dask, _run_local
+from .label import JAW_MODELS
+from .store import ResultsStore, _mesh_digest, _open_existing
+
+__all__ = ["PlanRun", "plan_objects", "read_plans"]
+
+
+def _plan_chunk(obj: Any, gripper: Any, params: dict[str, Any]) -> tuple[dict, float]:
+    """Plan one object (runs in a worker): its plan as a dict, and seconds."""
+    from ..planning import object_seed, plan_grasps
+    from ..robust import Uncertainty
+
+    _limit_threads()
+    start = time.perf_counter()
+    plan = plan_grasps(
+        obj,
+        gripper,
+        list(params["models"]),
+        poses=params["poses"],
+        top=params["top"],
+        candidates=params["candidates"],
+        robust=params["robust"],
+        uncertainty=Uncertainty(sigma_r=params["sigma_r"]),
+        rng=object_seed(params["seed"], obj.name),
+        patch_method=params["patch"],
+        settle=params["settle"],
+        lift_accel=params["lift_accel"],
+    )
+    return plan.to_dict(), time.perf_counter() - start
+
+
+@dataclass(frozen=True)
+class PlanRun:
+    """Answer of :func:`plan_objects`.
+
+    Attributes:
+        folder: the results folder.
+        plans: object name -> its plan (:meth:`~wrenchspace.planning.Plan.to_dict`), in the
+            order the objects were given.
+        computed: objects planned by this run.
+        skipped: objects already in the store (resumed).
+        seconds: wall-clock seconds of this run.
+        engine, workers: where it ran.
+    """
+
+    folder: Path
+    plans: dict[str, dict[str, Any]]
+    computed: int
+    skipped: int
+    seconds: float
+    engine: str
+    workers: int
+
+
+def plan_objects(
+    objects: Sequence[Any],
+    out: str | Path,
+    *,
+    gripper: Any = None,
+    models: Sequence[str] = ("6dfc",),
+    poses: int = 3,
+    top: int = 3,
+    candidates: int = 200,
+    robust: int = 10,
+    sigma_r: float = 0.003,
+    seed: int = 0,
+    patch: str = "clip",
+    settle: str = "quasi-static",
+    lift_accel: float = 0.0,
+    engine: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    retries: int = 2,
+) -> PlanRun:
+    """Plan parallel-jaw grasps on many objects (:func:`~wrenchspace.planning.plan_grasps`
+    with the same settings for each), one object a chunk, on the engines and in the store
+    of :func:`label_dataset`; plans go to ``out/results.sqlite`` (read them back with
+    :func:`read_plans`). Each object's plan is seeded by ``seed`` and the object's name, so
+    it is the same whatever the engine, the workers and the other objects.
+
+    Args:
+        objects: :class:`~wrenchspace.objects.GraspableObject` instances with distinct
+            names.
+        gripper: the :class:`~wrenchspace.grippers.ParallelJawGripper` (default YuMi-like).
+        progress: called with (objects done, objects) as plans finish.
+
+    Raises:
+        InvalidInputError: bad settings, duplicate names, a store holding another run.
+    """
+    from ..grippers import YUMI
+    from ..objects import GraspableObject
+
+    _validate.choice("engine", engine, ("local", "dask"))
+    _validate.choice("patch", patch, ("csg", "clip"))
+    for name, value in (("poses", poses), ("top", top), ("candidates", candidates)):
+        _validate.integer(name, value, minimum=1)
+    robust = _validate.integer("robust", robust, minimum=1)
+    retries = _validate.integer("retries", retries, minimum=0)
+    models = list(models)
+    if not models or any(m not in JAW_MODELS for m in models) or len(set(models)) < len(models):
+        raise InvalidInputError(
+            f"models: expected distinct names from {', '.join(JAW_MODELS)}, got {models}"
+        )
+    objects = list(objects)
+    if not objects or not all(isinstance(o, GraspableObject) for o in objects):
+        raise InvalidInputError("objects: expected one or more GraspableObject instances")
+    names = [o.name for o in objects]
+    if len(set(names)) < len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise InvalidInputError(f"objects: names must be distinct; repeated: {', '.join(dup)}")
+    if workers is not None:
+        workers = _validate.integer("workers", workers, minimum=1)
+    gripper = YUMI if gripper is None else gripper
+    params: dict[str, Any] = {
+        "kind": "plan",
+        "objects": [[o.name, _mesh_digest(o)] for o in objects],
+        "gripper": gripper.to_dict(),
+        "models": models,
+        "poses": int(poses),
+        "top": int(top),
+        "candidates": int(candidates),
+        "robust": robust,
+        "sigma_r": float(sigma_r),
+        "seed": int(seed),
+        "patch": patch,
+        "settle": _validate.choice("settle", settle, ("quasi-static", "none")),
+        "lift_accel": _validate.real("lift_accel", lift_accel, minimum=0.0),
+    }
+    store = ResultsStore(out)
+    start = time.perf_counter()
+    try:
+        store.check_parameters(params)
+        done = store.done_mask(len(objects))
+        first = store.next_chunk()
+        todo = [i for i in range(len(objects)) if not done[i]]
+        chunks = {first + j: i for j, i in enumerate(todo)}
+        finished = int(done.sum())
+        if progress is not None:
+            progress(finished, len(objects))
+        workers = workers or os.cpu_count() or 1
+        tasks = ((k, (objects[i], gripper, params)) for k, i in chunks.items())
+        runner = _run_local if engine == "local" else _run_dask
+        for k, (plan, seconds) in runner(_plan_chunk, tasks, workers, scheduler, retries):
+            store.commit_plan(k, chunks[k], names[chunks[k]], plan, seconds)
+            finished += 1
+            if progress is not None:
+                progress(finished, len(objects))
+        plans = store.plans()
+        return PlanRun(
+            Path(out),
+            plans,
+            len(todo),
+            finished - len(todo),
+            time.perf_counter() - start,
+            engine,
+            workers,
+        )
+    finally:
+        store.close()
+
+
+def read_plans(folder: str | Path) -> dict[str, dict[str, Any]]:
+    """The plans of a stored :func:`plan_objects` run, object name -> plan."""
+    store = _open_existing(folder)
+    try:
+        return store.plans()
+    finally:
+        store.close()
