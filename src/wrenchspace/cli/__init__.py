@@ -1,0 +1,123 @@
+"""The ``wrenchspace`` command line: one module per command, each declaring its options
+(``add_parser``) and running it; what they share is in :mod:`wrenchspace.cli.common`.
+
+Commands (``wrenchspace COMMAND --help`` for each): ``quality`` (one metric of a grasp given
+as contacts), ``grasp`` (whether a parallel-jaw grasp on a mesh holds), ``examples``,
+``plan`` (the most reliable grasps per stable pose), ``demo`` (the README's main job),
+``suction``, ``tactile``, ``prehension``, ``icr``, ``label`` (a dataset at scale),
+``export``, ``report``, ``evaluate`` (models against labels), ``simulate`` (MuJoCo labels)
+and ``objects`` (the bundled objects).
+
+User errors print one line and exit with status 2; a solver failure prints one line and
+exits with status 1. Nothing here is imported by the library.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from .. import __version__
+from ..errors import SolverError, WrenchSpaceError
+from . import (
+    demo,
+    evaluate,
+    examples,
+    export,
+    grasp,
+    icr,
+    label,
+    objects,
+    plan,
+    prehension,
+    quality,
+    report,
+    simulate,
+    suction,
+    tactile,
+)
+from .common import _Parser
+from .quality import METRICS
+
+__all__ = ["METRICS", "build_parser", "main"]
+
+#: The commands, in the order ``--help`` lists them.
+_COMMANDS = (
+    quality,
+    grasp,
+    examples,
+    plan,
+    demo,
+    suction,
+    tactile,
+    prehension,
+    icr,
+    label,
+    export,
+    report,
+    evaluate,
+    simulate,
+    objects,
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``wrenchspace`` command."""
+    parser = _Parser(
+        prog="wrenchspace",
+        description="Analytic grasp analysis with soft and area contacts: contact wrench "
+        "sets, grasp wrench spaces and quality metrics.",
+    )
+    parser.add_argument("--version", action="version", version=f"wrenchspace {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for command in _COMMANDS:
+        command.add_parser(sub)
+    return parser
+
+
+#: The command-line names of the library's file and folder fields, for its error messages
+#: (the library names its own fields: ``mesh: no such file ...``; a command whose flag for
+#: a field differs sets ``fields`` in its parser's defaults).
+_FIELDS = {
+    "mesh": "MESH",
+    "dataset": "DATASET",
+    "results": "RESULTS",
+    "trials": "TRIALS.csv",
+    "snapshot": "SNAPSHOT.json",
+    "layout": "--layout",
+    "figure": "--plot",
+    "predictions": "--predictions",
+    "scheduler": "--scheduler",
+    "report": "--out",
+}
+
+
+def _in_cli_terms(message: str, fields: dict[str, str]) -> str:
+    """``message`` with its leading library field named as the command line names it."""
+    field, sep, rest = message.partition(": ")
+    names = {**_FIELDS, **fields}
+    return f"{names[field]}: {rest}" if sep and field in names else message
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``wrenchspace`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    fields = getattr(args, "fields", {})
+    try:
+        return args.func(args)
+    except SolverError as exc:
+        print(f"wrenchspace: solver error: {_in_cli_terms(str(exc), fields)}", file=sys.stderr)
+        return 1
+    except WrenchSpaceError as exc:
+        print(f"wrenchspace: error: {_in_cli_terms(str(exc), fields)}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # the reader went away (``| head``): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the exit's flush does not fail
+        return 141

@@ -1,0 +1,195 @@
+"""What the commands share: the parser class, shared options, progress bars, inputs."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any, NoReturn
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+STANDARD_GRAVITY = (0.0, 0.0, -9.81)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (and exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _add_closing_args(p: argparse.ArgumentParser) -> None:
+    """``--settle`` and ``--lift-accel``, for every command that judges parallel jaws."""
+    p.add_argument(
+        "--settle",
+        choices=("quasi-static", "none"),
+        default="quasi-static",
+        help="quasi-static (default): the jaws close on the free object, which turns and "
+        "slides into the pads before the grasp is judged; none: judge the commanded pose "
+        "with the object held fixed (the 6DFC paper's assumption)",
+    )
+    p.add_argument(
+        "--lift-accel",
+        type=float,
+        default=0.0,
+        metavar="A",
+        help="acceleration of the lift, m/s^2, added to gravity in the load (default 0)",
+    )
+
+
+def _add_score_arg(p: argparse.ArgumentParser) -> None:
+    """``--score``: what a grasp's prediction is (for ranking: AP, ROC, Spearman)."""
+    p.add_argument(
+        "--score",
+        choices=("reliability", "margin"),
+        default="reliability",
+        help="reliability (default): the fraction of samples that hold, a grasp predicted "
+        "to hold at >= --threshold; margin: the mean load margin over the samples (how "
+        "many times the load the grasp holds, capped at 10), predicted to hold at >= 1",
+    )
+
+
+def _models(text: str) -> list[str]:
+    from ..contacts.area import AREA_MODELS
+
+    names = [m.strip() for m in text.split(",") if m.strip()]
+    bad = [m for m in names if m not in AREA_MODELS]
+    if not names or bad:
+        raise InvalidInputError(
+            f"--model: expected names from {', '.join(AREA_MODELS)} separated by commas, "
+            f"got {text!r}"
+        )
+    return names
+
+
+def _check_counts(args: argparse.Namespace, *names: str) -> None:
+    """Counts must be >= 1; checked before any work starts, with the option's name."""
+    from .. import _validate
+
+    for name in names:
+        _validate.integer(f"--{name.replace('_', '-')}", getattr(args, name), minimum=1)
+
+
+def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
+    """A rich progress bar on stderr (nothing with ``quiet``): count, mean rate in ``unit``
+    per second since the bar started (work done before it, e.g. resumed, is not counted),
+    elapsed time and the ETA at that rate."""
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        ProgressColumn,
+        TimeElapsedColumn,
+    )
+    from rich.text import Text
+
+    def rate(task: Any) -> float | None:
+        done = task.completed - task.fields.get("initial", 0)
+        return done / task.elapsed if task.elapsed and done > 0 else None
+
+    class Rate(ProgressColumn):
+        def render(self, task: Any) -> Text:
+            r = rate(task)
+            return Text(f"{r:.1f} {unit}/s" if r else f"- {unit}/s", style="cyan")
+
+    class Eta(ProgressColumn):
+        def render(self, task: Any) -> Text:
+            r = rate(task)
+            if task.total is None or not r:
+                return Text("eta -:--:--", style="cyan")
+            left = int(max(task.total - task.completed, 0) / r)
+            return Text(f"eta {left // 3600}:{left // 60 % 60:02d}:{left % 60:02d}", style="cyan")
+
+    bar = Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        Rate(),
+        TimeElapsedColumn(),
+        Eta(),
+        console=Console(stderr=True),
+        disable=quiet,
+        transient=False,
+    )
+    task = bar.add_task(description, total=total, initial=0)
+    return bar, task
+
+
+class _LazyBar:
+    """A progress bar (:func:`_progress`) that appears at the first update, so that errors
+    found before any work are not printed under an empty bar."""
+
+    def __init__(self, description: str, quiet: bool, unit: str) -> None:
+        self.args = (description, 1, quiet, unit)
+        self.bar: Any = None  # the rich Progress, once shown
+        self.task: Any = None
+
+    def update(self, done: int, total: int) -> None:
+        if self.bar is None:
+            self.bar, self.task = _progress(*self.args)
+            self.bar.update(self.task, completed=done, total=total, initial=done)
+            self.bar.start()
+        self.bar.update(self.task, completed=done, total=total)
+
+    def __enter__(self) -> _LazyBar:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _floats(name: str, text: str | None) -> list[float]:
+    if not text:
+        return []
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InvalidInputError(
+            f"{name}: expected numbers separated by commas, got {text!r}"
+        ) from None
+    if not values or not all(np.isfinite(values)) or min(values) <= 0:
+        raise InvalidInputError(f"{name}: expected positive numbers, got {text!r}")
+    return values
+
+
+def _load_mesh_object(args: argparse.Namespace) -> Any:
+    from ..bundled import bundled
+    from ..objects import DEFAULT_MU, load_object
+
+    if bool(getattr(args, "mesh", None)) == bool(getattr(args, "object", None)):
+        raise InvalidInputError("MESH/--object: give a mesh file or --object NAME, not both")
+    if args.object:
+        return bundled(args.object)
+    return load_object(
+        args.mesh, scale=args.scale, mass=args.mass, mu=DEFAULT_MU if args.mu is None else args.mu
+    )
+
+
+def _unit(v: Any) -> np.ndarray:
+    g = np.asarray(v, dtype=float)
+    if not np.all(np.isfinite(g)) or not np.linalg.norm(g) > 0:
+        raise InvalidInputError(f"--gravity-dir: must be a non-zero direction, got {g.tolist()}")
+    return g / np.linalg.norm(g)
+
+
+def _add_engine_options(parser: argparse.ArgumentParser, when: str = "") -> None:
+    """--engine, --workers, --scheduler and --quiet of the commands run by the engine."""
+    parser.add_argument(
+        "--engine",
+        choices=("local", "dask"),
+        default="local",
+        help=f"local process pool, or Dask distributed (extra 'distributed'){when} (local)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes, local or LocalCluster (all cores)",
+    )
+    parser.add_argument(
+        "--scheduler", metavar="ADDR", help="an existing Dask scheduler, e.g. tcp://HOST:8786"
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar or summary")

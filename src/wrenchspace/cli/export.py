@@ -1,0 +1,34 @@
+"""``wrenchspace export``: write a labelling run's predictions as CSV or Parquet."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from ..engine import export_results
+
+    path = export_results(args.results, args.file)
+    if args.json:
+        print(json.dumps({"export": str(path)}))
+    else:
+        print(f"predictions written to {path}")
+    return 0
+
+
+def add_parser(sub: Any) -> None:
+    """Declare ``wrenchspace export``."""
+
+    ex = sub.add_parser(
+        "export",
+        help="write a labelling run's predictions as CSV or Parquet",
+        description="One row per grasp (row, object, label, q_<model> per model) of a run "
+        "stored by 'wrenchspace label', finished or not (grasps not yet done are nan or null). "
+        "The format follows the file's extension: .csv, or .parquet (extra 'parquet').",
+    )
+    ex.add_argument("results", metavar="RESULTS", help="results folder of 'wrenchspace label'")
+    ex.add_argument("file", metavar="FILE", help="predictions.csv or predictions.parquet")
+    ex.add_argument("--json", action="store_true", help="print one JSON object")
+    ex.set_defaults(func=_cmd_export, fields={"predictions": "FILE"})

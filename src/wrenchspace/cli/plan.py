@@ -1,0 +1,275 @@
+"""``wrenchspace plan``: the most reliable parallel-jaw grasps in each stable pose."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .common import (
+    _add_closing_args,
+    _add_engine_options,
+    _check_counts,
+    _LazyBar,
+    _models,
+    _progress,
+)
+
+
+def _plan_text(plan: dict[str, Any]) -> str:
+    """A plan (:meth:`~wrenchspace.planning.Plan.to_dict`) as text."""
+    lines = [
+        f"{plan['object']}: {plan['candidates']} antipodal candidates, "
+        f"{plan['settings']['robust']} samples each"
+    ]
+    for pose in plan["poses"]:
+        lines.append(
+            f"  pose {pose['index']} (probability {pose['probability']:.3f}, "
+            f"{pose['candidates']} candidates clear of the table)"
+        )
+        for model, grasps in pose["grasps"].items():
+            if not grasps:
+                lines.append(f"    {model}: no grasp holds")
+            for rank, x in enumerate(grasps, 1):
+                c = np.round(1e3 * np.asarray(x["center"]), 1).tolist()
+                a = np.round(np.asarray(x["axis"]), 3).tolist()
+                lines.append(
+                    f"    {model} #{rank}: Q = {x['q']:.2f} [{x['low']:.2f}, {x['high']:.2f}]  "
+                    f"centre {c} mm  axis {a}"
+                )
+    return "\n".join(lines)
+
+
+def _plan_inputs(args: argparse.Namespace) -> list[Any]:
+    """The objects of ``plan``: bundled names (``--object A,B`` or ``all``) and mesh files."""
+    from ..bundled import bundled, bundled_names
+    from ..objects import DEFAULT_MU, load_object
+
+    names = [n.strip() for n in (args.object or "").split(",") if n.strip()]
+    if names == ["all"]:
+        names = bundled_names()
+    bad = [n for n in names if n not in bundled_names()]
+    if bad:
+        raise InvalidInputError(
+            f"--object: expected names from {', '.join(bundled_names())} (or 'all'), "
+            f"got {', '.join(map(repr, bad))}"
+        )
+    if not names and not args.mesh:
+        raise InvalidInputError("MESH/--object: give mesh files or --object NAME[,NAME...]")
+    mu = DEFAULT_MU if args.mu is None else args.mu
+    return [bundled(n) for n in names] + [
+        load_object(m, scale=args.scale, mass=args.mass, mu=mu) for m in args.mesh
+    ]
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from ..grippers import YUMI, read_gripper
+    from ..planning import object_seed, plan_grasps
+    from ..robust import Uncertainty
+
+    _check_counts(args, "top", "poses", "robust", "candidates")
+    objects = _plan_inputs(args)
+    if len(objects) > 1 or args.out:
+        return _plan_batch(args, objects)
+    obj = objects[0]
+    if args.gripper == "suction":
+        return _plan_suction(args, obj)
+    gripper = read_gripper(args.gripper) if args.gripper else YUMI
+    models = _models(args.model)
+    uncertainty = Uncertainty(sigma_r=args.sigma_r)
+    bar, task = _progress(f"planning {obj.name}", args.candidates, args.json)
+    with bar:
+        plan = plan_grasps(
+            obj,
+            gripper,
+            models,
+            poses=args.poses,
+            top=args.top,
+            candidates=args.candidates,
+            robust=args.robust,
+            uncertainty=uncertainty,
+            rng=object_seed(args.seed, obj.name),
+            patch_method=args.patch,
+            settle=args.settle,
+            lift_accel=args.lift_accel,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )
+    out = plan.to_dict()
+    if args.plot:
+        from ..plotting import plan_figure
+
+        out["plot"] = str(plan_figure(plan, obj.mesh, gripper, args.plot, obj))
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(_plan_text(plan.to_dict()))
+        if args.plot:
+            print(f"  figure: {out['plot']}")
+    return 0
+
+
+def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
+    """``plan`` on several objects: the engine, its store, one plan per object."""
+    from ..engine import plan_objects
+    from ..grippers import read_gripper
+
+    if not args.out:
+        raise InvalidInputError("--out: several objects need a results folder (--out RESULTS)")
+    if args.gripper == "suction":
+        raise InvalidInputError("--gripper suction: plans one object at a time, without --out")
+    if args.plot:
+        raise InvalidInputError("--plot: draws one object's plan, without --out")
+    quiet = args.quiet or args.json
+    with _LazyBar(f"planning {len(objects)} objects", quiet, "objects") as bar:
+        run = plan_objects(
+            objects,
+            args.out,
+            gripper=read_gripper(args.gripper) if args.gripper else None,
+            models=_models(args.model),
+            poses=args.poses,
+            top=args.top,
+            candidates=args.candidates,
+            robust=args.robust,
+            sigma_r=args.sigma_r,
+            seed=args.seed,
+            patch=args.patch,
+            settle=args.settle,
+            lift_accel=args.lift_accel,
+            engine=args.engine,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=bar.update,
+        )
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "out": str(run.folder),
+                    "computed": run.computed,
+                    "skipped": run.skipped,
+                    "seconds": run.seconds,
+                    "engine": run.engine,
+                    "workers": run.workers,
+                    "plans": run.plans,
+                }
+            )
+        )
+    elif not args.quiet:
+        for plan in run.plans.values():
+            print(_plan_text(plan))
+        print(
+            f"planned {len(run.plans)} objects ({run.computed} computed, {run.skipped} already "
+            f"done) with {run.engine} x {run.workers} in {run.seconds:.1f} s; plans in "
+            f"{run.folder}"
+        )
+    return 0
+
+
+def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
+    from ..grippers import BELLOWS_20MM, read_cup
+    from ..suction import plan_suction
+
+    cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
+    metric = args.metric
+    bar, task = _progress(f"planning suction on {obj.name}", args.candidates, args.json)
+    with bar:
+        plan = plan_suction(
+            obj,
+            cup,
+            metric=metric,
+            poses=args.poses,
+            top=args.top,
+            candidates=args.candidates,
+            n=args.robust,
+            rng=args.seed,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )
+    out = plan.to_dict()
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{obj.name}: {plan.candidates} suction targets ranked by {metric}")
+    for k, (_, prob, top) in enumerate(plan.poses):
+        print(f"  pose {k} (probability {prob:.3f})")
+        if not top:
+            print("    no target scores above 0")
+        for rank, (g, score) in enumerate(top, 1):
+            print(
+                f"    #{rank}: {metric} = {score:.3g}  point "
+                f"{np.round(1e3 * g.point, 1).tolist()} mm  approach "
+                f"{np.round(g.approach, 3).tolist()}"
+            )
+    return 0
+
+
+def add_parser(sub: Any) -> None:
+    """Declare ``wrenchspace plan``."""
+    from ..bundled import bundled_names
+
+    pl = sub.add_parser(
+        "plan",
+        help="the most reliable parallel-jaw grasps in each stable pose",
+        description="Sample antipodal grasps on an object, rank them by Monte Carlo "
+        "reliability (grasp pose perturbed by --sigma-r) in each of its most probable "
+        "stable poses, suppress near-duplicates and print the best (6DFC paper, sec. V-C).",
+    )
+    pl.add_argument("mesh", nargs="*", metavar="MESH", help="object mesh file(s)")
+    pl.add_argument(
+        "--object",
+        metavar="NAME[,NAME]",
+        help=f"bundled object(s): {', '.join(bundled_names())}, or all",
+    )
+    pl.add_argument(
+        "--model",
+        default="6dfc",
+        help="contact model(s), comma separated: point, reach, mfe, 6dfc",
+    )
+    pl.add_argument("--top", type=int, default=3, help="grasps per pose and model (3)")
+    pl.add_argument("--poses", type=int, default=3, help="most probable stable poses (3)")
+    pl.add_argument(
+        "--robust",
+        type=int,
+        default=10,
+        metavar="N",
+        help="Monte Carlo samples per grasp (10, the paper's N_r)",
+    )
+    pl.add_argument("--candidates", type=int, default=200, help="antipodal candidates (200)")
+    pl.add_argument(
+        "--sigma-r",
+        type=float,
+        default=0.003,
+        metavar="M",
+        help="grasp position uncertainty per axis, metres (0.003)",
+    )
+    pl.add_argument(
+        "--gripper",
+        metavar="FILE|suction",
+        help="gripper JSON (default: YuMi-like parallel jaws), or 'suction' to plan suction "
+        "targets with --cup",
+    )
+    pl.add_argument("--cup", metavar="FILE", help="suction cup JSON (with --gripper suction)")
+    pl.add_argument(
+        "--metric",
+        choices=("pc3d", "ss", "wr", "rwr"),
+        default="rwr",
+        help="suction: the metric that ranks targets (default rwr)",
+    )
+    pl.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
+    pl.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
+    pl.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
+    pl.add_argument("--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)")
+    _add_closing_args(pl)
+    pl.add_argument("--seed", type=int, default=0, help="seed (sampling, perturbations, ties)")
+    pl.add_argument("--plot", metavar="FILE", help="save the top grasps per pose as a figure")
+    pl.add_argument("--json", action="store_true", help="print one JSON object")
+    pl.add_argument(
+        "--out",
+        metavar="RESULTS",
+        help="plan through the engine into a results folder (needed for several objects; "
+        "resumable)",
+    )
+    _add_engine_options(pl, " (with --out)")
+    pl.set_defaults(func=_cmd_plan, fields={"results": "--out"})

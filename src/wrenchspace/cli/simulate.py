@@ -1,0 +1,133 @@
+"""``wrenchspace simulate``: label grasps in MuJoCo and write a dataset (extra 'sim')."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .common import (
+    _check_counts,
+    _progress,
+)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+
+    from ..bundled import bundled
+    from ..evaluation import LabelledGrasp, read_dataset, write_dataset
+    from ..grippers import YUMI, read_gripper
+    from ..objects import DEFAULT_MU, load_object
+    from ..robust import Uncertainty
+    from ..sampling import antipodal_grasps
+    from ..sim import SimSettings, simulate_trials
+
+    _check_counts(args, "trials", "grasps")
+    source = Path(args.source) if args.source else None
+    if bool(source) == bool(args.object):
+        raise InvalidInputError("SOURCE/--object: give a mesh, a dataset or --object NAME")
+    if source is not None and source.is_dir():
+        ds = read_dataset(source)
+        objects, gripper = ds.objects, ds.gripper
+        jobs = [(g.object, g.grasp, g.gravity, g.force) for g in ds.grasps]
+    else:
+        obj = (
+            bundled(args.object)
+            if args.object or source is None
+            else load_object(
+                source,
+                scale=args.scale,
+                mass=args.mass,
+                mu=DEFAULT_MU if args.mu is None else args.mu,
+            )
+        )
+        gripper = read_gripper(args.gripper) if args.gripper else YUMI
+        objects = {obj.name: obj}
+        grasps = antipodal_grasps(obj, gripper, args.grasps, rng=args.seed)
+        g = np.array([0.0, 0.0, -9.81])
+        jobs = [(obj.name, x, g, args.force) for x in grasps]
+    u = Uncertainty(sigma_r=args.sigma_r)
+    settings = SimSettings(hold_time=args.hold_time)
+    rows = []
+    bar, task = _progress(f"simulating {len(jobs)} grasps", len(jobs), args.json)
+    start = time.perf_counter()
+    with bar:
+        for i, (name, grasp, g, force) in enumerate(jobs):
+            rate, _ = simulate_trials(
+                objects[name],
+                grasp,
+                gripper,
+                trials=args.trials,
+                uncertainty=u,
+                gravity=g,
+                force=force,
+                settings=settings,
+                rng=[args.seed, i],
+            )
+            rows.append(LabelledGrasp(name, grasp, rate, np.asarray(g, dtype=float), force))
+            bar.update(task, completed=i + 1)
+    seconds = time.perf_counter() - start
+    try:
+        out = write_dataset(args.out, objects, rows, gripper)
+    except OSError as exc:
+        raise InvalidInputError(f"--out: cannot write {args.out!r} ({exc})") from None
+    summary = {
+        "out": str(out),
+        "grasps": len(rows),
+        "trials": args.trials,
+        "mean_success": float(np.mean([r.label for r in rows])) if rows else float("nan"),
+        "seconds_per_grasp": seconds / max(len(rows), 1),
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(
+            f"simulated {summary['grasps']} grasps x {args.trials} trials: mean success "
+            f"{summary['mean_success']:.2f}, {summary['seconds_per_grasp']:.2f} s per grasp; "
+            f"dataset written to {out}"
+        )
+    return 0
+
+
+def add_parser(sub: Any) -> None:
+    """Declare ``wrenchspace simulate``."""
+    from ..bundled import bundled_names
+
+    si = sub.add_parser(
+        "simulate",
+        help="label grasps in MuJoCo and write a dataset (extra 'sim')",
+        description="Label grasps by simulation: the compliant jaws close on the object "
+        "with the closing force, gravity acts, and a trial succeeds if the object stays "
+        "(within 5 mm and 10 degrees). Each grasp's label is its success rate over --trials "
+        "perturbed trials. SOURCE is a mesh (grasps are sampled: --grasps) or a dataset "
+        "directory (its grasps are relabelled). Writes the dataset format that 'evaluate' "
+        "reads. MuJoCo collides meshes by their convex hulls.",
+    )
+    si.add_argument("source", nargs="?", metavar="SOURCE", help="mesh file or dataset folder")
+    si.add_argument("--object", choices=bundled_names(), metavar="NAME", help="a bundled object")
+    si.add_argument("--out", required=True, metavar="DATASET", help="dataset folder to write")
+    si.add_argument("--grasps", type=int, default=50, help="antipodal grasps to sample (50)")
+    si.add_argument("--trials", type=int, default=5, help="perturbed trials per grasp (5)")
+    si.add_argument(
+        "--sigma-r",
+        type=float,
+        default=0.003,
+        metavar="M",
+        help="grasp position uncertainty per axis, metres (0.003)",
+    )
+    si.add_argument("--force", type=float, metavar="F", help="closing force, N")
+    si.add_argument(
+        "--hold-time", type=float, default=0.5, metavar="S", help="seconds under gravity (0.5)"
+    )
+    si.add_argument("--gripper", metavar="FILE", help="gripper JSON (default: YuMi-like)")
+    si.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
+    si.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
+    si.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
+    si.add_argument("--seed", type=int, default=0, help="seed")
+    si.add_argument("--json", action="store_true", help="print one JSON object")
+    si.set_defaults(func=_cmd_simulate, fields={"dataset": "--out"})

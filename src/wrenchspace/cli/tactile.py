@@ -1,0 +1,168 @@
+"""``wrenchspace tactile``: predict grasp success from tactile snapshots (Krug et al. 2016, q*)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .common import (
+    _check_counts,
+)
+
+
+def _cmd_tactile(args: argparse.Namespace) -> int:
+    from ..tactile import (
+        evaluate_predictions,
+        example_snapshot,
+        plot_snapshot,
+        predict_tactile,
+        read_snapshot,
+        write_snapshot,
+    )
+
+    _check_counts(args, "ellipsoid_samples")
+    if args.task_wrenches < 0:
+        raise InvalidInputError(f"--task-wrenches: must be >= 0, got {args.task_wrenches}")
+    if args.sigma < 0:
+        raise InvalidInputError(f"--sigma: must be >= 0, got {args.sigma}")
+    if bool(args.snapshots) == bool(args.example):
+        raise InvalidInputError("SNAPSHOT/--example: give snapshot files or --example")
+    snapshots = (
+        [example_snapshot()] if args.example else [read_snapshot(p) for p in args.snapshots]
+    )
+    if args.write_example:
+        write_snapshot(snapshots[0], args.write_example)
+    results = [
+        predict_tactile(
+            s,
+            sigma=args.sigma,
+            task_wrenches=args.task_wrenches,
+            samples=args.ellipsoid_samples,
+        )
+        for s in snapshots
+    ]
+    out: dict[str, Any] = {
+        "settings": {
+            "sigma": args.sigma,
+            "task_wrenches": args.task_wrenches,
+            "ellipsoid_samples": args.ellipsoid_samples,
+        },
+        "snapshots": [
+            {"name": s.name, "label": s.label, **r.to_dict()}
+            for s, r in zip(snapshots, results, strict=True)
+        ],
+    }
+    labelled = [
+        (r.q, s.label) for s, r in zip(snapshots, results, strict=True) if s.label is not None
+    ]
+    if len(labelled) >= 2:
+        q, y = zip(*labelled, strict=True)
+        out["evaluation"] = evaluate_predictions(q, y)
+    if args.plot:
+        out["plot"] = str(plot_snapshot(results[0], snapshots[0], args.plot))
+    if args.sensitivity:
+        from ..tactile import sensitivity
+
+        out["sensitivity"] = sensitivity(snapshots[0])
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    for s, r in zip(snapshots, results, strict=True):
+        verdict = "holds" if r.success else "does NOT hold"
+        t = {k: 1e3 * v for k, v in r.timings.items()}
+        print(
+            f"{s.name}: q* = {r.q:.4g}, predicted: the grasp {verdict} (q* > 1)  "
+            f"[contacts {t['contacts']:.2f} ms, LP {t['lp']:.2f} ms]"
+        )
+        for c in r.contacts:
+            print(
+                f"  {c.pad}: {c.active} active taxels, centre "
+                f"{np.round(1e3 * c.centre, 1).tolist()} mm, normal "
+                f"{np.round(c.normal, 3).tolist()}, g* {c.g_star:.4g} N, "
+                f"tau* {c.tau_star:.4g} N m"
+            )
+    if "evaluation" in out:
+        e = out["evaluation"]
+        print(
+            f"labelled snapshots: {e['n']}, accuracy {e['accuracy']:.3f}, TPR {e['tpr']:.3f}, "
+            f"TNR {e['tnr']:.3f}"
+            + (
+                f", ROC AUC {e['roc_auc']:.3f}, success {e['tpr_at_fpr']:.2f} at 5 % false "
+                f"positives (q* > {e['threshold_at_fpr']:.3g})"
+                if "roc_auc" in e
+                else ""
+            )
+        )
+    if "sensitivity" in out:
+        names = {
+            "samples": "ellipsoid samples",
+            "sigma": "sigma (m)",
+            "mass": "mass offset",
+            "mu": "friction offset",
+        }
+        for key, rows in out["sensitivity"].items():
+            cells = ", ".join(f"{x:g}: {q:.3g}" for x, q in rows)
+            print(f"q* vs {names[key]}: {cells}")
+    if args.plot:
+        print(f"figure: {out['plot']}")
+    return 0
+
+
+def add_parser(sub: Any) -> None:
+    """Declare ``wrenchspace tactile``."""
+
+    ta = sub.add_parser(
+        "tactile",
+        help="predict grasp success from tactile snapshots (Krug et al. 2016, q*)",
+        description="From a snapshot of a multi-finger hand's tactile pads (poses, "
+        "readings, Jacobians, joint torque limits; JSON, see the README), fit each contact, "
+        "compute its force limits g* (eq. 5) and tau* (eq. 6), and the task scale q* of the "
+        "gravity task augmented by --task-wrenches wrenches on a circle of radius --sigma "
+        "(eq. 8): the grasp is predicted to hold when q* > 1. Several labelled snapshots "
+        "also give accuracy, TPR, TNR, ROC AUC and the success rate at 5 %% false positives.",
+    )
+    ta.add_argument("snapshots", nargs="*", metavar="SNAPSHOT.json", help="snapshot files")
+    ta.add_argument(
+        "--example",
+        action="store_true",
+        help="use a synthetic three-finger snapshot on the bundled bottle",
+    )
+    ta.add_argument(
+        "--write-example",
+        metavar="FILE",
+        help="write the (first) snapshot as JSON, e.g. to see the format",
+    )
+    ta.add_argument(
+        "--sigma",
+        type=float,
+        default=0.02 / 3,
+        metavar="S",
+        help="radius of the COM uncertainty circle, m (20/3 mm, the paper's)",
+    )
+    ta.add_argument(
+        "--task-wrenches",
+        type=int,
+        default=20,
+        metavar="N",
+        help="task wrenches on that circle (20)",
+    )
+    ta.add_argument(
+        "--ellipsoid-samples",
+        type=int,
+        default=14,
+        metavar="K",
+        help="vertices of each friction ellipsoid (14)",
+    )
+    ta.add_argument("--plot", metavar="FILE", help="the tactile images with the contact frames")
+    ta.add_argument(
+        "--sensitivity",
+        action="store_true",
+        help="q* of the first snapshot against the ellipsoid samples, sigma, "
+        "and mass and friction offsets (the paper's Figs. 8, 12, Table II)",
+    )
+    ta.add_argument("--json", action="store_true", help="print one JSON object")
+    ta.set_defaults(func=_cmd_tactile)
