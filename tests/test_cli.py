@@ -375,3 +375,23 @@ def test_library_errors_name_fields_and_the_cli_names_its_flags(tmp_path, capsys
     assert code == 2 and "error: --out: " in capsys.readouterr().err
     code = cli.main(["evaluate", str(tmp_path / "ds"), "--results", str(tmp_path / "out")])
     assert code == 2 and "error: --results: no results store" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["grasp", "x.stl", "--center", "0", "0", "0", "--axis", "1", "0", "0"],
+        ["plan", "--object", "vase"],
+        ["demo"],
+        ["label", "ds", "--out", "r"],
+        ["icr", "--object", "vase", "--random"],
+    ],
+)
+def test_a_negative_seed_is_one_line(capsys, argv):
+    # numpy refuses negative seeds deep inside a run; the shared --seed option refuses it
+    # up front (issue: a ValueError traceback in grasp, plan, demo and label).
+    with pytest.raises(SystemExit) as exc:
+        cli.main([*argv, "-1"] if argv[-1] == "--random" else [*argv, "--seed", "-1"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "expected an integer >= 0, got -1" in err
+    assert len(err.strip().splitlines()) == 1

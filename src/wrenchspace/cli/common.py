@@ -193,3 +193,29 @@ def _add_engine_options(parser: argparse.ArgumentParser, when: str = "") -> None
         "--scheduler", metavar="ADDR", help="an existing Dask scheduler, e.g. tcp://HOST:8786"
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+
+
+def _seed(text: str) -> int:
+    """``--seed``: an integer >= 0 (numpy's seeds are)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
+    return value
+
+
+def add_json(parser: argparse.ArgumentParser, what: str = "object") -> None:
+    """``--json``: print the result as one JSON ``what``."""
+    parser.add_argument("--json", action="store_true", help=f"print one JSON {what}")
+
+
+def add_seed(parser: argparse.ArgumentParser, what: str = "seed") -> None:
+    """``--seed N`` (default 0): the run's seed, an integer >= 0; ``what`` says what it seeds."""
+    parser.add_argument("--seed", type=_seed, default=0, metavar="N", help=f"{what} (default 0)")
+
+
+def add_plot(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--plot FILE``: save a figure of ``what``."""
+    parser.add_argument("--plot", metavar="FILE", help=what)

@@ -13,6 +13,8 @@ from ..errors import InvalidInputError
 from .common import (
     _check_counts,
     _progress,
+    add_json,
+    add_seed,
 )
 
 
@@ -139,6 +141,6 @@ def add_parser(sub: Any) -> None:
     )
     d.add_argument("--candidates", type=int, default=100, help="candidates per object (100)")
     d.add_argument("--robust", type=int, default=10, metavar="N", help="samples per grasp (10)")
-    d.add_argument("--seed", type=int, default=0, help="seed")
-    d.add_argument("--json", action="store_true", help="print one JSON list")
+    add_seed(d)
+    add_json(d, "list")
     d.set_defaults(func=_cmd_demo)

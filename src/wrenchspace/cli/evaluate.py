@@ -19,6 +19,9 @@ from .common import (
     _floats,
     _models,
     _progress,
+    add_json,
+    add_plot,
+    add_seed,
 )
 
 
@@ -287,7 +290,7 @@ def add_parser(sub: Any) -> None:
         metavar="FILE.csv",
         help="write one row per grasp with its reliability under each model",
     )
-    ev.add_argument("--plot", metavar="FILE", help="save precision-recall and success curves")
+    add_plot(ev, "save precision-recall and success curves")
     ev.add_argument(
         "--results",
         metavar="RESULTS",
@@ -310,6 +313,6 @@ def add_parser(sub: Any) -> None:
         "--models then names metrics: pc3d, ss, wr, rwr)",
     )
     ev.add_argument("--cup", metavar="FILE", help="suction cup JSON (with --gripper suction)")
-    ev.add_argument("--seed", type=int, default=0, help="seed")
-    ev.add_argument("--json", action="store_true", help="print one JSON object")
+    add_seed(ev)
+    add_json(ev)
     ev.set_defaults(func=_cmd_evaluate, fields={"results": "--results"})

@@ -17,6 +17,7 @@ from ..quality import (
 )
 from .common import (
     STANDARD_GRAVITY,
+    add_json,
 )
 
 
@@ -89,5 +90,5 @@ def add_parser(sub: Any) -> None:
         description="Evaluate force closure, Ferrari-Canny, caliber and "
         "gravity resistance on each bundled example grasp.",
     )
-    e.add_argument("--json", action="store_true", help="print one JSON list")
+    add_json(e, "list")
     e.set_defaults(func=_cmd_examples)

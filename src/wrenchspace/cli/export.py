@@ -6,6 +6,8 @@ import argparse
 import json
 from typing import Any
 
+from .common import add_json
+
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from ..engine import export_results
@@ -30,5 +32,5 @@ def add_parser(sub: Any) -> None:
     )
     ex.add_argument("results", metavar="RESULTS", help="results folder of 'wrenchspace label'")
     ex.add_argument("file", metavar="FILE", help="predictions.csv or predictions.parquet")
-    ex.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(ex)
     ex.set_defaults(func=_cmd_export, fields={"predictions": "FILE"})

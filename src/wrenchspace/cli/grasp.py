@@ -12,6 +12,9 @@ import numpy as np
 from ..errors import InvalidInputError
 from .common import (
     _add_closing_args,
+    add_json,
+    add_plot,
+    add_seed,
 )
 
 
@@ -295,8 +298,8 @@ def add_parser(sub: Any) -> None:
         help="jaw opening before closing, m (default: the gripper's max_opening)",
     )
     _add_closing_args(gp)
-    gp.add_argument("--seed", type=int, default=0, help="seed of the limit-surface sampler")
+    add_seed(gp, "seed of the limit-surface sampler")
     gp.add_argument("--solver", metavar="NAME", help="QP back end: daqp, piqp or clarabel")
-    gp.add_argument("--plot", metavar="FILE", help="save the pressure map and cone projection")
-    gp.add_argument("--json", action="store_true", help="print one JSON object")
+    add_plot(gp, "save the pressure map and cone projection")
+    add_json(gp)
     gp.set_defaults(func=_cmd_grasp)

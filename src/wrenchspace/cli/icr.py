@@ -13,6 +13,9 @@ import numpy as np
 from ..errors import InvalidInputError
 from .common import (
     _load_mesh_object,
+    _seed,
+    add_json,
+    add_plot,
 )
 
 
@@ -149,7 +152,7 @@ def add_parser(sub: Any) -> None:
     )
     ic.add_argument(
         "--random",
-        type=int,
+        type=_seed,
         metavar="SEED",
         help="a random form-closure prototype instead (with --fingers)",
     )
@@ -175,6 +178,6 @@ def add_parser(sub: Any) -> None:
     ic.add_argument("--mass", type=float, help=argparse.SUPPRESS)
     ic.add_argument("--mu", type=float, help=argparse.SUPPRESS)
     ic.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
-    ic.add_argument("--plot", metavar="FILE", help="the regions on the mesh")
-    ic.add_argument("--json", action="store_true", help="print one JSON object")
+    add_plot(ic, "the regions on the mesh")
+    add_json(ic)
     ic.set_defaults(func=_cmd_icr)

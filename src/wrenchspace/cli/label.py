@@ -14,6 +14,8 @@ from .common import (
     _add_score_arg,
     _check_counts,
     _LazyBar,
+    add_json,
+    add_seed,
 )
 
 
@@ -121,8 +123,6 @@ def add_parser(sub: Any) -> None:
         metavar="N",
         help="grasps per chunk, committed together (up to 100, at least 4 chunks per worker)",
     )
-    lb.add_argument(
-        "--seed", type=int, default=0, help="seed; each grasp's samples come from it and its row"
-    )
-    lb.add_argument("--json", action="store_true", help="print one JSON object")
+    add_seed(lb, "seed; each grasp's samples come from it and the grasp itself, not its row")
+    add_json(lb)
     lb.set_defaults(func=_cmd_label, fields={"results": "--out", "predictions": "--out"})

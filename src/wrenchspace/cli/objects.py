@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
+from .common import add_json
 
 
 def _cmd_objects(args: argparse.Namespace) -> int:
@@ -57,5 +58,5 @@ def add_parser(sub: Any) -> None:
         description="List the bundled objects; --export writes them as STL.",
     )
     o.add_argument("--export", metavar="DIR", help="write each object as DIR/NAME.stl")
-    o.add_argument("--json", action="store_true", help="print one JSON list")
+    add_json(o, "list")
     o.set_defaults(func=_cmd_objects)

@@ -16,6 +16,9 @@ from .common import (
     _LazyBar,
     _models,
     _progress,
+    add_json,
+    add_plot,
+    add_seed,
 )
 
 
@@ -262,9 +265,9 @@ def add_parser(sub: Any) -> None:
     pl.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
     pl.add_argument("--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)")
     _add_closing_args(pl)
-    pl.add_argument("--seed", type=int, default=0, help="seed (sampling, perturbations, ties)")
-    pl.add_argument("--plot", metavar="FILE", help="save the top grasps per pose as a figure")
-    pl.add_argument("--json", action="store_true", help="print one JSON object")
+    add_seed(pl, "seed (sampling, perturbations, ties)")
+    add_plot(pl, "save the top grasps per pose as a figure")
+    add_json(pl)
     pl.add_argument(
         "--out",
         metavar="RESULTS",

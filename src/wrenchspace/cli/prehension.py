@@ -9,6 +9,7 @@ import json
 from typing import Any
 
 from ..errors import InvalidInputError
+from .common import add_json, add_plot
 
 
 def _cmd_prehension(args: argparse.Namespace) -> int:
@@ -97,6 +98,6 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="Wilcoxon signed-rank test: first half of the trials vs second half",
     )
-    pr.add_argument("--plot", metavar="FILE", help="wrenches and both indices over time")
-    pr.add_argument("--json", action="store_true", help="print one JSON object")
+    add_plot(pr, "wrenches and both indices over time")
+    add_json(pr)
     pr.set_defaults(func=_cmd_prehension)

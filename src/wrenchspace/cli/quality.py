@@ -23,6 +23,7 @@ from ..quality import (
 )
 from .common import (
     STANDARD_GRAVITY,
+    add_json,
 )
 
 
@@ -258,5 +259,5 @@ def add_parser(sub: Any) -> None:
         help="task-scale: let contacts push with less than max_force "
         "(default: every contact at max_force, as in Krug 2016 eq. 8)",
     )
-    q.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(q)
     q.set_defaults(func=_cmd_quality)

@@ -6,6 +6,8 @@ import argparse
 import json
 from typing import Any
 
+from .common import add_json
+
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from ..report import write_report
@@ -36,5 +38,5 @@ def add_parser(sub: Any) -> None:
         help="decision threshold (default: 0.5 for reliabilities, 1 for load margins)",
     )
     rp.add_argument("--worst", type=int, default=3, help="worst cases shown per kind (3)")
-    rp.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(rp)
     rp.set_defaults(func=_cmd_report)

@@ -14,6 +14,8 @@ from ..errors import InvalidInputError
 from .common import (
     _check_counts,
     _progress,
+    add_json,
+    add_seed,
 )
 
 
@@ -128,6 +130,6 @@ def add_parser(sub: Any) -> None:
     si.add_argument("--mass", type=float, metavar="M", help="object mass, kg")
     si.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
     si.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
-    si.add_argument("--seed", type=int, default=0, help="seed")
-    si.add_argument("--json", action="store_true", help="print one JSON object")
+    add_seed(si)
+    add_json(si)
     si.set_defaults(func=_cmd_simulate, fields={"dataset": "--out"})

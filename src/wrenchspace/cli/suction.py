@@ -12,6 +12,8 @@ from .common import (
     _check_counts,
     _load_mesh_object,
     _unit,
+    add_json,
+    add_seed,
 )
 
 
@@ -122,6 +124,6 @@ def add_parser(sub: Any) -> None:
     )
     su.add_argument("--g", type=float, default=9.81, help="gravity, m/s^2 (9.81)")
     su.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
-    su.add_argument("--seed", type=int, default=0, help="seed of the RWR samples")
-    su.add_argument("--json", action="store_true", help="print one JSON object")
+    add_seed(su, "seed of the RWR samples")
+    add_json(su)
     su.set_defaults(func=_cmd_suction)

@@ -11,6 +11,8 @@ import numpy as np
 from ..errors import InvalidInputError
 from .common import (
     _check_counts,
+    add_json,
+    add_plot,
 )
 
 
@@ -157,12 +159,12 @@ def add_parser(sub: Any) -> None:
         metavar="K",
         help="vertices of each friction ellipsoid (14)",
     )
-    ta.add_argument("--plot", metavar="FILE", help="the tactile images with the contact frames")
+    add_plot(ta, "the tactile images with the contact frames")
     ta.add_argument(
         "--sensitivity",
         action="store_true",
         help="q* of the first snapshot against the ellipsoid samples, sigma, "
         "and mass and friction offsets (the paper's Figs. 8, 12, Table II)",
     )
-    ta.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(ta)
     ta.set_defaults(func=_cmd_tactile)
