@@ -140,3 +140,26 @@ def test_icr_cli(capsys, tmp_path):
     assert code == 0 and d["valid"] and d["points"] >= 7 and len(d["regions"]) == 7
     code = cli.main(["icr", "--object", "bracket", "--contacts", "0", "1", "--json"])
     assert code == 2 and "form-closure" in capsys.readouterr().err
+
+
+def test_default_tws_is_the_inscribed_ball(graph, prototype, rng):
+    prototype, half = prototype
+    # Independently of the hull's facets: Qhull's Delaunay triangulation of the prototype's
+    # wrenches (and the origin) says whether a point is in their convex hull. The whole ball
+    # of the inradius is inside; just past it, in the direction of the nearest facet, not.
+    from scipy.spatial import ConvexHull, Delaunay
+
+    from wrenchspace.icr import default_tws
+
+    r = default_tws(graph, prototype, fraction=1.0)
+    assert default_tws(graph, prototype) == pytest.approx(0.5 * r) == pytest.approx(half)
+    W = graph.wrenches[prototype]
+    tri = Delaunay(W)
+    u = rng.standard_normal((500, 6))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    assert np.all(tri.find_simplex(0.999 * r * u) >= 0)
+    eq = ConvexHull(W).equations
+    nearest = eq[np.argmin(-eq[:, -1]), :6]
+    assert tri.find_simplex(1.001 * r * nearest) < 0
+    with pytest.raises(ws.InvalidInputError, match="fraction"):
+        default_tws(graph, prototype, fraction=0.0)

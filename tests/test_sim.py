@@ -75,3 +75,22 @@ def test_simulate_then_evaluate(tmp_path, capsys):
         [float(r.split(",")[7]) for r in (out / "grasps.csv").read_text().splitlines()[1:]]
     )
     assert np.all((labels >= 0) & (labels <= 1))
+
+
+def test_simulate_labels_are_the_trials_success_rates():
+    # Each job's label is simulate_trials' rate with the seed [seed, job index]; the two
+    # forces straddle the analytic threshold m g / (2 mu) = 2.94 N.
+    from wrenchspace.sim import simulate_labels
+
+    obj = box([0.03] * 3, 0.3, 0.5)
+    g = [0.0, 0.0, -9.81]
+    jobs = [("cube", X, g, 10.0), ("cube", X, g, 3.5)]
+    rows = simulate_labels({"cube": obj}, jobs, ws.YUMI, trials=4, seed=7)
+    expected = [
+        simulate_trials(obj, X, ws.YUMI, trials=4, gravity=g, force=f, rng=[7, i])[0]
+        for i, (_, _, _, f) in enumerate(jobs)
+    ]
+    assert [r.label for r in rows] == expected and rows[0].label == 1.0
+    assert [r.force for r in rows] == [10.0, 3.5] and {r.object for r in rows} == {"cube"}
+    with pytest.raises(ws.InvalidInputError, match=r"jobs\[0\]: no object 'ball'"):
+        simulate_labels({"cube": obj}, [("ball", X, g, 10.0)], ws.YUMI)

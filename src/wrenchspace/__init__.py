@@ -108,7 +108,10 @@ _LAZY = {
     ),
     **dict.fromkeys(["export_results", "label_dataset", "plan_objects", "read_run"], "engine"),
     "write_report": "report",
-    **dict.fromkeys(["SimSettings", "simulate_grasp", "simulate_trials"], "sim"),
+    **dict.fromkeys(
+        ["SimSettings", "simulate_grasp", "simulate_labels", "simulate_trials"], "sim"
+    ),
+    **dict.fromkeys(["demo_rows", "example_rows"], "showcase"),
     **dict.fromkeys(["read_contacts", "write_contacts"], "io"),
 }
 
@@ -134,6 +137,7 @@ _SUBMODULES = (
     "report",
     "robust",
     "sampling",
+    "showcase",
     "sim",
     "suction",
     "suction_seal",

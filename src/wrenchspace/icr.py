@@ -50,6 +50,7 @@ __all__ = [
     "ContactGraph",
     "EWSResult",
     "brute_force_valid",
+    "default_tws",
     "ews_approximation",
     "grow_regions",
     "grow_regions_brute_force",
@@ -103,6 +104,15 @@ def prototype_gws(graph: ContactGraph, contacts: ArrayLike) -> ConvexHull:
     if not np.all(hull.equations[:, -1] < -1e-12):
         raise InvalidInputError("contacts: the origin is not inside their GWS (not form closure)")
     return hull
+
+
+def default_tws(graph: ContactGraph, contacts: ArrayLike, fraction: float = 0.5) -> float:
+    """A task wrench space for a prototype: the ball of ``fraction`` of its GWS's inscribed
+    radius about the origin (the command line's default; the paper chooses the TWS per
+    task). The regions then keep that share of the prototype's wrench margin."""
+    fraction = _validate.real("fraction", fraction, minimum=0.0, strict=True)
+    hull = prototype_gws(graph, contacts)
+    return fraction * float(np.min(-hull.equations[:, -1]))
 
 
 @dataclass(frozen=True, eq=False)

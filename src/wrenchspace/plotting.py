@@ -27,7 +27,20 @@ from .errors import InvalidInputError, MissingDependencyError
 from .limit_surface import LimitSurface
 from .patch import ContactPatch
 
-__all__ = ["grasp_figure", "plan_figure", "plot_friction_cone", "plot_grasps", "plot_patches"]
+__all__ = [
+    "evaluation_figure",
+    "grasp_figure",
+    "icr_figure",
+    "plan_figure",
+    "plot_closing",
+    "plot_friction_cone",
+    "plot_grasps",
+    "plot_patches",
+    "plot_suction",
+    "prehension_figure",
+    "pyplot",
+    "save_figure",
+]
 
 _LABELS = (
     "$f_x$ (N)",
@@ -39,7 +52,9 @@ _LABELS = (
 )
 
 
-def _pyplot() -> Any:
+def pyplot() -> Any:
+    """``matplotlib.pyplot``, on the non-interactive Agg back end unless pyplot is already
+    in use (figures are written to files)."""
     try:
         import matplotlib
     except ImportError:  # pragma: no cover - matplotlib is a dependency
@@ -49,6 +64,19 @@ def _pyplot() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int = 130) -> Path:
+    """Write ``fig`` to ``path`` and close it; an unwritable path is an
+    :class:`~wrenchspace.errors.InvalidInputError` naming the figure."""
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=dpi)
+    except (OSError, ValueError) as exc:
+        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
+    finally:
+        pyplot().close(fig)
+    return path
 
 
 def _draw_mesh(ax: Any, tri: NDArray, alpha: float) -> None:
@@ -92,7 +120,7 @@ def plot_patches(
     Returns:
         The axes.
     """
-    plt = _pyplot()
+    plt = pyplot()
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     if ax is None:
@@ -134,7 +162,7 @@ def plot_friction_cone(
     """
     if len(set(axes)) != 3 or not all(0 <= a < 6 for a in axes):
         raise InvalidInputError(f"axes: expected 3 distinct wrench components 0-5, got {axes}")
-    plt = _pyplot()
+    plt = pyplot()
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     sel = list(axes)
@@ -167,7 +195,7 @@ def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) 
     """
     from .contacts.area import EllipsoidCone
 
-    plt = _pyplot()
+    plt = pyplot()
     jc = getattr(result, "contacts", result)
     closing = getattr(result, "closing", None) or getattr(jc, "closing", None)
     panels = []
@@ -190,14 +218,7 @@ def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) 
         elif cone is not None:
             plot_friction_cone(cone.surface, cone.normal_wrench, cone.max_force, ax=ax)
     fig.tight_layout()
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=150)
-    except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
-    finally:
-        plt.close(fig)
-    return path
+    return save_figure(fig, path, 150)
 
 
 _BOX_EDGES = [
@@ -230,7 +251,7 @@ def plot_grasps(
     ``closings`` (:class:`~wrenchspace.closing.Closing`, one per grasp), the commanded
     gripper is dashed and the hand where it ends up once the object has settled solid."""
 
-    plt = _pyplot()
+    plt = pyplot()
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     T = np.eye(4) if transform is None else np.asarray(transform, dtype=float)
@@ -286,7 +307,7 @@ def plot_closing(mesh: Any, closing: Any, gripper: Any, ax: Any = None) -> Any:
     closed positions), both in the object frame, with the settled patches."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    plt = _pyplot()
+    plt = pyplot()
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     tri = np.asarray(mesh.triangles)
@@ -323,7 +344,7 @@ def plot_suction(
 
     from .geometry import contact_frame
 
-    plt = _pyplot()
+    plt = pyplot()
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     tri = np.asarray(mesh.triangles)
@@ -345,7 +366,7 @@ def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path, obj: Any =
     """Save a grid of the plan's top grasps: a row per stable pose, a column per model;
     with the object ``obj`` each grasp is also drawn where the hand ends up once the jaws
     have closed on it (:func:`~wrenchspace.closing.close_jaws`, at its nominal pose)."""
-    plt = _pyplot()
+    plt = pyplot()
     closing = None
     if obj is not None:
         from .closing import close_jaws
@@ -375,14 +396,7 @@ def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path, obj: Any =
                 fontsize=9,
             )
     fig.tight_layout()
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=110)
-    except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
-    finally:
-        plt.close(fig)
-    return path
+    return save_figure(fig, path, 110)
 
 
 def evaluation_figure(
@@ -391,7 +405,7 @@ def evaluation_figure(
     """Save each model's precision-recall curve (all grasps) and success-vs-attempt curve."""
     from sklearn.metrics import precision_recall_curve
 
-    plt = _pyplot()
+    plt = pyplot()
     y = np.asarray(labels) >= 0.5
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     for m, name in enumerate(names):
@@ -417,11 +431,41 @@ def evaluation_figure(
     a.legend(fontsize=8)
     b.legend(fontsize=8)
     fig.tight_layout()
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=130)
-    except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
-    finally:
-        plt.close(fig)
-    return path
+    return save_figure(fig, path, 130)
+
+
+def icr_figure(
+    points: NDArray, regions: Sequence[NDArray], prototype: NDArray, path: str | Path, title: str
+) -> Path:
+    """The contact regions on the mesh's vertices (``points``, object frame): each region in
+    its colour, its prototype contact ringed, the other vertices in grey."""
+    plt = pyplot()
+    fig = plt.figure(figsize=(6, 5))
+    ax = fig.add_subplot(projection="3d")
+    ax.scatter(*points.T, s=1, c="0.8")
+    cmap = plt.get_cmap("tab10")
+    for k, r in enumerate(regions):
+        ax.scatter(*points[r].T, s=8, color=cmap(k % 10), label=f"region {k} ({len(r)})")
+        ax.scatter(*points[prototype[k]], s=40, color=cmap(k % 10), edgecolor="k")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)", title=title)
+    _equal_axes(ax, points.min(axis=0), points.max(axis=0))
+    fig.tight_layout()
+    return save_figure(fig, path, 130)
+
+
+def prehension_figure(analysis: Any, path: str | Path) -> Path:
+    """A trial's digit normal forces, grasp caliber and grasp intensity over time
+    (:class:`~wrenchspace.prehension.TrialAnalysis`; Singh and Ambike, Figs. 5-6)."""
+    plt = pyplot()
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    for name, w in analysis.wrenches.items():
+        axes[0].plot(analysis.time, w[:, 2], label=f"{name} f_z")
+    axes[0].set(ylabel="normal force (N)")
+    axes[0].legend(fontsize=7, ncol=3)
+    axes[1].plot(analysis.time, analysis.caliber)
+    axes[1].set(ylabel="grasp caliber (m)")
+    axes[2].plot(analysis.time, analysis.intensity)
+    axes[2].set(ylabel="grasp intensity (N)", xlabel="time (s)")
+    fig.tight_layout()
+    return save_figure(fig, path, 130)

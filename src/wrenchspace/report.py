@@ -23,11 +23,11 @@ __all__ = ["write_report"]
 
 
 def _png(fig: Any) -> str:
-    from .plotting import _pyplot
+    from .plotting import pyplot
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
-    _pyplot().close(fig)
+    pyplot().close(fig)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
@@ -49,7 +49,7 @@ def write_report(
     ``threshold`` defaults to the stored score's (0.5 for reliabilities, 1 for margins)."""
     from .engine import read_run
     from .evaluation import evaluate, read_dataset, score_thresholds
-    from .plotting import _pyplot, evaluation_figure, plot_grasps, plot_suction
+    from .plotting import evaluation_figure, plot_grasps, plot_suction, pyplot
 
     run = read_run(results)
     params, stored, version = run.params, run.results, run.version
@@ -82,7 +82,7 @@ def write_report(
     default, ar_thresholds = score_thresholds(score)
     threshold = default if threshold is None else threshold
     metrics = evaluate(labels, scores, objects, names, threshold, ar_thresholds=ar_thresholds)
-    plt = _pyplot()
+    plt = pyplot()
     tmp = Path(out).with_suffix(".curves.png")
     evaluation_figure(labels, scores, names, metrics, tmp)
     curves = "data:image/png;base64," + base64.b64encode(tmp.read_bytes()).decode("ascii")

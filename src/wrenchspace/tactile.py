@@ -535,9 +535,9 @@ def example_snapshot(press: float = 0.0005, name: str = "bottle-three-fingers") 
 def plot_snapshot(result: TactileResult, snapshot: TactileSnapshot, path: str | Path) -> Path:
     """The tactile images with each contact's pressure centre and frame (the paper's
     Fig. 2), one panel per pad."""
-    from .plotting import _pyplot
+    from .plotting import pyplot, save_figure
 
-    plt = _pyplot()
+    plt = pyplot()
     pads = snapshot.pads
     fig, axes = plt.subplots(1, len(pads), figsize=(2.6 * len(pads), 4.2), squeeze=False)
     by_pad = {c.pad: c for c in result.contacts}
@@ -566,11 +566,4 @@ def plot_snapshot(result: TactileResult, snapshot: TactileSnapshot, path: str | 
         ax.set_yticks([])
     fig.suptitle(f"{snapshot.name}: q* = {result.q:.3g}", fontsize=9)
     fig.tight_layout()
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=130)
-    except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"figure: cannot write {str(path)!r} ({exc})") from None
-    finally:
-        plt.close(fig)
-    return path
+    return save_figure(fig, path, 130)

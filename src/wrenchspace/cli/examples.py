@@ -6,47 +6,14 @@ import argparse
 import json
 from typing import Any
 
-from ..grasps import weight_wrench
-from ..io import example_names, example_path, read_contacts
-from ..quality import (
-    ferrari_canny,
-    force_closure,
-    grasp_caliber,
-    task_scale,
-    wrench_resistance,
-)
 from .common import (
-    STANDARD_GRAVITY,
     add_json,
 )
 
 
-def example_rows() -> list[dict[str, Any]]:
-    """Every metric on every bundled example grasp (the ``examples`` command's data)."""
-    rows = []
-    for name in example_names():
-        data = read_contacts(example_path(name))
-        grasp = data.grasp
-        fc = force_closure(grasp)
-        row: dict[str, Any] = {
-            "example": name,
-            "contacts": len(grasp.contacts),
-            "force_closure": fc.force_closure,
-            "rank": fc.rank,
-            "ferrari_canny_L1": ferrari_canny(grasp).epsilon,
-            "caliber": grasp_caliber(grasp).caliber,
-            "mass": data.mass,
-        }
-        if data.mass is not None:
-            w = weight_wrench(data.mass, grasp.com, grasp.com, STANDARD_GRAVITY)
-            row["holds_weight"] = wrench_resistance(grasp, w).resists
-            row["holds_weight_exact"] = wrench_resistance(grasp.exact(), w).resists
-            row["task_scale_weight"] = task_scale(grasp, -w).q
-        rows.append(row)
-    return rows
-
-
 def _cmd_examples(args: argparse.Namespace) -> int:
+    from ..showcase import example_rows
+
     rows = example_rows()
     if args.json:
         print(json.dumps(rows))

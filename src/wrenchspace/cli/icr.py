@@ -22,6 +22,7 @@ from .common import (
 def _cmd_icr(args: argparse.Namespace) -> int:
     from ..icr import (
         ContactGraph,
+        default_tws,
         ews_approximation,
         grow_regions,
         grow_regions_brute_force,
@@ -45,7 +46,6 @@ def _cmd_icr(args: argparse.Namespace) -> int:
         proto = np.asarray(args.contacts, dtype=np.int64)
     else:
         proto = random_prototype(graph, args.fingers, args.random)
-    hull = prototype_gws(graph, proto)
     if args.tws is not None:
         try:
             tws: Any = np.asarray(json.loads(Path(args.tws).read_text()), dtype=float)
@@ -54,8 +54,8 @@ def _cmd_icr(args: argparse.Namespace) -> int:
         if tws.ndim != 2 or tws.shape[1] != 6:
             raise InvalidInputError(f"--tws: expected a JSON list of 6-vectors, got {tws.shape}")
     else:
-        insphere = float(np.min(-hull.equations[:, -1]))
-        tws = 0.5 * insphere if args.tws_radius is None else args.tws_radius
+        prototype_gws(graph, proto)  # refuses a prototype that is not form closure
+        tws = default_tws(graph, proto) if args.tws_radius is None else args.tws_radius
     order = None if args.grow is None else [int(x) for x in args.grow.split(",")]
     fixed = {int(k): [int(proto[int(k)])] for k in (args.fixed or [])}
     start = time.perf_counter()
@@ -92,26 +92,10 @@ def _cmd_icr(args: argparse.Namespace) -> int:
         **info,
     }
     if args.plot:
-        from ..plotting import _pyplot
+        from ..plotting import icr_figure
 
-        plt = _pyplot()
-        fig = plt.figure(figsize=(6, 5))
-        ax = fig.add_subplot(projection="3d")
-        V = graph.points
-        ax.scatter(*V.T, s=1, c="0.8")
-        cmap = plt.get_cmap("tab10")
-        for k, r in enumerate(regions):
-            ax.scatter(*V[r].T, s=8, color=cmap(k % 10), label=f"region {k} ({len(r)})")
-            ax.scatter(*V[proto[k]], s=40, color=cmap(k % 10), edgecolor="k")
-        ax.legend(fontsize=7, loc="upper left")
-        ax.set_title(f"independent contact regions ({args.method}): {out['points']} points")
-        fig.tight_layout()
-        try:
-            fig.savefig(args.plot, dpi=130)
-        except (OSError, ValueError) as exc:
-            raise InvalidInputError(f"--plot: cannot write {args.plot!r} ({exc})") from None
-        finally:
-            plt.close(fig)
+        title = f"independent contact regions ({args.method}): {out['points']} points"
+        icr_figure(graph.points, regions, proto, args.plot, title)
         out["plot"] = args.plot
     if args.json:
         print(json.dumps(out, default=float))

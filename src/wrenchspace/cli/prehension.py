@@ -33,26 +33,9 @@ def _cmd_prehension(args: argparse.Namespace) -> int:
             for k in ("caliber", "intensity")
         }
     if args.plot:
-        from ..plotting import _pyplot
+        from ..plotting import prehension_figure
 
-        plt = _pyplot()
-        r = results[0]
-        fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
-        for name, w in r.wrenches.items():
-            axes[0].plot(r.time, w[:, 2], label=f"{name} f_z")
-        axes[0].set(ylabel="normal force (N)")
-        axes[0].legend(fontsize=7, ncol=3)
-        axes[1].plot(r.time, r.caliber)
-        axes[1].set(ylabel="grasp caliber")
-        axes[2].plot(r.time, r.intensity)
-        axes[2].set(ylabel="grasp intensity (N)", xlabel="time (s)")
-        fig.tight_layout()
-        try:
-            fig.savefig(args.plot, dpi=130)
-        except (OSError, ValueError) as exc:
-            raise InvalidInputError(f"--plot: cannot write {args.plot!r} ({exc})") from None
-        finally:
-            plt.close(fig)
+        prehension_figure(results[0], args.plot)
         out["plot"] = args.plot
     if args.json:
         print(json.dumps(out))

@@ -22,12 +22,12 @@ from .common import (
 def _cmd_simulate(args: argparse.Namespace) -> int:
 
     from ..bundled import bundled
-    from ..evaluation import LabelledGrasp, read_dataset, write_dataset
+    from ..evaluation import read_dataset, write_dataset
     from ..grippers import YUMI, read_gripper
     from ..objects import DEFAULT_MU, load_object
     from ..robust import Uncertainty
     from ..sampling import antipodal_grasps
-    from ..sim import SimSettings, simulate_trials
+    from ..sim import SimSettings, simulate_labels
 
     _check_counts(args, "trials", "grasps")
     source = Path(args.source) if args.source else None
@@ -55,24 +55,19 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         jobs = [(obj.name, x, g, args.force) for x in grasps]
     u = Uncertainty(sigma_r=args.sigma_r)
     settings = SimSettings(hold_time=args.hold_time)
-    rows = []
     bar, task = _progress(f"simulating {len(jobs)} grasps", len(jobs), args.json)
     start = time.perf_counter()
     with bar:
-        for i, (name, grasp, g, force) in enumerate(jobs):
-            rate, _ = simulate_trials(
-                objects[name],
-                grasp,
-                gripper,
-                trials=args.trials,
-                uncertainty=u,
-                gravity=g,
-                force=force,
-                settings=settings,
-                rng=[args.seed, i],
-            )
-            rows.append(LabelledGrasp(name, grasp, rate, np.asarray(g, dtype=float), force))
-            bar.update(task, completed=i + 1)
+        rows = simulate_labels(
+            objects,
+            jobs,
+            gripper,
+            trials=args.trials,
+            uncertainty=u,
+            settings=settings,
+            seed=args.seed,
+            progress=lambda done, total: bar.update(task, completed=done),
+        )
     seconds = time.perf_counter() - start
     try:
         out = write_dataset(args.out, objects, rows, gripper)

@@ -36,6 +36,7 @@ perturb the grasp with a seed (:func:`simulate_trials`).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,7 +50,7 @@ from ..grasps import ParallelJawGrasp
 from ..grippers import ParallelJawGripper
 from ..objects import GraspableObject
 
-__all__ = ["SimResult", "SimSettings", "simulate_grasp", "simulate_trials"]
+__all__ = ["SimResult", "SimSettings", "simulate_grasp", "simulate_labels", "simulate_trials"]
 
 
 def _mujoco() -> Any:
@@ -326,3 +327,42 @@ def simulate_trials(
             )
         )
     return float(np.mean([r.held for r in results])), results
+
+
+def simulate_labels(
+    objects: Mapping[str, GraspableObject],
+    jobs: Sequence[tuple[str, ParallelJawGrasp, ArrayLike, float | None]],
+    gripper: ParallelJawGripper,
+    *,
+    trials: int = 5,
+    uncertainty: Any = None,
+    settings: SimSettings = SimSettings(),
+    seed: int = 0,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[Any]:
+    """Labels by simulation (``wrenchspace simulate``): each job ``(object name, grasp,
+    gravity, force)`` becomes a :class:`~wrenchspace.evaluation.LabelledGrasp` whose label
+    is the success rate of its ``trials`` (:func:`simulate_trials`, seeded by ``seed`` and
+    the job's index), ready for :func:`~wrenchspace.evaluation.write_dataset`.
+    ``progress(done, total)`` is called after each job."""
+    from ..evaluation import LabelledGrasp
+
+    rows = []
+    for i, (name, grasp, g, force) in enumerate(jobs):
+        if name not in objects:
+            raise InvalidInputError(f"jobs[{i}]: no object {name!r}")
+        rate, _ = simulate_trials(
+            objects[name],
+            grasp,
+            gripper,
+            trials=trials,
+            uncertainty=uncertainty,
+            gravity=g,
+            force=force,
+            settings=settings,
+            rng=[seed, i],
+        )
+        rows.append(LabelledGrasp(name, grasp, rate, np.asarray(g, dtype=float), force))
+        if progress is not None:
+            progress(i + 1, len(jobs))
+    return rows
