@@ -12,9 +12,9 @@ from wrenchspace.grippers import YUMI
 from wrenchspace.jaws import jaw_contacts
 from wrenchspace.limit_surface import LimitSurface
 from wrenchspace.objects import GraspableObject
-from wrenchspace.plotting import _pyplot, grasp_figure, plot_friction_cone, plot_patches
+from wrenchspace.plotting import grasp_figure, plot_friction_cone, plot_patches, pyplot
 
-plt = _pyplot()  # the Agg back end unless one was chosen
+plt = pyplot()  # the Agg back end unless one was chosen
 
 
 def test_cone_projection_extents_match_the_ellipsoid():

@@ -19,6 +19,7 @@ wrenchspace`` stays light.
 
 from importlib.metadata import PackageNotFoundError, version
 
+from .constants import GRAVITY, STANDARD_GRAVITY
 from .contacts import (
     Contact,
     ContactModel,
@@ -169,6 +170,8 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
 __all__ = [
+    "GRAVITY",
+    "STANDARD_GRAVITY",
     "YUMI",
     "Contact",
     "ContactGrasp",

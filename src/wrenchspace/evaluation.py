@@ -58,6 +58,7 @@ from numpy.typing import NDArray
 
 from . import _validate
 from ._validate import RNG
+from .constants import STANDARD_GRAVITY
 from .errors import InvalidInputError, WrenchSpaceError
 from .grasps import ParallelJawGrasp
 from .grippers import YUMI, ParallelJawGripper, read_gripper
@@ -111,7 +112,6 @@ OPTIONAL = (
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb")
 #: The thresholds over which recall is averaged (AR).
 AR_THRESHOLDS = np.round(np.arange(0.05, 0.951, 0.05), 2)
-STANDARD_GRAVITY = 9.81
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
+from .constants import GRAVITY
 from .contacts.base import Contact
 from .errors import InvalidInputError
 from .wrench import StackedConstraints, default_torque_scale, grasp_map, stack_constraints
@@ -102,7 +103,7 @@ def as_grasp(grasp: ContactGrasp | Sequence[Contact]) -> ContactGrasp:
 
 
 def weight_wrench(
-    mass: float, com: ArrayLike, reference: ArrayLike, g: ArrayLike = (0.0, 0.0, -9.81)
+    mass: float, com: ArrayLike, reference: ArrayLike, g: ArrayLike = GRAVITY
 ) -> NDArray:
     """The weight ``[m g; (com - reference) x m g]`` of a body, about ``reference``."""
     f = _validate.real("mass", mass, minimum=0.0) * _validate.vector("g", g, 3)

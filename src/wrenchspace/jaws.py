@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike
 from . import _validate
 from ._validate import RNG
 from .closing import Closing, close_jaws_many
+from .constants import GRAVITY
 from .contacts.area import AreaModel, ExactPatch, area_model
 from .errors import NoContactError
 from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
@@ -232,7 +233,7 @@ def jaw_load(
     mass: float,
     com: ArrayLike,
     reference: ArrayLike,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     lift_accel: float = 0.0,
 ) -> np.ndarray:
     """The load on a settled grasp: the weight ``m (g + a g_hat)`` at ``com``, about
@@ -333,7 +334,7 @@ def resists_gravity(
     gripper: ParallelJawGripper,
     model: AreaModel | str = "6dfc",
     *,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     lift_accel: float = 0.0,
     force: float | None = None,
     mu: float | None = None,

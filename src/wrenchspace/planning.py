@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from . import _validate
 from ._validate import RNG
+from .constants import GRAVITY
 from .contacts.area import AreaModel, area_model
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
@@ -30,8 +31,6 @@ from .robust import DEFAULT_UNCERTAINTY, Uncertainty, reliability
 from .sampling import antipodal_grasps, collides_with_table
 
 __all__ = ["Plan", "PlannedGrasp", "PosePlan", "axis_angle", "plan_grasps", "suppress"]
-
-STANDARD_GRAVITY = 9.81
 
 
 def axis_angle(a: NDArray, b: NDArray) -> float:
@@ -220,7 +219,7 @@ def plan_grasps(
     chosen: list[AreaModel] = [area_model(m) if isinstance(m, str) else m for m in given]
     names = tuple(m.name for m in chosen)
     T, prob = obj.stable_poses(max_poses=poses)
-    gravity = np.stack([t[:3, :3].T @ [0.0, 0.0, -STANDARD_GRAVITY] for t in T])
+    gravity = np.stack([t[:3, :3].T @ np.array(GRAVITY) for t in T])
     cands = antipodal_grasps(obj, gripper, candidates, rng=rng)
     blocked = np.stack([collides_with_table(cands, gripper, t) for t in T]) if cands else None
     q = np.full((len(chosen), len(T), len(cands)), np.nan)

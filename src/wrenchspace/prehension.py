@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from . import _validate
+from .constants import GRAVITY
 from .errors import InvalidInputError
 from .geometry import contact_frame, wrench_transform
 
@@ -316,7 +317,7 @@ class Layout:
     digits: tuple[Digit, ...]
     mass: float
     com: NDArray = field(default_factory=lambda: np.zeros(3))
-    gravity: NDArray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+    gravity: NDArray = field(default_factory=lambda: np.array(GRAVITY))
 
 
 def grasp_matrices(
@@ -592,7 +593,7 @@ def read_layout(path: str | Path) -> Layout:
             tuple(digits),
             _validate.real("mass", data["mass"], minimum=0, strict=True),
             _validate.vector("com", data.get("com", [0, 0, 0]), 3),
-            _validate.vector("gravity", data.get("gravity", [0, 0, -9.81]), 3),
+            _validate.vector("gravity", data.get("gravity", list(GRAVITY)), 3),
         )
     except InvalidInputError as exc:
         raise InvalidInputError(f"{path.name}: {exc}") from None

@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import null_space
 
 from . import _validate
+from .constants import GRAVITY
 from .contacts.base import Contact
 from .errors import InvalidInputError, SolverError
 from .grasps import ContactGrasp, as_grasp, weight_wrench
@@ -209,7 +210,7 @@ def gravity_resistance(
     grasp: GraspLike,
     mass: float,
     com: ArrayLike | None = None,
-    g: ArrayLike = (0.0, 0.0, -9.81),
+    g: ArrayLike = GRAVITY,
     **kwargs: Any,
 ) -> ResistanceResult:
     """Whether the grasp holds the object's weight ``m g`` acting at ``com``.

@@ -42,6 +42,7 @@ from scipy.stats import truncnorm
 
 from . import _validate
 from ._validate import RNG
+from .constants import GRAVITY
 from .contacts.area import AreaModel, area_model
 from .errors import InvalidInputError
 from .geometry import perturb_pose, sample_unit_vectors, so3_exp
@@ -310,7 +311,7 @@ def reliability(
     *,
     uncertainty: Uncertainty = DEFAULT_UNCERTAINTY,
     n: int = 10,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     lift_accel: float = 0.0,
     force: float | None = None,
     rng: RNG = 0,

@@ -8,14 +8,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from .constants import GRAVITY
 from .errors import InvalidInputError
 from .grasps import weight_wrench
 from .io import example_names, example_path, read_contacts
 from .quality import ferrari_canny, force_closure, grasp_caliber, task_scale, wrench_resistance
 
 __all__ = ["demo_rows", "example_rows"]
-
-STANDARD_GRAVITY = (0.0, 0.0, -9.81)
 
 
 def example_rows() -> list[dict[str, Any]]:
@@ -37,7 +36,7 @@ def example_rows() -> list[dict[str, Any]]:
             "mass": data.mass,
         }
         if data.mass is not None:
-            w = weight_wrench(data.mass, grasp.com, grasp.com, STANDARD_GRAVITY)
+            w = weight_wrench(data.mass, grasp.com, grasp.com, GRAVITY)
             row["holds_weight"] = wrench_resistance(grasp, w).resists
             row["holds_weight_exact"] = wrench_resistance(grasp.exact(), w).resists
             row["task_scale_weight"] = task_scale(grasp, -w).q

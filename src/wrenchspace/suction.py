@@ -39,6 +39,7 @@ from scipy.stats import truncnorm
 
 from . import _validate
 from ._validate import RNG
+from .constants import GRAVITY
 from .contacts.base import Contact, ContactModel
 from .contacts.suction import SoftSuction, SuctionRing
 from .errors import InvalidInputError, NoContactError
@@ -85,7 +86,7 @@ def suction_resistance(
     cup: SuctionCup,
     *,
     mass: float | None = None,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     mu: float | None = None,
     com: ArrayLike | None = None,
     model: str = "ring",
@@ -168,7 +169,7 @@ def robust_wrench_resistance(
     *,
     n: int = 50,
     uncertainty: SuctionUncertainty = SuctionUncertainty(),
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     model: str = "ring",
     rng: RNG = 0,
 ) -> RobustResult:
@@ -227,7 +228,7 @@ def suction_metrics(
     *,
     metrics: tuple[str, ...] = METRICS,
     mass: float | None = None,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     n: int = 50,
     uncertainty: SuctionUncertainty = SuctionUncertainty(),
     planarity_tol: float = 0.0005,
@@ -364,7 +365,7 @@ def plan_suction(
     out = []
     done = 0
     for t, pr in zip(T, prob, strict=True):
-        g = t[:3, :3].T @ [0.0, 0.0, -9.81]
+        g = t[:3, :3].T @ np.array(GRAVITY)
         scores = np.full(len(targets), -1.0)
         for i, tg in enumerate(targets):
             if _above_table(tg, cup, t, reach):

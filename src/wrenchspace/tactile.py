@@ -39,6 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
+from .constants import GRAVITY
 from .contacts.base import Contact
 from .contacts.tactile import TactileContact
 from .errors import InvalidInputError
@@ -96,7 +97,7 @@ class TactileSnapshot:
     mass: float
     com: NDArray
     mu: float
-    gravity: NDArray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+    gravity: NDArray = field(default_factory=lambda: np.array(GRAVITY))
     label: float | None = None
     name: str = "snapshot"
 
@@ -199,7 +200,7 @@ def estimate_contact(reading: PadReading, mu: float) -> ContactEstimate | None:
 def gravity_tasks(
     mass: float,
     com: ArrayLike,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     sigma: float = 0.02 / 3,
     count: int = 20,
 ) -> NDArray:
@@ -345,7 +346,7 @@ def parse_snapshot(data: Any, name: str = "snapshot") -> TactileSnapshot:
             com=_validate.vector("com", data["com"], 3),
             mu=_validate.real("mu", data["mu"], minimum=0, strict=True),
             gravity=_validate.vector(
-                "gravity", data.get("gravity", [0, 0, -9.81]), 3, nonzero=True
+                "gravity", data.get("gravity", list(GRAVITY)), 3, nonzero=True
             ),
             label=None if label is None else _validate.real("label", label, minimum=0),
             name=str(data.get("name", name)),
@@ -410,7 +411,7 @@ def synthetic_snapshot(
     stiffness: float = 1.0e9,
     jacobians: list[NDArray] | None = None,
     torque_limits: list[NDArray] | None = None,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     name: str = "synthetic",
 ) -> TactileSnapshot:
     """Tactile readings from pads pressed into a mesh (hand frame = object frame).

@@ -9,8 +9,6 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-STANDARD_GRAVITY = (0.0, 0.0, -9.81)
-
 
 class _Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line (and exit status 2)."""

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import STANDARD_GRAVITY
 from ..errors import InvalidInputError
 from .common import (
     _add_closing_args,
@@ -248,7 +249,9 @@ def add_parser(sub: Any) -> None:
         metavar=("GX", "GY", "GZ"),
         help="direction of gravity in the mesh frame (default -z)",
     )
-    gp.add_argument("--g", type=float, default=9.81, help="gravity, m/s^2 (default 9.81)")
+    gp.add_argument(
+        "--g", type=float, default=STANDARD_GRAVITY, help="gravity, m/s^2 (default 9.81)"
+    )
     gp.add_argument(
         "--scale",
         type=float,

@@ -10,6 +10,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ..constants import GRAVITY
 from ..errors import InvalidInputError
 from ..grasps import weight_wrench
 from ..io import GraspFile, example_names, example_path, read_contacts
@@ -22,7 +23,6 @@ from ..quality import (
     wrench_resistance,
 )
 from .common import (
-    STANDARD_GRAVITY,
     add_json,
 )
 
@@ -224,7 +224,7 @@ def add_parser(sub: Any) -> None:
         "--g",
         nargs=3,
         type=float,
-        default=list(STANDARD_GRAVITY),
+        default=list(GRAVITY),
         metavar=("GX", "GY", "GZ"),
         help="gravity in the object frame, m/s^2 (default 0 0 -9.81)",
     )

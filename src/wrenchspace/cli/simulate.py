@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import GRAVITY
 from ..errors import InvalidInputError
 from .common import (
     _check_counts,
@@ -51,7 +52,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         gripper = read_gripper(args.gripper) if args.gripper else YUMI
         objects = {obj.name: obj}
         grasps = antipodal_grasps(obj, gripper, args.grasps, rng=args.seed)
-        g = np.array([0.0, 0.0, -9.81])
+        g = np.array(GRAVITY)
         jobs = [(obj.name, x, g, args.force) for x in grasps]
     u = Uncertainty(sigma_r=args.sigma_r)
     settings = SimSettings(hold_time=args.hold_time)

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import STANDARD_GRAVITY
 from .common import (
     _check_counts,
     _load_mesh_object,
@@ -122,7 +123,7 @@ def add_parser(sub: Any) -> None:
         metavar=("GX", "GY", "GZ"),
         help="gravity direction, mesh frame (-z)",
     )
-    su.add_argument("--g", type=float, default=9.81, help="gravity, m/s^2 (9.81)")
+    su.add_argument("--g", type=float, default=STANDARD_GRAVITY, help="gravity, m/s^2 (9.81)")
     su.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
     add_seed(su, "seed of the RWR samples")
     add_json(su)

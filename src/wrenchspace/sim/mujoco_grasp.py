@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _validate
 from .._validate import RNG
+from ..constants import GRAVITY
 from ..errors import InvalidInputError, MissingDependencyError
 from ..grasps import ParallelJawGrasp
 from ..grippers import ParallelJawGripper
@@ -242,7 +243,7 @@ def simulate_grasp(
     grasp: ParallelJawGrasp,
     gripper: ParallelJawGripper,
     *,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     force: float | None = None,
     mu: float | None = None,
     settings: SimSettings = SimSettings(),
@@ -301,7 +302,7 @@ def simulate_trials(
     *,
     trials: int = 10,
     uncertainty: Any = None,
-    gravity: ArrayLike = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = GRAVITY,
     force: float | None = None,
     settings: SimSettings = SimSettings(),
     rng: RNG = 0,
