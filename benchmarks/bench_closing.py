@@ -97,13 +97,13 @@ def main() -> None:
     if args.simgrasps is not None:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from simgrasps_to_dataset import convert
-        from wrenchspace.evaluation import _with, read_dataset
+        from wrenchspace.evaluation import read_dataset
 
         with tempfile.TemporaryDirectory() as tmp:
             ds = read_dataset(convert(args.simgrasps, Path(tmp)))
         for name, obj in ds.objects.items():
             jobs = [
-                (_with(obj, lg.mass, lg.com, lg.mu), lg.grasp, ds.gripper)
+                (obj.replaced(mass=lg.mass, com=lg.com, mu=lg.mu), lg.grasp, ds.gripper)
                 for lg in ds.grasps
                 if lg.object == name
             ]

@@ -443,13 +443,13 @@ def test_closing_several_grasps_together_gives_each_its_own_answer():
     # as closings end at different rounds.
     from wrenchspace.bundled import bundled
     from wrenchspace.closing import close_jaws_many
-    from wrenchspace.robust import Uncertainty, _samples
+    from wrenchspace.robust import Uncertainty, perturbed_samples
     from wrenchspace.sampling import antipodal_grasps
 
     mug = bundled("mug")
     grasps, mus = [], []
     for g in antipodal_grasps(mug, ws.YUMI, 3, rng=0):
-        for s in _samples(mug, g, Uncertainty(sigma_r=0.003, sigma_mu=0.1), 4, 1):
+        for s in perturbed_samples(mug, g, Uncertainty(sigma_r=0.003, sigma_mu=0.1), 4, 1):
             grasps.append(s.grasp)
             mus.append(s.mu)
     together = close_jaws_many(mug, grasps, ws.YUMI, mu=mus)

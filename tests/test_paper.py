@@ -23,7 +23,7 @@ from wrenchspace.jaws import jaw_contacts
 from wrenchspace.objects import GraspableObject
 from wrenchspace.patch import contact_patches
 from wrenchspace.quality import load_margin
-from wrenchspace.robust import Uncertainty, _samples
+from wrenchspace.robust import Uncertainty, perturbed_samples
 
 X = ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
 MU = 0.5
@@ -87,7 +87,7 @@ def test_paper_rotation_is_a_random_axis_at_an_angle_growing_with_sigma_squared(
     obj = GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1)
     for sigma in (0.003, 0.006):
         u = Uncertainty(sigma_r=sigma, rotation_per_square_metre=3333.0)
-        samples = _samples(obj, X, u, 50, 0)
+        samples = perturbed_samples(obj, X, u, 50, 0)
         cos = [(np.trace(X.rotation.T @ s.grasp.rotation) - 1) / 2 for s in samples]
         angles = np.arccos(np.clip(cos, -1, 1))
         np.testing.assert_allclose(angles, 3333.0 * sigma**2, rtol=1e-9)

@@ -157,7 +157,7 @@ def test_sampler_in_a_stable_pose_keeps_above_the_table():
 
 
 def test_contacts_are_reused_when_only_the_weight_varies():
-    from wrenchspace.robust import Uncertainty, _samples, reliability, sample_stream
+    from wrenchspace.robust import Uncertainty, perturbed_samples, reliability, sample_stream
 
     obj = ws.GraspableObject.from_mesh(trimesh.creation.box([0.03] * 3), mass=1.5, mu=0.5)
     g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
@@ -169,7 +169,7 @@ def test_contacts_are_reused_when_only_the_weight_varies():
         ws.resists_gravity(
             ws.GraspableObject(obj.mesh, s.mass, s.com, obj.mu), s.grasp, ws.YUMI, "point"
         ).resists
-        for s in _samples(obj, g, u, 30, sample_stream(0))
+        for s in perturbed_samples(obj, g, u, 30, sample_stream(0))
     ]
     np.testing.assert_array_equal(held, r.held[0, 0])
 

@@ -11,7 +11,13 @@ import trimesh
 import wrenchspace as ws
 from wrenchspace.errors import InvalidInputError
 from wrenchspace.grippers import ParallelJawGripper
-from wrenchspace.robust import NOMINAL, Uncertainty, _samples, reliability, wilson_interval
+from wrenchspace.robust import (
+    NOMINAL,
+    Uncertainty,
+    perturbed_samples,
+    reliability,
+    wilson_interval,
+)
 
 X = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
 #: Translations only: a tilted pad touches a flat face along one edge, which the closed
@@ -87,7 +93,7 @@ def test_reproducible_and_gravity_per_pose():
 def test_perturbations_follow_the_settings():
     obj = box(1.0, 0.3)
     u = Uncertainty(sigma_r=0.002, sigma_mu=0.5, mu_min=0.1, sigma_mass=0.1, sigma_com=0.001)
-    s = _samples(obj, X, u, 4000, 0)
+    s = perturbed_samples(obj, X, u, 4000, 0)
     mus = np.array([x.mu for x in s])
     assert mus.min() >= 0.1  # truncated Gaussian
     centres = np.array([x.grasp.center for x in s])

@@ -449,7 +449,7 @@ def reliabilities(
         obj = dataset.objects[lg.object]
         mu_i = lg.mu if lg.mu is not None else (mu if mu is not None else obj.mu)
         if lg.mass is not None or lg.com is not None or mu_i != obj.mu:
-            obj = _with(obj, lg.mass, lg.com, mu_i)
+            obj = obj.replaced(mass=lg.mass, com=lg.com, mu=mu_i)
         yield reliability(
             obj,
             lg.grasp,
@@ -542,7 +542,7 @@ def predict_suction(
     for i, lg in enumerate(dataset.grasps):
         obj = dataset.objects[lg.object]
         if lg.mass is not None or lg.com is not None or lg.mu is not None:
-            obj = _with(obj, lg.mass, lg.com, obj.mu if lg.mu is None else lg.mu)
+            obj = obj.replaced(mass=lg.mass, com=lg.com, mu=lg.mu)
         point = lg.grasp.center
         approach = (
             lg.approach if lg.approach is not None else nearest_surface_normal(obj, point)[1]
@@ -566,29 +566,6 @@ def predict_suction(
         if progress is not None:
             progress(i + 1, len(dataset.grasps))
     return out
-
-
-def _with(obj: GraspableObject, mass, com, mu) -> GraspableObject:
-    """The object with other mass, COM or friction, sharing its mesh and cached solid."""
-    new = GraspableObject(
-        obj.mesh,
-        obj.mass if mass is None else mass,
-        obj.com if com is None else com,
-        mu,
-        obj.name,
-    )
-    for key in (
-        "manifold",
-        "face_normals",
-        "max_edge",
-        "extent",
-        "vertices",
-        "faces",
-        "triangles",
-    ):
-        if key in obj.__dict__:
-            object.__setattr__(new, key, obj.__dict__[key])
-    return new
 
 
 def write_predictions(

@@ -31,6 +31,7 @@ __all__ = [
     "compose_poses",
     "contact_frame",
     "cross",
+    "fibonacci_sphere",
     "invert_pose",
     "perturb_pose",
     "pose_from_matrix",
@@ -353,3 +354,12 @@ def perturb_pose(
     xi = rng.standard_normal((int(n), 6)) * np.repeat([sigma_translation, sigma_rotation], 3)
     dR, dp = se3_exp(xi)
     return compose_poses(np.asarray(R, float), np.asarray(p, float), dR, dp)
+
+
+def fibonacci_sphere(k: int) -> np.ndarray:
+    """``(k, 3)`` nearly evenly spread unit vectors (the Fibonacci lattice)."""
+    i = np.arange(k) + 0.5
+    z = 1.0 - 2.0 * i / k
+    r = np.sqrt(np.maximum(0.0, 1.0 - z * z))
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])

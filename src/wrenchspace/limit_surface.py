@@ -262,7 +262,7 @@ def sample_dense(
     points: evenly spread directions at distances log-spaced from ``r 10^-decades/2`` to
     ``r 10^decades/2``, the far ones approaching translations). ``(n_axes n_positions, 6)``.
     """
-    from .contacts.soft_point import fibonacci_sphere
+    from .geometry import fibonacci_sphere
 
     r = friction.length if r is None else _validate.real("r", r, minimum=0.0, strict=True)
     omega = fibonacci_sphere(_validate.integer("n_axes", n_axes, minimum=1))
@@ -535,7 +535,7 @@ def _subspace_set(k: int, n: int) -> tuple[NDArray, float, NDArray]:
     vectors of R^k (a circle, the Fibonacci sphere, or for 4 and 5 the structured set of
     :func:`unit_directions` in k dimensions filled up with seeded uniform directions),
     their hull's inradius and its polar's vertices. Cached."""
-    from .contacts.soft_point import fibonacci_sphere
+    from .geometry import fibonacci_sphere
 
     m = n - 2 * (6 - k)
     if k == 1:

@@ -109,6 +109,10 @@ def _manifold_merge(mesh: Any) -> Any | None:
     return merged if merged.is_watertight else None
 
 
+#: The cached properties that depend on the mesh alone (shared by :meth:`replaced`).
+_MESH_CACHES = ("manifold", "face_normals", "max_edge", "extent", "vertices", "faces", "triangles")
+
+
 @dataclass(frozen=True, eq=False)
 class GraspableObject:
     """A rigid object to grasp.
@@ -212,6 +216,24 @@ class GraspableObject:
     def extent(self) -> float:
         """Largest distance from the COM to a vertex, metres (the default torque length)."""
         return float(np.max(np.linalg.norm(self.mesh.vertices - self.com, axis=1)))
+
+    def replaced(
+        self, *, mass: float | None = None, com: ArrayLike | None = None, mu: float | None = None
+    ) -> GraspableObject:
+        """The object with another mass, centre of mass or friction (``None``: keep this
+        one's), sharing the mesh and everything computed from it (the solid, normals,
+        bounds), so that a dataset's many variants of one object cost nothing."""
+        new = GraspableObject(
+            self.mesh,
+            self.mass if mass is None else mass,
+            self.com if com is None else _validate.vector("com", com, 3),
+            self.mu if mu is None else mu,
+            self.name,
+        )
+        for key in _MESH_CACHES:
+            if key in self.__dict__:
+                object.__setattr__(new, key, self.__dict__[key])
+        return new
 
     def first_hits(self, origins: ArrayLike, directions: ArrayLike) -> tuple[NDArray, ...]:
         """The first hit ahead of each ray's origin on the mesh (object frame): the hit

@@ -55,10 +55,12 @@ __all__ = [
     "DEFAULT_UNCERTAINTY",
     "NOMINAL",
     "Reliability",
+    "Sample",
     "Uncertainty",
     "child_rng",
     "grasp_seed",
     "model_rng",
+    "perturbed_samples",
     "reliability",
     "sample_stream",
     "seed_sequence",
@@ -131,19 +133,31 @@ DEFAULT_UNCERTAINTY = Uncertainty()
 
 
 @dataclass(frozen=True, eq=False)
-class _Sample:
+class Sample:
+    """One perturbed situation of a grasp (:func:`perturbed_samples`).
+
+    Attributes:
+        grasp: the grasp as executed, in the object's true frame.
+        R_obj: rotation of the object's true frame in the assumed one (gravity in the
+            true frame is ``R_obj.T @ g``).
+        mu: the friction coefficient.
+        mass: the mass, kg.
+        com: the centre of mass, object frame.
+    """
+
     grasp: ParallelJawGrasp
-    R_obj: NDArray  # rotation of the object's true frame in the assumed one
+    R_obj: NDArray
     mu: float
     mass: float
     com: NDArray
 
 
-def _samples(
-    obj: GraspableObject, grasp: ParallelJawGrasp, u: Uncertainty, n: int, rng
-) -> list[_Sample]:
-    """``n`` perturbed situations; sample 0 is the nominal one when ``n`` is 1 and nothing
-    is perturbed, otherwise all are random."""
+def perturbed_samples(
+    obj: GraspableObject, grasp: ParallelJawGrasp, u: Uncertainty, n: int, rng: RNG = 0
+) -> list[Sample]:
+    """``n`` perturbed situations of ``grasp`` on ``obj`` under the uncertainty ``u`` (what
+    :func:`reliability` and the simulator's trials run); the single sample is the nominal
+    one when ``n`` is 1 and nothing is perturbed, otherwise all are random."""
     rng = np.random.default_rng(rng)
     # Grasp pose error, in the grasp's own frame.
     if u.rotation_per_square_metre is None:
@@ -170,7 +184,7 @@ def _samples(
         R = Ro[i].T @ Rg[i]
         c = Ro[i].T @ (pg[i] - po[i])
         out.append(
-            _Sample(
+            Sample(
                 ParallelJawGrasp(c, R[:, 0], R[:, 2], grasp.opening),
                 Ro[i],
                 mus[i],
@@ -364,7 +378,7 @@ def reliability(
         else _validate.real("force", force, minimum=0, strict=True)
     )
     seq = seed_sequence(rng)
-    samples = _samples(obj, grasp, uncertainty, n, sample_stream(seq))
+    samples = perturbed_samples(obj, grasp, uncertainty, n, sample_stream(seq))
     held = np.zeros((len(chosen), len(g), n), dtype=bool)
     margins = np.zeros((len(chosen), len(g), n))
     turned = np.full(n, np.nan)

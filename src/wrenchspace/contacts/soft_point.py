@@ -32,23 +32,15 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
+from ..geometry import fibonacci_sphere
 from .base import SecondOrderCone, Section, WrenchSet, basis, check_bounded, polyhedral_cone
 from .point import circle_points
 
-__all__ = ["SoftPoint", "fibonacci_sphere"]
+__all__ = ["SoftPoint"]
 
 _SOFT_LINEARISATIONS = ("polytope", "box", "tangent-planes", "exact")
 _ALIASES = {"inner": "polytope", "outer": "tangent-planes"}
 _KIND = {"polytope": "inner", "box": "inner", "tangent-planes": "outer"}
-
-
-def fibonacci_sphere(k: int) -> np.ndarray:
-    """``(k, 3)`` nearly evenly spread unit vectors (the Fibonacci lattice)."""
-    i = np.arange(k) + 0.5
-    z = 1.0 - 2.0 * i / k
-    r = np.sqrt(np.maximum(0.0, 1.0 - z * z))
-    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
-    return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
 
 
 @cache

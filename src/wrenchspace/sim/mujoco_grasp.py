@@ -313,15 +313,14 @@ def simulate_trials(
     Returns:
         ``(rate, results)``.
     """
-    from ..evaluation import _with
-    from ..robust import DEFAULT_UNCERTAINTY, _samples
+    from ..robust import DEFAULT_UNCERTAINTY, perturbed_samples
 
     trials = _validate.integer("trials", trials, minimum=1)
     u = DEFAULT_UNCERTAINTY if uncertainty is None else uncertainty
     g = _validate.vector("gravity", gravity, 3)
     results = []
-    for s in _samples(obj, grasp, u, trials, rng):
-        o = _with(obj, s.mass, s.com, s.mu)
+    for s in perturbed_samples(obj, grasp, u, trials, rng):
+        o = obj.replaced(mass=s.mass, com=s.com, mu=s.mu)
         results.append(
             simulate_grasp(
                 o, s.grasp, gripper, gravity=s.R_obj.T @ g, force=force, settings=settings
