@@ -86,11 +86,11 @@ from .patch import (
     ContactPatch,
     JawCollisionError,
     Pressed,
-    _clip_rect,
-    _in_reach,
+    clip_rect,
     first_touches,
     footprint_of_vertices,
     footprint_surface,
+    in_reach,
     pad_surface,
     press,
     press_many,
@@ -775,7 +775,7 @@ def _states(
     R = np.stack([r.grasp.rotation for r in reqs])
     c = np.stack([r.grasp.center for r in reqs])
     tris = _to_hand(obj.triangles[faces] - c[of][:, None, :], R[of])
-    local, at = _clip_rect(tris, np.arange(len(faces)), (-w, w), (-h, h))
+    local, at = clip_rect(tris, np.arange(len(faces)), (-w, w), (-h, h))
     req, src = of[at], faces[at]
     s0, s1, status = first_touches(local, req, None, body, jaws)
     alone = status != TOUCHED
@@ -788,7 +788,7 @@ def _states(
         jaws[ok],
         body[ok],
     )
-    keep = _in_reach(local, s0, s1, req, gripper) & ~alone[req]
+    keep = in_reach(local, s0, s1, req, gripper) & ~alone[req]
     local, req, src = local[keep], req[keep], src[keep]
     # Renumber the batched requests so that the depth solve sees only them.
     use = np.flatnonzero(~alone)

@@ -396,7 +396,7 @@ class JawCollisionError(NoContactError):
     along the closing line: the jaw would land on the object instead of closing on it."""
 
 
-def _clip_rect(
+def clip_rect(
     tris: NDArray, tags: NDArray, y: tuple[float, float], z: tuple[float, float]
 ) -> tuple[NDArray, NDArray]:
     """Triangles (grasp frame) clipped to ``y[0] <= y <= y[1]``, ``z[0] <= z <= z[1]``,
@@ -437,7 +437,7 @@ def footprint_surface(
         return footprint_of_vertices(obj, (obj.vertices - c) @ R, y, z)
     idx = np.asarray(faces, dtype=np.int64)
     tris = (obj.triangles[idx] - c) @ R
-    return _clip_rect(tris, idx, y, z)
+    return clip_rect(tris, idx, y, z)
 
 
 def footprint_of_vertices(
@@ -449,7 +449,7 @@ def footprint_of_vertices(
     yv, zv = local_v[:, 1], local_v[:, 2]
     out = np.stack([yv < y[0], yv > y[1], zv < z[0], zv > z[1]], axis=1)
     idx = np.flatnonzero(~out[obj.faces].all(axis=1).any(axis=1))
-    return _clip_rect(local_v[obj.faces[idx]], idx, y, z)
+    return clip_rect(local_v[obj.faces[idx]], idx, y, z)
 
 
 #: :func:`first_touches`' answers per grasp.
@@ -574,11 +574,11 @@ def pad_surface(
         ) from None
     except NoContactError as exc:
         raise _miss(grasp, gripper, str(exc)) from None
-    keep = _in_reach(local, np.array([s0]), np.array([s1]), np.zeros(len(local), int), gripper)
+    keep = in_reach(local, np.array([s0]), np.array([s1]), np.zeros(len(local), int), gripper)
     return local[keep], src[keep], s0, s1
 
 
-def _in_reach(local: NDArray, s0: NDArray, s1: NDArray, req: NDArray, gripper) -> NDArray:
+def in_reach(local: NDArray, s0: NDArray, s1: NDArray, req: NDArray, gripper) -> NDArray:
     """Which triangles lie between their grasp's first touches and within the pads'
     largest depth of one of them."""
     s = local[:, :, 0]

@@ -38,7 +38,7 @@ from . import (
     suction,
     tactile,
 )
-from .common import _Parser
+from .common import Parser
 from .quality import METRICS
 
 __all__ = ["METRICS", "build_parser", "main"]
@@ -65,13 +65,13 @@ _COMMANDS = (
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``wrenchspace`` command."""
-    parser = _Parser(
+    parser = Parser(
         prog="wrenchspace",
         description="Analytic grasp analysis with soft and area contacts: contact wrench "
         "sets, grasp wrench spaces and quality metrics.",
     )
     parser.add_argument("--version", action="version", version=f"wrenchspace {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for command in _COMMANDS:
         command.add_parser(sub)
     return parser

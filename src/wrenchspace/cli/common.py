@@ -10,14 +10,14 @@ import numpy as np
 from ..errors import InvalidInputError
 
 
-class _Parser(argparse.ArgumentParser):
+class Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line (and exit status 2)."""
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _add_closing_args(p: argparse.ArgumentParser) -> None:
+def add_closing_args(p: argparse.ArgumentParser) -> None:
     """``--settle`` and ``--lift-accel``, for every command that judges parallel jaws."""
     p.add_argument(
         "--settle",
@@ -36,7 +36,7 @@ def _add_closing_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _add_score_arg(p: argparse.ArgumentParser) -> None:
+def add_score_arg(p: argparse.ArgumentParser) -> None:
     """``--score``: what a grasp's prediction is (for ranking: AP, ROC, Spearman)."""
     p.add_argument(
         "--score",
@@ -48,7 +48,7 @@ def _add_score_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _models(text: str) -> list[str]:
+def parse_models(text: str) -> list[str]:
     from ..contacts.area import AREA_MODELS
 
     names = [m.strip() for m in text.split(",") if m.strip()]
@@ -61,7 +61,7 @@ def _models(text: str) -> list[str]:
     return names
 
 
-def _check_counts(args: argparse.Namespace, *names: str) -> None:
+def check_counts(args: argparse.Namespace, *names: str) -> None:
     """Counts must be >= 1; checked before any work starts, with the option's name."""
     from .. import _validate
 
@@ -69,7 +69,7 @@ def _check_counts(args: argparse.Namespace, *names: str) -> None:
         _validate.integer(f"--{name.replace('_', '-')}", getattr(args, name), minimum=1)
 
 
-def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
+def progress_bar(description: str, total: int, quiet: bool, unit: str = "it"):
     """A rich progress bar on stderr (nothing with ``quiet``): count, mean rate in ``unit``
     per second since the bar started (work done before it, e.g. resumed, is not counted),
     elapsed time and the ETA at that rate."""
@@ -115,8 +115,8 @@ def _progress(description: str, total: int, quiet: bool, unit: str = "it"):
     return bar, task
 
 
-class _LazyBar:
-    """A progress bar (:func:`_progress`) that appears at the first update, so that errors
+class LazyBar:
+    """A progress bar (:func:`progress_bar`) that appears at the first update, so that errors
     found before any work are not printed under an empty bar."""
 
     def __init__(self, description: str, quiet: bool, unit: str) -> None:
@@ -126,12 +126,12 @@ class _LazyBar:
 
     def update(self, done: int, total: int) -> None:
         if self.bar is None:
-            self.bar, self.task = _progress(*self.args)
+            self.bar, self.task = progress_bar(*self.args)
             self.bar.update(self.task, completed=done, total=total, initial=done)
             self.bar.start()
         self.bar.update(self.task, completed=done, total=total)
 
-    def __enter__(self) -> _LazyBar:
+    def __enter__(self) -> LazyBar:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -139,7 +139,7 @@ class _LazyBar:
             self.bar.stop()
 
 
-def _floats(name: str, text: str | None) -> list[float]:
+def parse_floats(name: str, text: str | None) -> list[float]:
     if not text:
         return []
     try:
@@ -153,7 +153,7 @@ def _floats(name: str, text: str | None) -> list[float]:
     return values
 
 
-def _load_mesh_object(args: argparse.Namespace) -> Any:
+def load_mesh_object(args: argparse.Namespace) -> Any:
     from ..bundled import bundled
     from ..objects import DEFAULT_MU, load_object
 
@@ -166,14 +166,14 @@ def _load_mesh_object(args: argparse.Namespace) -> Any:
     )
 
 
-def _unit(v: Any) -> np.ndarray:
+def unit_vector(v: Any) -> np.ndarray:
     g = np.asarray(v, dtype=float)
     if not np.all(np.isfinite(g)) or not np.linalg.norm(g) > 0:
         raise InvalidInputError(f"--gravity-dir: must be a non-zero direction, got {g.tolist()}")
     return g / np.linalg.norm(g)
 
 
-def _add_engine_options(parser: argparse.ArgumentParser, when: str = "") -> None:
+def add_engine_options(parser: argparse.ArgumentParser, when: str = "") -> None:
     """--engine, --workers, --scheduler and --quiet of the commands run by the engine."""
     parser.add_argument(
         "--engine",
@@ -193,7 +193,7 @@ def _add_engine_options(parser: argparse.ArgumentParser, when: str = "") -> None
     parser.add_argument("--quiet", action="store_true", help="no progress bar or summary")
 
 
-def _seed(text: str) -> int:
+def seed_arg(text: str) -> int:
     """``--seed``: an integer >= 0 (numpy's seeds are)."""
     try:
         value = int(text)
@@ -211,7 +211,9 @@ def add_json(parser: argparse.ArgumentParser, what: str = "object") -> None:
 
 def add_seed(parser: argparse.ArgumentParser, what: str = "seed") -> None:
     """``--seed N`` (default 0): the run's seed, an integer >= 0; ``what`` says what it seeds."""
-    parser.add_argument("--seed", type=_seed, default=0, metavar="N", help=f"{what} (default 0)")
+    parser.add_argument(
+        "--seed", type=seed_arg, default=0, metavar="N", help=f"{what} (default 0)"
+    )
 
 
 def add_plot(parser: argparse.ArgumentParser, what: str) -> None:

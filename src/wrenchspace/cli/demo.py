@@ -7,18 +7,18 @@ import json
 from typing import Any
 
 from .common import (
-    _check_counts,
-    _progress,
     add_json,
     add_seed,
+    check_counts,
+    progress_bar,
 )
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    _check_counts(args, "robust", "candidates")
+    check_counts(args, "robust", "candidates")
     from ..showcase import demo_rows
 
-    bar, task = _progress("demo: planning", 1, args.json)
+    bar, task = progress_bar("demo: planning", 1, args.json)
     with bar:
         rows = demo_rows(
             args.out,

@@ -13,15 +13,15 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .common import (
-    _add_closing_args,
-    _add_score_arg,
-    _check_counts,
-    _floats,
-    _models,
-    _progress,
+    add_closing_args,
     add_json,
     add_plot,
+    add_score_arg,
     add_seed,
+    check_counts,
+    parse_floats,
+    parse_models,
+    progress_bar,
 )
 
 
@@ -32,7 +32,9 @@ def _scaled_progress(bar: Any, task: Any, scale: int, done: int, total: int) -> 
 def _eval_models(args: argparse.Namespace) -> list[Any]:
     from ..contacts.area import Reach, area_model
 
-    return [Reach(k=args.reach_k) if n == "reach" else area_model(n) for n in _models(args.models)]
+    return [
+        Reach(k=args.reach_k) if n == "reach" else area_model(n) for n in parse_models(args.models)
+    ]
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
@@ -48,7 +50,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     )
     from ..robust import Uncertainty
 
-    _check_counts(args, "robust")
+    check_counts(args, "robust")
     if args.reach_k is not None and args.reach_k < 1:
         raise InvalidInputError(f"--reach-k: must be >= 1, got {args.reach_k}")
     if args.results:
@@ -58,16 +60,16 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     models = _eval_models(args)
     names = [m.name for m in models]
     grid = parameter_grid(
-        _floats("--cv-mu", args.cv_mu),
-        _floats("--cv-modulus", args.cv_modulus),
-        _floats("--cv-sigma-r", args.cv_sigma_r),
+        parse_floats("--cv-mu", args.cv_mu),
+        parse_floats("--cv-modulus", args.cv_modulus),
+        parse_floats("--cv-sigma-r", args.cv_sigma_r),
     )
     dataset = read_dataset(args.dataset)
     n = len(dataset.grasps)
     threshold, ar_t = score_thresholds(args.score)
     if args.threshold is not None:
         threshold = args.threshold
-    bar, task = _progress(f"evaluating {n} grasps", n, args.json)
+    bar, task = progress_bar(f"evaluating {n} grasps", n, args.json)
     with bar:
         scores = predict(
             dataset,
@@ -213,7 +215,7 @@ def _evaluate_suction(args: argparse.Namespace) -> int:
     cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
     dataset = read_dataset(args.dataset)
     n = len(dataset.grasps)
-    bar, task = _progress(f"evaluating {n} suction grasps", n, args.json)
+    bar, task = progress_bar(f"evaluating {n} suction grasps", n, args.json)
     with bar:
         scores = predict_suction(
             dataset,
@@ -303,8 +305,8 @@ def add_parser(sub: Any) -> None:
     ev.add_argument("--cv-modulus", metavar="LIST", help="pad moduli to choose from, Pa")
     ev.add_argument("--cv-sigma-r", metavar="LIST", help="sigma_r values to choose from, m")
     ev.add_argument("--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)")
-    _add_closing_args(ev)
-    _add_score_arg(ev)
+    add_closing_args(ev)
+    add_score_arg(ev)
     ev.add_argument(
         "--gripper",
         choices=("jaws", "suction"),

@@ -12,7 +12,7 @@ import numpy as np
 from ..constants import STANDARD_GRAVITY
 from ..errors import InvalidInputError
 from .common import (
-    _add_closing_args,
+    add_closing_args,
     add_json,
     add_plot,
     add_seed,
@@ -300,7 +300,7 @@ def add_parser(sub: Any) -> None:
         metavar="W",
         help="jaw opening before closing, m (default: the gripper's max_opening)",
     )
-    _add_closing_args(gp)
+    add_closing_args(gp)
     add_seed(gp, "seed of the limit-surface sampler")
     gp.add_argument("--solver", metavar="NAME", help="QP back end: daqp, piqp or clarabel")
     add_plot(gp, "save the pressure map and cone projection")

@@ -12,10 +12,10 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .common import (
-    _load_mesh_object,
-    _seed,
     add_json,
     add_plot,
+    load_mesh_object,
+    seed_arg,
 )
 
 
@@ -31,7 +31,7 @@ def _cmd_icr(args: argparse.Namespace) -> int:
         random_prototype,
     )
 
-    obj = _load_mesh_object(args)
+    obj = load_mesh_object(args)
     graph = ContactGraph.from_object(obj)
     if (args.contacts is None) == (args.random is None):
         raise InvalidInputError(
@@ -136,7 +136,7 @@ def add_parser(sub: Any) -> None:
     )
     ic.add_argument(
         "--random",
-        type=_seed,
+        type=seed_arg,
         metavar="SEED",
         help="a random form-closure prototype instead (with --fingers)",
     )

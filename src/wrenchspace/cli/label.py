@@ -9,13 +9,13 @@ import json
 from typing import Any
 
 from .common import (
-    _add_closing_args,
-    _add_engine_options,
-    _add_score_arg,
-    _check_counts,
-    _LazyBar,
+    LazyBar,
+    add_closing_args,
+    add_engine_options,
     add_json,
+    add_score_arg,
     add_seed,
+    check_counts,
 )
 
 
@@ -23,11 +23,11 @@ def _cmd_label(args: argparse.Namespace) -> int:
     from ..engine import label_dataset
     from ..grippers import read_cup
 
-    _check_counts(args, "robust")
+    check_counts(args, "robust")
     if args.chunk_size is not None:
-        _check_counts(args, "chunk_size")
+        check_counts(args, "chunk_size")
     models = [m.strip() for m in args.models.split(",") if m.strip()]
-    with _LazyBar(f"labelling {args.dataset}", args.quiet or args.json, "grasps") as bar:
+    with LazyBar(f"labelling {args.dataset}", args.quiet or args.json, "grasps") as bar:
         result = label_dataset(
             args.dataset,
             args.out,
@@ -114,9 +114,9 @@ def add_parser(sub: Any) -> None:
         default="clip",
         help="contact patches by clipping in numpy or by manifold3d CSG (clip)",
     )
-    _add_closing_args(lb)
-    _add_score_arg(lb)
-    _add_engine_options(lb)
+    add_closing_args(lb)
+    add_score_arg(lb)
+    add_engine_options(lb)
     lb.add_argument(
         "--chunk-size",
         type=int,

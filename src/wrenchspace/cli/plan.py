@@ -10,15 +10,15 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .common import (
-    _add_closing_args,
-    _add_engine_options,
-    _check_counts,
-    _LazyBar,
-    _models,
-    _progress,
+    LazyBar,
+    add_closing_args,
+    add_engine_options,
     add_json,
     add_plot,
     add_seed,
+    check_counts,
+    parse_models,
+    progress_bar,
 )
 
 
@@ -73,7 +73,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from ..planning import object_seed, plan_grasps
     from ..robust import Uncertainty
 
-    _check_counts(args, "top", "poses", "robust", "candidates")
+    check_counts(args, "top", "poses", "robust", "candidates")
     objects = _plan_inputs(args)
     if len(objects) > 1 or args.out:
         return _plan_batch(args, objects)
@@ -81,9 +81,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.gripper == "suction":
         return _plan_suction(args, obj)
     gripper = read_gripper(args.gripper) if args.gripper else YUMI
-    models = _models(args.model)
+    models = parse_models(args.model)
     uncertainty = Uncertainty(sigma_r=args.sigma_r)
-    bar, task = _progress(f"planning {obj.name}", args.candidates, args.json)
+    bar, task = progress_bar(f"planning {obj.name}", args.candidates, args.json)
     with bar:
         plan = plan_grasps(
             obj,
@@ -126,12 +126,12 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
     if args.plot:
         raise InvalidInputError("--plot: draws one object's plan, without --out")
     quiet = args.quiet or args.json
-    with _LazyBar(f"planning {len(objects)} objects", quiet, "objects") as bar:
+    with LazyBar(f"planning {len(objects)} objects", quiet, "objects") as bar:
         run = plan_objects(
             objects,
             args.out,
             gripper=read_gripper(args.gripper) if args.gripper else None,
-            models=_models(args.model),
+            models=parse_models(args.model),
             poses=args.poses,
             top=args.top,
             candidates=args.candidates,
@@ -177,7 +177,7 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
 
     cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
     metric = args.metric
-    bar, task = _progress(f"planning suction on {obj.name}", args.candidates, args.json)
+    bar, task = progress_bar(f"planning suction on {obj.name}", args.candidates, args.json)
     with bar:
         plan = plan_suction(
             obj,
@@ -264,7 +264,7 @@ def add_parser(sub: Any) -> None:
     pl.add_argument("--mu", type=float, metavar="MU", help="friction coefficient (0.5)")
     pl.add_argument("--scale", type=float, default=1.0, metavar="S", help="mesh units to metres")
     pl.add_argument("--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)")
-    _add_closing_args(pl)
+    add_closing_args(pl)
     add_seed(pl, "seed (sampling, perturbations, ties)")
     add_plot(pl, "save the top grasps per pose as a figure")
     add_json(pl)
@@ -274,5 +274,5 @@ def add_parser(sub: Any) -> None:
         help="plan through the engine into a results folder (needed for several objects; "
         "resumable)",
     )
-    _add_engine_options(pl, " (with --out)")
+    add_engine_options(pl, " (with --out)")
     pl.set_defaults(func=_cmd_plan, fields={"results": "--out"})

@@ -13,10 +13,10 @@ import numpy as np
 from ..constants import GRAVITY
 from ..errors import InvalidInputError
 from .common import (
-    _check_counts,
-    _progress,
     add_json,
     add_seed,
+    check_counts,
+    progress_bar,
 )
 
 
@@ -30,7 +30,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..sampling import antipodal_grasps
     from ..sim import SimSettings, simulate_labels
 
-    _check_counts(args, "trials", "grasps")
+    check_counts(args, "trials", "grasps")
     source = Path(args.source) if args.source else None
     if bool(source) == bool(args.object):
         raise InvalidInputError("SOURCE/--object: give a mesh, a dataset or --object NAME")
@@ -56,7 +56,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         jobs = [(obj.name, x, g, args.force) for x in grasps]
     u = Uncertainty(sigma_r=args.sigma_r)
     settings = SimSettings(hold_time=args.hold_time)
-    bar, task = _progress(f"simulating {len(jobs)} grasps", len(jobs), args.json)
+    bar, task = progress_bar(f"simulating {len(jobs)} grasps", len(jobs), args.json)
     start = time.perf_counter()
     with bar:
         rows = simulate_labels(

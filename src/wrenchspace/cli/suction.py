@@ -10,11 +10,11 @@ import numpy as np
 
 from ..constants import STANDARD_GRAVITY
 from .common import (
-    _check_counts,
-    _load_mesh_object,
-    _unit,
     add_json,
     add_seed,
+    check_counts,
+    load_mesh_object,
+    unit_vector,
 )
 
 
@@ -23,7 +23,7 @@ def _cmd_suction(args: argparse.Namespace) -> int:
     from ..grippers import BELLOWS_20MM, read_cup
     from ..suction import METRICS, nearest_surface_normal, suction_metrics
 
-    obj = _load_mesh_object(args)
+    obj = load_mesh_object(args)
     cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
     point = np.asarray(args.point, dtype=float) * args.scale
     if args.approach is None:
@@ -34,7 +34,7 @@ def _cmd_suction(args: argparse.Namespace) -> int:
     metrics = (
         METRICS if args.metric == "all" else (() if args.metric == "seal" else (args.metric,))
     )
-    _check_counts(args, "samples")
+    check_counts(args, "samples")
     mass = args.mass if args.mass is not None else obj.mass
     out = suction_metrics(
         obj,
@@ -42,7 +42,7 @@ def _cmd_suction(args: argparse.Namespace) -> int:
         cup,
         metrics=tuple(metrics),
         mass=mass,
-        gravity=args.g * _unit(args.gravity_dir),
+        gravity=args.g * unit_vector(args.gravity_dir),
         n=args.samples,
         model=args.model,
         rng=args.seed,

@@ -10,9 +10,9 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .common import (
-    _check_counts,
     add_json,
     add_plot,
+    check_counts,
 )
 
 
@@ -26,7 +26,7 @@ def _cmd_tactile(args: argparse.Namespace) -> int:
         write_snapshot,
     )
 
-    _check_counts(args, "ellipsoid_samples")
+    check_counts(args, "ellipsoid_samples")
     if args.task_wrenches < 0:
         raise InvalidInputError(f"--task-wrenches: must be >= 0, got {args.task_wrenches}")
     if args.sigma < 0:

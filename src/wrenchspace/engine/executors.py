@@ -8,10 +8,10 @@ from typing import Any
 
 from ..errors import InvalidInputError, WrenchSpaceError
 
-_WORKER_CACHE: dict[str, Any] = {}
+WORKER_CACHE: dict[str, Any] = {}
 
 
-def _limit_threads() -> None:
+def limit_threads() -> None:
     try:
         from threadpoolctl import threadpool_limits
 
@@ -22,10 +22,10 @@ def _limit_threads() -> None:
 
 def _init_worker(key: str, shared: Any) -> None:
     """Keep a run's shared data (gripper and objects) in the worker process."""
-    _WORKER_CACHE[key] = shared
+    WORKER_CACHE[key] = shared
 
 
-def _run_local(
+def run_local(
     fn: Callable[..., Any],
     tasks: Iterable[tuple[int, tuple]],
     workers: int,
@@ -106,17 +106,17 @@ def _shared_plugin(key: str, data: Any) -> Any:
         def setup(self, worker: Any) -> None:
             from wrenchspace.engine import executors
 
-            executors._WORKER_CACHE[self.key] = self.data
+            executors.WORKER_CACHE[self.key] = self.data
 
         def teardown(self, worker: Any) -> None:
             from wrenchspace.engine import executors
 
-            executors._WORKER_CACHE.pop(self.key, None)
+            executors.WORKER_CACHE.pop(self.key, None)
 
     return SharedData()
 
 
-def _run_dask(
+def run_dask(
     fn: Callable[..., Any],
     tasks: Iterable[tuple[int, tuple]],
     workers: int,

@@ -16,8 +16,8 @@ import numpy as np
 from .. import _validate
 from ..errors import InvalidInputError, WrenchSpaceError
 from ..evaluation import write_predictions
-from .executors import _WORKER_CACHE, _limit_threads, _run_dask, _run_local
-from .store import ResultsStore, _mesh_digest, _prediction_rows
+from .executors import WORKER_CACHE, limit_threads, run_dask, run_local
+from .store import ResultsStore, mesh_digest, prediction_rows
 
 __all__ = ["CHUNK_SIZE", "JAW_MODELS", "LabelResult", "label_dataset"]
 
@@ -33,10 +33,10 @@ def _run_chunk(
     reliabilities, seconds, and seconds per part."""
     from ..evaluation import Dataset, predict, predict_suction
 
-    _limit_threads()
+    limit_threads()
     begin = time.perf_counter()
     try:
-        root, gripper, objects = _WORKER_CACHE[key]
+        root, gripper, objects = WORKER_CACHE[key]
     except KeyError:
         raise WrenchSpaceError(f"worker has no data for run {key!r}") from None
     sub = Dataset(root, gripper, objects, grasps)
@@ -112,7 +112,7 @@ def _dataset_checksum(index: Any) -> str:
             h.update(block)
     h.update(json.dumps(index.gripper.to_dict(), sort_keys=True).encode())
     for name in sorted(index.objects):
-        h.update(f"{name}:{_mesh_digest(index.objects[name])}".encode())
+        h.update(f"{name}:{mesh_digest(index.objects[name])}".encode())
     return h.hexdigest()
 
 
@@ -246,7 +246,7 @@ def label_dataset(
         key = f"{root}#{os.getpid()}-{time.time_ns()}"
         tasks = _label_tasks(index, ranges, store.next_chunk(), key, params)
         shared = (key, (index.root, index.gripper, index.objects))
-        runner = _run_local if engine == "local" else _run_dask
+        runner = run_local if engine == "local" else run_dask
         for k, (first_row, q, seconds, timings) in runner(
             _run_chunk, tasks, workers, scheduler, retries, shared
         ):
@@ -254,7 +254,7 @@ def label_dataset(
             finished += len(q)
             if progress is not None:
                 progress(finished, n)
-        rows = _prediction_rows(store, index, models)
+        rows = prediction_rows(store, index, models)
         write_predictions(Path(out) / "predictions.csv", rows, models)
         return LabelResult(
             Path(out),

@@ -11,9 +11,9 @@ from typing import Any
 
 from .. import _validate
 from ..errors import InvalidInputError
-from .executors import _limit_threads, _run_dask, _run_local
+from .executors import limit_threads, run_dask, run_local
 from .label import JAW_MODELS
-from .store import ResultsStore, _mesh_digest, _open_existing
+from .store import ResultsStore, mesh_digest, open_existing
 
 __all__ = ["PlanRun", "plan_objects", "read_plans"]
 
@@ -23,7 +23,7 @@ def _plan_chunk(obj: Any, gripper: Any, params: dict[str, Any]) -> tuple[dict, f
     from ..planning import object_seed, plan_grasps
     from ..robust import Uncertainty
 
-    _limit_threads()
+    limit_threads()
     start = time.perf_counter()
     plan = plan_grasps(
         obj,
@@ -127,7 +127,7 @@ def plan_objects(
     gripper = YUMI if gripper is None else gripper
     params: dict[str, Any] = {
         "kind": "plan",
-        "objects": [[o.name, _mesh_digest(o)] for o in objects],
+        "objects": [[o.name, mesh_digest(o)] for o in objects],
         "gripper": gripper.to_dict(),
         "models": models,
         "poses": int(poses),
@@ -153,7 +153,7 @@ def plan_objects(
             progress(finished, len(objects))
         workers = workers or os.cpu_count() or 1
         tasks = ((k, (objects[i], gripper, params)) for k, i in chunks.items())
-        runner = _run_local if engine == "local" else _run_dask
+        runner = run_local if engine == "local" else run_dask
         for k, (plan, seconds) in runner(_plan_chunk, tasks, workers, scheduler, retries):
             store.commit_plan(k, chunks[k], names[chunks[k]], plan, seconds)
             finished += 1
@@ -175,7 +175,7 @@ def plan_objects(
 
 def read_plans(folder: str | Path) -> dict[str, dict[str, Any]]:
     """The plans of a stored :func:`plan_objects` run, object name -> plan."""
-    store = _open_existing(folder)
+    store = open_existing(folder)
     try:
         return store.plans()
     finally:

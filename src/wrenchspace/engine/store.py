@@ -203,7 +203,7 @@ class ResultsStore:
 
 def read_results(folder: str | Path) -> tuple[dict[str, Any], dict[str, dict[int, float]]]:
     """The parameters and the results (model -> dataset index -> reliability) of a run."""
-    store = _open_existing(folder)
+    store = open_existing(folder)
     try:
         return store.parameters, store.results()
     finally:
@@ -229,7 +229,7 @@ class StoredRun:
 
 def read_run(folder: str | Path) -> StoredRun:
     """The parameters, results, timings and code version of a stored run."""
-    store = _open_existing(folder)
+    store = open_existing(folder)
     try:
         row = store.db.execute("SELECT value FROM run WHERE key = 'version'").fetchone()
         return StoredRun(
@@ -239,13 +239,13 @@ def read_run(folder: str | Path) -> StoredRun:
         store.close()
 
 
-def _open_existing(folder: str | Path) -> ResultsStore:
+def open_existing(folder: str | Path) -> ResultsStore:
     if not (Path(folder) / _STORE).is_file():
         raise InvalidInputError(f"results: no results store in {str(folder)!r}")
     return ResultsStore(folder)
 
 
-def _prediction_rows(
+def prediction_rows(
     store: ResultsStore, index: Any, names: Sequence[str]
 ) -> Iterator[tuple[Any, list[float]]]:
     """``(grasp, [q per model])`` for every grasp of the dataset, in order (``nan`` where
@@ -307,14 +307,14 @@ def export_results(folder: str | Path, path: str | Path) -> Path:
     fmt = path.suffix.lower()
     if fmt not in (".csv", ".parquet"):
         raise InvalidInputError(f"export: expected a .csv or .parquet file, got {str(path)!r}")
-    store = _open_existing(folder)
+    store = open_existing(folder)
     try:
         params = store.parameters
         if params.get("kind") != "label":
             raise InvalidInputError(f"results: {str(folder)!r} holds no labelling run")
         names = params["models"]
         index = scan_dataset(params["dataset"])
-        rows = _prediction_rows(store, index, names)
+        rows = prediction_rows(store, index, names)
         if fmt == ".csv":
             write_predictions(path, rows, names)
         else:
@@ -327,7 +327,7 @@ def export_results(folder: str | Path, path: str | Path) -> Path:
     return path
 
 
-def _mesh_digest(obj: Any) -> str:
+def mesh_digest(obj: Any) -> str:
     import hashlib
 
     h = hashlib.sha1(np.ascontiguousarray(obj.mesh.vertices, dtype=float).tobytes())
