@@ -283,9 +283,9 @@ def add_parser(sub: Any) -> None:
     ev.add_argument(
         "--reach-k",
         type=int,
-        default=10,
         metavar="K",
-        help="REACH keeps the K largest triangles per patch (10, as in the paper)",
+        help="REACH: only the K largest triangles of each patch (default all; the 6DFC "
+        "paper's baseline used 10)",
     )
     ev.add_argument(
         "--predictions",

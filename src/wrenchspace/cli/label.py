@@ -104,9 +104,9 @@ def add_parser(sub: Any) -> None:
     lb.add_argument(
         "--reach-k",
         type=int,
-        default=10,
         metavar="K",
-        help="REACH: the K largest triangles of each patch (10)",
+        help="REACH: only the K largest triangles of each patch (default all; the 6DFC "
+        "paper's baseline used 10)",
     )
     lb.add_argument(
         "--patch",

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import _validate
+from ..contacts.area import AREA_MODELS
 from ..errors import InvalidInputError, WrenchSpaceError
 from ..evaluation import write_predictions
 from .executors import WORKER_CACHE, limit_threads, run_dask, run_local
@@ -21,7 +22,8 @@ from .store import ResultsStore, mesh_digest, prediction_rows
 
 __all__ = ["CHUNK_SIZE", "JAW_MODELS", "LabelResult", "label_dataset"]
 
-JAW_MODELS = ("point", "reach", "mfe", "6dfc", "6dfc-exact")
+#: The parallel-jaw models by name: the contact-model registry's names.
+JAW_MODELS = tuple(AREA_MODELS)
 #: The default (largest automatic) chunk: Dask costs ~2 ms a task, a 6DFC grasp ~40 ms.
 CHUNK_SIZE = 100
 
@@ -150,7 +152,7 @@ def label_dataset(
     robust: int = 10,
     sigma_r: float = 0.003,
     seed: int = 0,
-    reach_k: int = 10,
+    reach_k: int | None = None,
     patch: str = "clip",
     settle: str = "quasi-static",
     lift_accel: float = 0.0,
@@ -225,7 +227,7 @@ def label_dataset(
     else:
         params.update(
             sigma_r=float(sigma_r),
-            reach_k=int(reach_k),
+            reach_k=None if reach_k is None else int(reach_k),
             patch=patch,
             settle=_validate.choice("settle", settle, ("quasi-static", "none")),
             lift_accel=_validate.real("lift_accel", lift_accel, minimum=0.0),
