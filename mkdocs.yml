@@ -27,12 +27,14 @@ nav:
       - Prehension: guide/prehension.md
       - Independent contact regions: guide/icr.md
       - Datasets, evaluation and simulation: guide/datasets.md
+      - Extending: guide/extending.md
   - API reference:
       - Package: api/package.md
       - Contact models: api/contacts.md
       - Metrics: api/quality.md
       - Parallel jaws: api/jaws.md
       - Robustness and planning: api/robust.md
+      - Success criteria: api/criteria.md
       - Suction: api/suction.md
       - Tactile: api/tactile.md
       - Prehension: api/prehension.md

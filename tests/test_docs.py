@@ -36,7 +36,17 @@ def test_guide_examples_run(page, workdir, monkeypatch):
     text = (DOCS / "guide" / page).read_text(encoding="utf-8")
     for image in re.findall(r"\]\((\.\./figures/[^)]+)\)", text):
         assert (DOCS / "guide" / image).resolve().is_file(), image
+    from wrenchspace.contacts.area import AREA_MODELS
+    from wrenchspace.criteria import CRITERIA
+
     monkeypatch.chdir(workdir)
+    # what a page registers (the extending guide) stays on that page
+    registries = [(r, dict(r)) for r in (AREA_MODELS, CRITERIA)]
     namespace: dict = {}  # one page's examples build on each other
-    for k, code in enumerate(re.findall(r"```python\n(.*?)```", text, re.S)):
-        exec(compile(code, f"{page} example {k + 1}", "exec"), namespace)
+    try:
+        for k, code in enumerate(re.findall(r"```python\n(.*?)```", text, re.S)):
+            exec(compile(code, f"{page} example {k + 1}", "exec"), namespace)
+    finally:
+        for registry, saved in registries:
+            registry.clear()
+            registry.update(saved)

@@ -437,6 +437,7 @@ def reliabilities(
     patch_method: str = "clip",
     settle: str = "quasi-static",
     lift_accel: float = 0.0,
+    criterion: Any = "resists",
 ) -> Iterator[Any]:
     """Each grasp's :class:`~wrenchspace.robust.Reliability` under ``models``, in row order
     (the arguments as for :func:`predict`)."""
@@ -463,6 +464,7 @@ def reliabilities(
             rng=grasp_seed(seed, lg.grasp, lg.object),
             patch_method=patch_method,
             settle=settle,
+            criterion=criterion,
         )
 
 
@@ -481,13 +483,15 @@ def predict(
     score: str = "reliability",
     progress: Callable[[int, int], None] | None = None,
     timings: dict[str, float] | None = None,
+    criterion: Any = "resists",
 ) -> NDArray:
     """``(n_grasps, n_models)`` predicted scores of every grasp under every model
     (:func:`~wrenchspace.robust.reliability`: the jaws close and the object settles, unless
     ``settle="none"``; the load is the weight plus ``lift_accel`` along gravity).
 
     ``score`` is ``"reliability"`` (``Q``) or ``"margin"`` (the mean load margin over the
-    samples). Each grasp's Monte Carlo samples are seeded from ``rng``, the grasp itself
+    samples; for another success ``criterion`` of :mod:`wrenchspace.criteria`, its mean
+    score). Each grasp's Monte Carlo samples are seeded from ``rng``, the grasp itself
     and its object (:func:`~wrenchspace.robust.grasp_seed`), so its prediction does not
     depend on its row or on the other grasps and models evaluated. ``mu`` and ``gripper``
     override the dataset's (for cross-validation); row values still win. ``timings``, if
@@ -507,6 +511,7 @@ def predict(
         patch_method=patch_method,
         settle=settle,
         lift_accel=lift_accel,
+        criterion=criterion,
     )
     for i, r in enumerate(runs):
         out[i] = r.q[:, 0] if score == "reliability" else r.margin[:, 0]
@@ -748,6 +753,7 @@ def cv_predictions(
     lift_accel: float = 0.0,
     score: str = "reliability",
     progress: Callable[[int, int], None] | None = None,
+    criterion: Any = "resists",
 ) -> dict[tuple, NDArray]:
     """Predictions of one model for each ``(mu, modulus, sigma_r)`` of ``grid``
     (:func:`predict`'s other arguments)."""
@@ -773,6 +779,7 @@ def cv_predictions(
             settle=settle,
             lift_accel=lift_accel,
             score=score,
+            criterion=criterion,
         )[:, 0]
         if progress is not None:
             progress(k + 1, len(grid))

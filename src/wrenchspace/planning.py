@@ -24,6 +24,7 @@ from . import _validate
 from ._validate import RNG
 from .constants import GRAVITY
 from .contacts.area import AreaModel, area_model
+from .criteria import Criterion
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -185,6 +186,7 @@ def plan_grasps(
     settle: str = "quasi-static",
     lift_accel: float = 0.0,
     progress: Callable[[int, int], None] | None = None,
+    criterion: str | Criterion = "resists",
 ) -> Plan:
     """Plan parallel-jaw grasps on ``obj`` in its ``poses`` most probable stable poses.
 
@@ -206,6 +208,9 @@ def plan_grasps(
             settles before it is judged) or ``"none"`` (the commanded pose, fixed).
         lift_accel: acceleration of the lift, m/s^2, added to gravity in the load.
         progress: called with ``(done, total)`` after each candidate.
+        criterion: the success criterion (:mod:`wrenchspace.criteria`, default
+            ``resists``): the reliability is the fraction of samples it accepts, ties are
+            broken by its mean score.
 
     Candidates are ranked by reliability, equal reliabilities by their mean load margin.
     """
@@ -241,6 +246,7 @@ def plan_grasps(
                 rng=seeds[i],
                 patch_method=patch_method,
                 settle=settle,
+                criterion=criterion,
             )
             q[:, free, i], low[:, free, i], high[:, free, i] = r.q, r.low, r.high
             margin[:, free, i] = r.margin

@@ -44,12 +44,12 @@ from . import _validate
 from ._validate import RNG
 from .constants import GRAVITY
 from .contacts.area import AreaModel, area_model
+from .criteria import Criterion, get_criterion
 from .errors import InvalidInputError
 from .geometry import perturb_pose, sample_unit_vectors, so3_exp
 from .grasps import ContactGrasp, ParallelJawGrasp
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
-from .quality import wrench_resistance
 
 __all__ = [
     "DEFAULT_UNCERTAINTY",
@@ -226,9 +226,10 @@ class Reliability:
         q: ``(n_models, n_gravity)`` the fraction of samples that hold (the reliability).
         low, high: the 95 % Wilson interval of ``q``, same shape.
         held: ``(n_models, n_gravity, n)`` each sample's outcome.
-        margins: ``(n_models, n_gravity, n)`` each sample's load margin
-            (:func:`~wrenchspace.quality.load_margin`, capped; 0 where the jaws did not
-            close on the object).
+        margins: ``(n_models, n_gravity, n)`` each sample's score under the criterion: for
+            ``resists`` (the default) the load margin
+            (:func:`~wrenchspace.quality.load_margin`, capped); 0 where the jaws did not
+            close on the object.
         failures: how many samples each closing outcome other than a grasp cost
             (``squeezed_out``, ``finger_collision``, ...; :data:`~wrenchspace.closing.OUTCOMES`).
         turned: ``(n,)`` how far the object turned in each sample's closing, radians (NaN
@@ -259,7 +260,8 @@ class Reliability:
 
     @property
     def margin(self) -> NDArray:
-        """``(n_models, n_gravity)`` the mean load margin over the samples."""
+        """``(n_models, n_gravity)`` the mean score over the samples (the load margin for
+        the default criterion)."""
         return self.margins.mean(axis=2)
 
     def to_dict(self) -> dict[str, Any]:
@@ -332,14 +334,17 @@ def reliability(
     patch_method: str = "clip",
     settle: str = "quasi-static",
     patch_depth: str = "force",
+    criterion: str | Criterion = "resists",
 ) -> Reliability:
     """Monte Carlo reliability ``Q = (1/N) sum_i R_i`` of a parallel-jaw grasp.
 
     In each sample the jaws close on the (perturbed) free object
-    (:mod:`wrenchspace.closing`), every model judges the settled grasp against the load
-    (the weight, plus ``lift_accel``, fixed in the hand frame), and the load margin is
-    recorded. A sample in which the jaws do not close on the object (squeezed out, a
-    finger or the palm hits it, a pad misses it) fails for every model.
+    (:mod:`wrenchspace.closing`), and every model's contacts on the settled grasp are
+    judged against the load (the weight, plus ``lift_accel``, fixed in the hand frame) by
+    the success ``criterion`` (:mod:`wrenchspace.criteria`; by default ``resists``: wrench
+    resistance, scored by the load margin), whose score is recorded. A sample in which the
+    jaws do not close on the object (squeezed out, a finger or the palm hits it, a pad
+    misses it) fails for every model, with score 0.
 
     Args:
         obj: the object (nominal mass, COM and friction).
@@ -357,15 +362,16 @@ def reliability(
         settle: ``"quasi-static"`` or ``"none"`` (:func:`~wrenchspace.closing.close_jaws`).
         patch_depth: ``"force"`` or ``"max"`` (the 6DFC paper's patch,
             :func:`~wrenchspace.jaws.settled_patches`).
+        criterion: a criterion or its name in :data:`~wrenchspace.criteria.CRITERIA`.
 
     Raises:
         SolverError: a QP or LP failed.
     """
     from .jaws import jaw_load, settled_patches_many
     from .limit_surface import refined_patches
-    from .quality import holds_by_margin, load_margin
 
     n = _validate.integer("n", n, minimum=1)
+    judge = get_criterion(criterion)
     given: list[Any] = list(models) if isinstance(models, (list, tuple)) else [models]
     chosen: list[AreaModel] = [area_model(m) if isinstance(m, str) else m for m in given]
     g = np.atleast_2d(np.asarray(gravity, dtype=float))
@@ -433,12 +439,7 @@ def reliability(
             t["model"] += t2 - t1
             for j, gj in enumerate(g):
                 w = jaw_load(closing, s.mass, s.com, obj.com, s.R_obj.T @ gj, lift_accel)
-                margin = load_margin(cg, w)
-                margins[k, j, i] = margin.margin
-                # exact (conic) sets: the margin is the verdict, one program fewer
-                held[k, j, i] = (
-                    holds_by_margin(margin) if cg.is_conic else wrench_resistance(cg, w).resists
-                )
+                held[k, j, i], margins[k, j, i] = judge(cg, w)
             t3 = time.perf_counter()
             t["solve"] += t3 - t2
             per_model[k] += t3 - t1

@@ -219,3 +219,17 @@ def add_seed(parser: argparse.ArgumentParser, what: str = "seed") -> None:
 def add_plot(parser: argparse.ArgumentParser, what: str) -> None:
     """``--plot FILE``: save a figure of ``what``."""
     parser.add_argument("--plot", metavar="FILE", help=what)
+
+
+def add_criterion(parser: argparse.ArgumentParser) -> None:
+    """``--criterion NAME``: the success criterion (:mod:`wrenchspace.criteria`)."""
+    from ..criteria import CRITERIA
+
+    parser.add_argument(
+        "--criterion",
+        default="resists",
+        metavar="NAME",
+        help="what counts as holding in each sample: "
+        + "; ".join(f"{k}: {v.description}" for k, v in CRITERIA.items())
+        + " (default resists)",
+    )

@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from .common import (
     add_closing_args,
+    add_criterion,
     add_json,
     add_plot,
     add_score_arg,
@@ -80,6 +81,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             patch_method=args.patch,
             settle=args.settle,
             lift_accel=args.lift_accel,
+            criterion=args.criterion,
             score=args.score,
             progress=lambda done, total: bar.update(task, completed=done),
         )
@@ -96,6 +98,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                     patch_method=args.patch,
                     settle=args.settle,
                     lift_accel=args.lift_accel,
+                    criterion=args.criterion,
                     score=args.score,
                     progress=functools.partial(_scaled_progress, bar, task_cv, n),
                 )
@@ -117,6 +120,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             "settle": args.settle,
             "lift_accel": args.lift_accel,
             "score": args.score,
+            "criterion": args.criterion,
         },
         "metrics": metrics,
     }
@@ -316,5 +320,6 @@ def add_parser(sub: Any) -> None:
     )
     ev.add_argument("--cup", metavar="FILE", help="suction cup JSON (with --gripper suction)")
     add_seed(ev)
+    add_criterion(ev)
     add_json(ev)
     ev.set_defaults(func=_cmd_evaluate, fields={"results": "--results"})

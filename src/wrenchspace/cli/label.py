@@ -11,6 +11,7 @@ from typing import Any
 from .common import (
     LazyBar,
     add_closing_args,
+    add_criterion,
     add_engine_options,
     add_json,
     add_score_arg,
@@ -39,6 +40,7 @@ def _cmd_label(args: argparse.Namespace) -> int:
             patch=args.patch,
             settle=args.settle,
             lift_accel=args.lift_accel,
+            criterion=args.criterion,
             score=args.score,
             cup=read_cup(args.cup) if args.cup else None,
             engine=args.engine,
@@ -124,5 +126,6 @@ def add_parser(sub: Any) -> None:
         help="grasps per chunk, committed together (up to 100, at least 4 chunks per worker)",
     )
     add_seed(lb, "seed; each grasp's samples come from it and the grasp itself, not its row")
+    add_criterion(lb)
     add_json(lb)
     lb.set_defaults(func=_cmd_label, fields={"results": "--out", "predictions": "--out"})

@@ -12,6 +12,7 @@ from ..errors import InvalidInputError
 from .common import (
     LazyBar,
     add_closing_args,
+    add_criterion,
     add_engine_options,
     add_json,
     add_plot,
@@ -98,6 +99,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             patch_method=args.patch,
             settle=args.settle,
             lift_accel=args.lift_accel,
+            criterion=args.criterion,
             progress=lambda done, total: bar.update(task, completed=done, total=total),
         )
     out = plan.to_dict()
@@ -141,6 +143,7 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
             patch=args.patch,
             settle=args.settle,
             lift_accel=args.lift_accel,
+            criterion=args.criterion,
             engine=args.engine,
             workers=args.workers,
             scheduler=args.scheduler,
@@ -266,6 +269,7 @@ def add_parser(sub: Any) -> None:
     pl.add_argument("--patch", choices=("csg", "clip"), default="clip", help="patch route (clip)")
     add_closing_args(pl)
     add_seed(pl, "seed (sampling, perturbations, ties)")
+    add_criterion(pl)
     add_plot(pl, "save the top grasps per pose as a figure")
     add_json(pl)
     pl.add_argument(

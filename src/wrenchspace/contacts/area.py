@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 
 from .. import _validate
 from .._validate import RNG
+from ..errors import InvalidInputError
 from ..geometry import contact_frame
 from ..limit_surface import (
     SAMPLERS,
@@ -69,6 +70,7 @@ __all__ = [
     "SoftPointFromPatch",
     "area_model",
     "paper_model",
+    "register_model",
 ]
 
 _VARIABLES = ("fx", "fy", "fz", "tx", "ty", "tz")
@@ -525,6 +527,21 @@ AREA_MODELS: dict[str, type] = {
     "6dfc": FrictionCone6D,
     "6dfc-exact": ExactPatch,
 }
+
+
+def register_model(cls: type) -> type:
+    """Add an area model class to :data:`AREA_MODELS` under its ``name`` (a class
+    attribute), so that every workflow, the engine and the command line know it by name;
+    usable as a class decorator. The class is built with keyword options
+    (:func:`area_model`) and gives ``contacts(patch, mu, max_force, rng)``
+    (:class:`AreaModel`)."""
+    name = getattr(cls, "name", None)
+    if not isinstance(name, str) or not name:
+        raise InvalidInputError(f"model: {cls!r} needs a class attribute 'name'")
+    if not callable(getattr(cls, "contacts", None)):
+        raise InvalidInputError(f"model: {name!r} needs a contacts(patch, mu, max_force, rng)")
+    AREA_MODELS[name] = cls
+    return cls
 
 
 def paper_model(name: str) -> AreaModel:

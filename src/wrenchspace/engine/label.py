@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import _validate
 from ..contacts.area import AREA_MODELS
+from ..criteria import get_criterion
 from ..errors import InvalidInputError, WrenchSpaceError
 from ..evaluation import write_predictions
 from .executors import WORKER_CACHE, limit_threads, run_dask, run_local
@@ -71,6 +72,7 @@ def _run_chunk(
             lift_accel=params["lift_accel"],
             score=params["score"],
             timings=timings,
+            criterion=params.get("criterion", "resists"),
         )
     return start, q, time.perf_counter() - begin, timings
 
@@ -157,6 +159,7 @@ def label_dataset(
     settle: str = "quasi-static",
     lift_accel: float = 0.0,
     score: str = "reliability",
+    criterion: str = "resists",
     cup: Any = None,
     engine: str = "local",
     workers: int | None = None,
@@ -177,6 +180,9 @@ def label_dataset(
         lift_accel: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws).
         score: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws): what the
             store holds per grasp and model.
+        criterion: the success criterion by name (:mod:`wrenchspace.criteria`; parallel
+            jaws); registered in the workers too (a local pool's workers fork from this
+            process; Dask workers must import the module that registers it).
         cup: the :class:`~wrenchspace.grippers.SuctionCup` (suction only; default
             :data:`~wrenchspace.grippers.BELLOWS_20MM`).
         chunk_size: grasps per chunk; ``None``: up to :data:`CHUNK_SIZE`, smaller when
@@ -201,10 +207,11 @@ def label_dataset(
     retries = _validate.integer("retries", retries, minimum=0)
     models = list(models)
     suction = bool(models) and all(m in METRICS for m in models)
-    known = METRICS if suction else JAW_MODELS
+    jaw_models = tuple(AREA_MODELS)  # at call time: models may be registered later
+    known = METRICS if suction else jaw_models
     if not models or any(m not in known for m in models) or len(set(models)) < len(models):
         raise InvalidInputError(
-            f"models: expected distinct names from {', '.join(JAW_MODELS)} (parallel jaws) "
+            f"models: expected distinct names from {', '.join(jaw_models)} (parallel jaws) "
             f"or from {', '.join(METRICS)} (suction), got {models}"
         )
     if workers is not None:
@@ -232,6 +239,7 @@ def label_dataset(
             settle=_validate.choice("settle", settle, ("quasi-static", "none")),
             lift_accel=_validate.real("lift_accel", lift_accel, minimum=0.0),
             score=_validate.choice("score", score, ("reliability", "margin")),
+            criterion=get_criterion(criterion).name,
         )
     store = ResultsStore(out)
     start = time.perf_counter()

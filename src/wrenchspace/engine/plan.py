@@ -10,9 +10,10 @@ from pathlib import Path
 from typing import Any
 
 from .. import _validate
+from ..contacts.area import AREA_MODELS
+from ..criteria import get_criterion
 from ..errors import InvalidInputError
 from .executors import limit_threads, run_dask, run_local
-from .label import JAW_MODELS
 from .store import ResultsStore, mesh_digest, open_existing
 
 __all__ = ["PlanRun", "plan_objects", "read_plans"]
@@ -38,6 +39,7 @@ def _plan_chunk(obj: Any, gripper: Any, params: dict[str, Any]) -> tuple[dict, f
         patch_method=params["patch"],
         settle=params["settle"],
         lift_accel=params["lift_accel"],
+        criterion=params.get("criterion", "resists"),
     )
     return plan.to_dict(), time.perf_counter() - start
 
@@ -80,6 +82,7 @@ def plan_objects(
     patch: str = "clip",
     settle: str = "quasi-static",
     lift_accel: float = 0.0,
+    criterion: str = "resists",
     engine: str = "local",
     workers: int | None = None,
     scheduler: str | None = None,
@@ -111,9 +114,10 @@ def plan_objects(
     robust = _validate.integer("robust", robust, minimum=1)
     retries = _validate.integer("retries", retries, minimum=0)
     models = list(models)
-    if not models or any(m not in JAW_MODELS for m in models) or len(set(models)) < len(models):
+    known = tuple(AREA_MODELS)  # at call time: models may be registered later
+    if not models or any(m not in known for m in models) or len(set(models)) < len(models):
         raise InvalidInputError(
-            f"models: expected distinct names from {', '.join(JAW_MODELS)}, got {models}"
+            f"models: expected distinct names from {', '.join(known)}, got {models}"
         )
     objects = list(objects)
     if not objects or not all(isinstance(o, GraspableObject) for o in objects):
@@ -138,6 +142,7 @@ def plan_objects(
         "seed": int(seed),
         "patch": patch,
         "settle": _validate.choice("settle", settle, ("quasi-static", "none")),
+        "criterion": get_criterion(criterion).name,
         "lift_accel": _validate.real("lift_accel", lift_accel, minimum=0.0),
     }
     store = ResultsStore(out)

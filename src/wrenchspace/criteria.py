@@ -1,0 +1,123 @@
+"""Success criteria: what "the grasp holds" means, once, for every workflow.
+
+A criterion judges one contact grasp (a :class:`~wrenchspace.grasps.ContactGrasp`, from any
+contact model) under one external load wrench ``w`` (about the grasp's centre of mass,
+``[f; tau]``): it returns whether the grasp succeeds and a continuous score (higher is
+better) that ranks grasps with the same verdict. :func:`~wrenchspace.robust.reliability`
+(and so :func:`~wrenchspace.planning.plan_grasps`, :func:`~wrenchspace.evaluation.predict`
+and :func:`~wrenchspace.engine.label_dataset`) takes a criterion by name; the reliability is
+the fraction of Monte Carlo samples that succeed and the mean score is the tie-breaker.
+
+Built in (:data:`CRITERIA`):
+
+- ``resists`` (the default): wrench resistance of the load (Dex-Net 3.0 Prop. 1: the QP
+  ``min ||G f + w||`` over the contact wrench sets reaches zero; for exact conic sets the
+  load margin's verdict), scored by the load margin (how many times the load it could
+  hold, capped at :data:`~wrenchspace.quality.LOAD_MARGIN_CAP`);
+- ``task-scale``: Krug et al.'s task scale ``q*`` of the load (eq. 8: the largest factor
+  by which the contacts can produce ``-w``) at least 1, scored by ``q*``;
+- ``force-closure``: the contacts can resist any wrench (the load is not used), scored by
+  the closure LP's margin;
+- ``ferrari-canny``: the L1 Ferrari-Canny epsilon is positive (force closure measured by
+  the largest wrench ball in the grasp wrench space), scored by epsilon.
+
+A new criterion is one function and one :func:`register_criterion` call; it is then
+usable by name in reliability, planning, evaluation and labelling (and on the command
+line's ``--criterion``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from numpy.typing import NDArray
+
+from .errors import InvalidInputError
+from .grasps import ContactGrasp
+
+__all__ = ["CRITERIA", "Criterion", "get_criterion", "register_criterion"]
+
+#: A criterion's judgement: ``(grasp, load) -> (succeeds, score)``.
+Judge = Callable[[ContactGrasp, NDArray], tuple[bool, float]]
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """A success criterion (module docstring).
+
+    Attributes:
+        name: its name in the registry and on the command line.
+        judge: ``(grasp, load) -> (succeeds, score)``.
+        description: one line for people (``--help``).
+    """
+
+    name: str
+    judge: Judge
+    description: str = ""
+
+    def __call__(self, grasp: ContactGrasp, load: NDArray) -> tuple[bool, float]:
+        held, score = self.judge(grasp, load)
+        return bool(held), float(score)
+
+
+#: The registered criteria by name.
+CRITERIA: dict[str, Criterion] = {}
+
+
+def register_criterion(name: str, judge: Judge, description: str = "") -> Criterion:
+    """Add a criterion to :data:`CRITERIA` (replacing one of the same name) and return it."""
+    if not isinstance(name, str) or not name:
+        raise InvalidInputError(f"name: expected a non-empty string, got {name!r}")
+    if not callable(judge):
+        raise InvalidInputError(f"judge: expected a function (grasp, load), got {judge!r}")
+    criterion = Criterion(name, judge, description)
+    CRITERIA[name] = criterion
+    return criterion
+
+
+def get_criterion(criterion: str | Criterion) -> Criterion:
+    """A criterion by name (or itself)."""
+    if isinstance(criterion, Criterion):
+        return criterion
+    if criterion not in CRITERIA:
+        raise InvalidInputError(
+            f"criterion: must be one of {', '.join(CRITERIA)}; got {criterion!r}"
+        )
+    return CRITERIA[criterion]
+
+
+def _resists(grasp: ContactGrasp, load: NDArray) -> tuple[bool, float]:
+    from .quality import holds_by_margin, load_margin, wrench_resistance
+
+    margin = load_margin(grasp, load)
+    # exact (conic) sets: the margin is the verdict, one program fewer
+    held = holds_by_margin(margin) if grasp.is_conic else wrench_resistance(grasp, load).resists
+    return held, margin.margin
+
+
+def _task_scale(grasp: ContactGrasp, load: NDArray) -> tuple[bool, float]:
+    from .quality import task_scale
+
+    q = task_scale(grasp, -load[None, :]).q
+    return q >= 1.0, q
+
+
+def _force_closure(grasp: ContactGrasp, load: NDArray) -> tuple[bool, float]:
+    from .quality import force_closure
+
+    r = force_closure(grasp)
+    return r.force_closure, r.margin
+
+
+def _ferrari_canny(grasp: ContactGrasp, load: NDArray) -> tuple[bool, float]:
+    from .quality import ferrari_canny
+
+    eps = ferrari_canny(grasp, "L1").epsilon
+    return eps > 0.0, eps
+
+
+register_criterion("resists", _resists, "resists the load (QP), scored by the load margin")
+register_criterion("task-scale", _task_scale, "task scale q* of the load >= 1 (Krug 2016)")
+register_criterion("force-closure", _force_closure, "force closure (LP), the load unused")
+register_criterion("ferrari-canny", _ferrari_canny, "L1 Ferrari-Canny epsilon > 0")
