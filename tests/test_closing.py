@@ -9,9 +9,10 @@ import trimesh
 
 import wrenchspace as ws
 from wrenchspace import closing
-from wrenchspace.closing import close_jaws, friction_holds
+from wrenchspace.closing import close_jaws, descent, friction, friction_holds, states
 from wrenchspace.grippers import ParallelJawGripper
 from wrenchspace.objects import GraspableObject
+from wrenchspace.patch import JawCollisionError, pad_surface
 
 WIDE = ParallelJawGripper(max_opening=0.1)
 
@@ -218,13 +219,13 @@ def test_stiffness_and_wrench_are_the_energy_derivatives():
     # Hessian (full contact; central differences, independent of the closed forms).
     box = solid(trimesh.creation.box([0.03, 0.06, 0.06]))
     g = ws.ParallelJawGrasp([0, 0.001, 0.002], [np.cos(0.002), 0, np.sin(0.002)], [0, 1, 0])
-    st = closing._state(box, g, ws.YUMI, 20.0, None)
+    st = states.pressed_state(box, g, ws.YUMI, 20.0, None)
     h = 1e-6
     for k in range(6):
         e = np.zeros(6)
         e[k] = h
-        plus = closing._state(box, closing._moved(g, e), ws.YUMI, 20.0, None)
-        minus = closing._state(box, closing._moved(g, -e), ws.YUMI, 20.0, None)
+        plus = states.pressed_state(box, states.moved(g, e), ws.YUMI, 20.0, None)
+        minus = states.pressed_state(box, states.moved(g, -e), ws.YUMI, 20.0, None)
         grad = -(plus.energy - minus.energy) / (2 * h)
         assert grad == pytest.approx(st.wrench[k], abs=1e-6 * 20.0)
         column = -(plus.wrench - minus.wrench) / (2 * h)
@@ -267,10 +268,10 @@ def test_reweighted_certificates_are_sound_and_decide_near_the_boundary():
         cap = rng.uniform(0.5, 2.0, 12)
         angle = rng.uniform(0.0, 2.0 * np.pi, 12)
         u = (0.995 * cap)[:, None] * np.c_[np.cos(angle), np.sin(angle)]
-        inside.append(closing._reweighted(M, cap, -M @ u.ravel()))
+        inside.append(friction.reweighted(M, cap, -M @ u.ravel()))
         proj = (rng.standard_normal(6) @ M).reshape(-1, 2)
         top = (cap[:, None] * proj / np.linalg.norm(proj, axis=1)[:, None]).ravel()
-        outside.append(closing._reweighted(M, cap, -1.01 * (M @ top)))
+        outside.append(friction.reweighted(M, cap, -1.01 * (M @ top)))
     assert False not in inside and True not in outside
     assert inside.count(True) >= 195 and outside.count(False) >= 195
 
@@ -365,7 +366,7 @@ def test_the_trust_region_step_is_the_best_step_within_the_radius():
             B[:, 0] = B[0, :] = 0.0
         g = rng.standard_normal(6)
         radius = abs(rng.standard_normal()) + 0.01
-        x = closing._trust_step(B, g, radius)
+        x = descent.trust_step(B, g, radius)
         assert np.linalg.norm(x) <= radius * (1 + 1e-8)
         best = g @ x - 0.5 * x @ B @ x
         y = rng.standard_normal((50, 6))
@@ -388,18 +389,18 @@ def test_a_pad_that_slides_off_a_ridge_drops_onto_the_surface_beyond():
     g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
     gripper = ws.YUMI
     F = gripper.max_force
-    first = closing._state(obj, g, gripper, F, None)
+    first = states.pressed_state(obj, g, gripper, F, None)
     assert first.s0 == pytest.approx(-0.022) and first.s1 == pytest.approx(0.012)
     margin = 0.25 * gripper.pad_width
-    surface = closing._Surface(obj, g, gripper, margin, (first.s0, first.s1))
+    surface = states.Surface(obj, g, gripper, margin, (first.s0, first.s1))
     moved = ws.ParallelJawGrasp([0, -0.0022, 0], [1, 0, 0], [0, 0, 1])
-    jaws, body = closing._closing_from(None, g, gripper)  # the open jaws
+    jaws, body = states.closing_from(None, g, gripper)  # the open jaws
     assert jaws == (-0.025, 0.025) and body == gripper.jaw_thickness
     assert surface.covers(moved, 0.0) and not surface.misses(g, first.s0, first.s1, jaws, body)
-    _, _, s0, s1 = closing.pad_surface(obj, moved, gripper, surface.faces)
+    _, _, s0, s1 = pad_surface(obj, moved, gripper, surface.faces)
     assert s0 == pytest.approx(0.012) and surface.misses(moved, s0, s1, jaws, body)
-    state = closing._state(obj, moved, gripper, F, surface)
-    truth = closing._state(obj, moved, gripper, F, None)
+    state = states.pressed_state(obj, moved, gripper, F, surface)
+    truth = states.pressed_state(obj, moved, gripper, F, None)
     assert state.s0 == pytest.approx(-0.012) and state.s0 == pytest.approx(truth.s0)
     np.testing.assert_allclose(state.wrench, truth.wrench, atol=1e-9)
     assert state.energy == pytest.approx(truth.energy)
@@ -423,14 +424,14 @@ def test_a_far_wall_behind_a_closed_jaw_is_behind_it():
     wall = solid(trimesh.boolean.union([near_wall, base], engine="manifold"))
     gripper, F = ws.YUMI, ws.YUMI.max_force
     g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
-    first = closing._state(channel, g, gripper, F, None)
+    first = states.pressed_state(channel, g, gripper, F, None)
     assert (first.s0, first.s1) == pytest.approx((-0.002, 0.002))
     t = np.radians(8.0)
     turned = ws.ParallelJawGrasp([0, 0, 0], [np.cos(t), np.sin(t), 0], [0, 0, 1])
-    with pytest.raises(closing.JawCollisionError):
-        closing._state(channel, turned, gripper, F, None)
-    state = closing._state(channel, turned, gripper, F, None, first)
-    truth = closing._state(wall, turned, gripper, F, None, first)
+    with pytest.raises(JawCollisionError):
+        states.pressed_state(channel, turned, gripper, F, None)
+    state = states.pressed_state(channel, turned, gripper, F, None, first)
+    truth = states.pressed_state(wall, turned, gripper, F, None, first)
     assert state.s0 == pytest.approx(truth.s0) and state.s1 == pytest.approx(truth.s1)
     np.testing.assert_allclose(state.wrench, truth.wrench, atol=1e-9)
 
@@ -472,7 +473,7 @@ def test_closing_several_grasps_together_gives_each_its_own_answer():
 def test_the_bounds_prefilters_change_no_closing(monkeypatch):
     # A round's states clip, and check for faces coming into reach, only the faces whose
     # bounds, kept in their surface's frame and widened by the motion since, can reach
-    # the pads (closing._widened). Brute force: with the bounds made infinite every face
+    # the pads (closing.states.widened). Brute force: with the bounds made infinite every face
     # goes through the exact clip and check, and the mug's closings (which turn by tens
     # of degrees and choose their faces again) must come out exactly the same.
     from wrenchspace.bundled import bundled
@@ -485,7 +486,7 @@ def test_the_bounds_prefilters_change_no_closing(monkeypatch):
     def everything(surfaces, grasps, of, lo, hi, radius):
         return np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
 
-    monkeypatch.setattr(closing, "_widened", everything)
+    monkeypatch.setattr(states, "widened", everything)
     slow = closing.close_jaws_many(mug, grasps, ws.YUMI)
     for a, b in zip(fast, slow, strict=True):
         assert (a.outcome, a.iterations) == (b.outcome, b.iterations)
@@ -495,7 +496,7 @@ def test_the_bounds_prefilters_change_no_closing(monkeypatch):
 
 
 def test_widened_bounds_hold_the_faces_after_any_motion():
-    # closing._widened: a face's bounds in the frame its surface was chosen in, widened
+    # closing.states.widened: a face's bounds in the frame its surface was chosen in, widened
     # by theta |l| + |dc|, must contain its bounds in the frame of the moved hand
     # (computed here directly), for turns and shifts of any size.
     from wrenchspace.bundled import bundled
@@ -503,7 +504,7 @@ def test_widened_bounds_hold_the_faces_after_any_motion():
 
     obj = bundled("bracket")
     g = ws.ParallelJawGrasp([0.03, 0.01, 0.003], [0, 0, 1], [-1, 0, 0])
-    surface = closing._Surface(obj, g, ws.YUMI, 0.01)
+    surface = states.Surface(obj, g, ws.YUMI, 0.01)
     corners = obj.triangles[surface.faces]
     rng = np.random.default_rng(6)
     for scale in (1e-4, 1e-2, 0.3):
@@ -512,7 +513,7 @@ def test_widened_bounds_hold_the_faces_after_any_motion():
             R, g.center + scale * 0.01 * rng.normal(size=3), None
         )
         of = np.zeros(len(surface.faces), dtype=int)
-        lo, hi = closing._widened(
+        lo, hi = states.widened(
             [surface], [moved], of, surface.face_lo, surface.face_hi, surface.face_radius
         )
         true_lo, true_hi = corner_bounds((corners - moved.center) @ moved.rotation)

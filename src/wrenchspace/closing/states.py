@@ -1,0 +1,482 @@
+"""The pads pressed at an object pose: the pressed states a closing asks for, computed one
+batch per round (:func:`pressed_states`), the faces searched while settling
+(:class:`Surface`), and the pads' energy, pressure wrench and stiffness (:class:`State`;
+see :mod:`wrenchspace.closing`, step 3)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import NoContactError
+from ..geometry import corner_bounds, cross, skew, so3_exp
+from ..grasps import ParallelJawGrasp
+from ..grippers import ParallelJawGripper
+from ..objects import GraspableObject
+from ..patch import (
+    TOUCHED,
+    ContactPatch,
+    Pressed,
+    clip_rect,
+    first_touches,
+    footprint_surface,
+    in_reach,
+    pad_surface,
+    press,
+    press_many,
+)
+
+#: The faces a settling closing presses are chosen again once the object has moved by
+#: half this many pad sizes (:class:`Surface`): a cost, not an answer (faces left out
+#: are checked as they come into reach).
+SURFACE_MARGIN = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class State:
+    """The pads pressed on the object at one pose of the object in the hand (the hand's
+    pose in the object frame is ``grasp``); vectors in the hand frame."""
+
+    grasp: ParallelJawGrasp
+    pressed: Pressed
+    stiffness: float  # the pads' k, Pa/m
+
+    @property
+    def s0(self) -> float:
+        return self.pressed.s0
+
+    @property
+    def s1(self) -> float:
+        return self.pressed.s1
+
+    @property
+    def wrench(self) -> NDArray:
+        """``(6,)`` the net pressure wrench on the object, hand frame, about its origin."""
+        return self.pressed.wrench
+
+    @cached_property
+    def K(self) -> NDArray:
+        """``(6, 6)`` the pads' stiffness, same frame (:func:`stiffness`)."""
+        return stiffness(self.pressed, self.stiffness)
+
+    @cached_property
+    def energy(self) -> float:
+        """The pads' energy ``V`` (module docstring, step 3)."""
+        p = self.pressed
+        return energy(p, self.stiffness) + p.force * (p.s1 - p.s0 - float(p.depth.sum()))
+
+    @cached_property
+    def patches(self) -> tuple[ContactPatch, ContactPatch]:
+        """The two patches in the object frame."""
+        return self.pressed.patches(self.grasp)
+
+
+class Surface:
+    """The object's faces that can come under the pads while it settles near a pose: those
+    within ``margin`` of the pads' footprint and, once the first touches ``s0, s1`` are
+    known, within ``margin`` of the pads' reach along the axis. The faces left out by the
+    reach are kept to check that none has come into reach (:meth:`misses`): a pad that
+    slides off a ridge drops onto surface far from its first touch."""
+
+    def __init__(
+        self,
+        obj: GraspableObject,
+        grasp: ParallelJawGrasp,
+        gripper,
+        margin: float,
+        touches: tuple[float, float] | None = None,
+    ):
+        self.obj, self.gripper, self.margin = obj, gripper, margin
+        self._choose(grasp, touches)
+
+    def _choose(self, grasp: ParallelJawGrasp, touches: tuple[float, float] | None) -> None:
+        gripper, margin = self.gripper, self.margin
+        w, h = 0.5 * gripper.pad_width + margin, 0.5 * gripper.pad_height + margin
+        local_v = (self.obj.vertices - grasp.center) @ grasp.rotation
+        yv, zv = local_v[:, 1], local_v[:, 2]
+        out = np.stack([yv < -w, yv > w, zv < -h, zv > h], axis=1)  # beside the pads
+        faces = np.flatnonzero(~out[self.obj.faces].all(axis=1).any(axis=1))
+        self.left_out = faces[:0]
+        self.left_lo = self.left_hi = np.zeros((0, 3))
+        self.left_radius = np.zeros(0)
+        if touches is not None:
+            s = local_v[self.obj.faces[faces], 0]
+            lo, hi = corner_bounds(s)
+            d = gripper.max_depth + margin
+            s0, s1 = touches
+            reach = ((lo <= s0 + d) & (hi >= s0 - margin)) | ((lo <= s1 + margin) & (hi >= s1 - d))
+            faces, self.left_out = faces[reach], faces[~reach]
+            # the left-out faces' bounds and reach in this frame, for misses' first test
+            corners = local_v[self.obj.faces[self.left_out]]
+            self.left_lo, self.left_hi = corner_bounds(corners)
+            self.left_radius = np.sqrt(np.einsum("fvi,fvi->fv", corners, corners).max(axis=1))
+        self.faces = faces
+        self.grasp = grasp
+        # the chosen faces' bounds and reach in this frame, for pressed_states' first test
+        corners = local_v[self.obj.faces[faces]]
+        self.face_lo, self.face_hi = corner_bounds(corners)
+        self.face_radius = np.sqrt(np.einsum("fvi,fvi->fv", corners, corners).max(axis=1))
+
+    def refresh(self, grasp: ParallelJawGrasp, jaws: tuple[float, float], body: float) -> None:
+        """Choose the faces again about ``grasp``, from its first touches on all faces
+        beside the pads with the jaws closing from ``jaws`` (:func:`closing_from`;
+        raises as :func:`~wrenchspace.patch.pad_surface`)."""
+        self._choose(grasp, None)
+        _, _, s0, s1 = pad_surface(self.obj, grasp, self.gripper, self.faces, jaws, body)
+        self._choose(grasp, (s0, s1))
+
+    def covers(self, grasp: ParallelJawGrasp, radius: float) -> bool:
+        """Whether points within ``radius`` of the hand origin have moved less than the
+        margin since the faces were chosen."""
+        turn = turn_angle(self.grasp.rotation, grasp.rotation)
+        move = float(np.linalg.norm(grasp.center - self.grasp.center))
+        return radius * turn + move < 0.5 * self.margin
+
+    def misses(
+        self,
+        grasp: ParallelJawGrasp,
+        s0: float,
+        s1: float,
+        jaws: tuple[float, float],
+        body: float,
+    ) -> bool:
+        """Whether a left-out face lies under a pad at ``grasp``, between the jaws (their
+        faces at ``jaws``, :func:`closing_from`) or in a jaw's ``body``, within the
+        pads' largest depth of the touches ``s0, s1`` found on the chosen faces (or nearer
+        the jaw): the touches, or what the pads press, would then be wrong
+        (:func:`misses`)."""
+        out = misses([self], [grasp], np.array([s0]), np.array([s1]), np.array([jaws]), [body])
+        return bool(out[0])
+
+
+def turn_angle(Ra: NDArray, Rb: NDArray) -> float:
+    """The angle (rad) of the rotation between the frames ``Ra`` and ``Rb`` (from its sine
+    and cosine: accurate for small angles too)."""
+    R = Ra.T @ Rb
+    sin = 0.5 * float(np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]))
+    return float(np.arctan2(sin, 0.5 * (np.trace(R) - 1.0)))
+
+
+def widened(
+    surfaces: Sequence[Surface],
+    grasps: Sequence[ParallelJawGrasp],
+    of: NDArray,
+    lo: NDArray,
+    hi: NDArray,
+    radius: NDArray,
+) -> tuple[NDArray, NDArray]:
+    """Bounds ``lo, hi`` (``(m, 3)``) of faces in the frames their surfaces were chosen in
+    (face ``i`` of surface ``of[i]``, its corners within ``radius[i]`` of that frame's
+    origin) widened to hold the faces in the frames of ``grasps``: a point at ``l`` there
+    is now within ``theta |l| + |dc|`` of it (``theta`` the turn, ``dc`` the shift of the
+    hand's origin since), plus a nanometre for rounding."""
+    pairs = zip(surfaces, grasps, strict=True)
+    turn = np.array([turn_angle(sf.grasp.rotation, g.rotation) for sf, g in pairs])
+    centres = np.stack([g.center for g in grasps])
+    shift = np.linalg.norm(centres - np.stack([sf.grasp.center for sf in surfaces]), axis=1)
+    slack = (turn[of] * radius + shift[of]) * (1.0 + 1e-9) + 1e-9
+    return lo - slack[:, None], hi + slack[:, None]
+
+
+def misses(
+    surfaces: Sequence[Surface],
+    grasps: Sequence[ParallelJawGrasp],
+    s0: NDArray,
+    s1: NDArray,
+    jaws: NDArray,
+    body: ArrayLike,
+) -> NDArray:
+    """:meth:`Surface.misses` of several surfaces (of one object and gripper) at once:
+    the left-out faces' bounds first, all together, then the exact clip of the few left
+    for the surfaces that have any."""
+    out = np.zeros(len(surfaces), dtype=bool)
+    counts = [len(sf.left_out) for sf in surfaces]
+    if not sum(counts):
+        return out
+    obj, gripper = surfaces[0].obj, surfaces[0].gripper
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    d = gripper.max_depth
+    body = np.broadcast_to(np.asarray(body, dtype=float), (len(surfaces),))
+    faces = np.concatenate([sf.left_out for sf in surfaces])
+    of = np.repeat(np.arange(len(surfaces)), counts)
+    R = np.stack([g.rotation for g in grasps])
+    c = np.stack([g.center for g in grasps])
+
+    def near(lo: NDArray, hi: NDArray, k: NDArray) -> NDArray:
+        return ((lo <= s0[k] + d) & (hi >= jaws[k, 0] - body[k])) | (
+            (hi >= s1[k] - d) & (lo <= jaws[k, 1] + body[k])
+        )
+
+    # First the bounds kept in each surface's own frame, widened by the motion since
+    # (widened); only the faces that might then be near are moved into the hand frame.
+    lo, hi = widened(
+        surfaces,
+        grasps,
+        of,
+        np.concatenate([sf.left_lo for sf in surfaces]),
+        np.concatenate([sf.left_hi for sf in surfaces]),
+        np.concatenate([sf.left_radius for sf in surfaces]),
+    )
+    under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
+    maybe = np.flatnonzero(under & near(lo[:, 0], hi[:, 0], of))
+    faces, of = faces[maybe], of[maybe]
+    lo, hi = corner_bounds(to_hand(obj.triangles[faces] - c[of][:, None, :], R[of]))
+    under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
+    suspect = under & near(lo[:, 0], hi[:, 0], of)
+    for k in np.unique(of[suspect]):
+        local, _ = footprint_surface(obj, grasps[k], (-w, w), (-h, h), faces[suspect & (of == k)])
+        if len(local):
+            s_lo, s_hi = corner_bounds(local[:, :, 0])
+            out[k] = bool(np.any(near(s_lo, s_hi, np.full(len(local), k))))
+    return out
+
+
+def energy(p: Pressed, k: float) -> float:
+    """The pads' elastic energy ``(k/2) integral delta^2 dA`` (projected area) over their
+    patches: per clipped triangle ``c_t A_t (sum a_i^2 + sum_{i<j} a_i a_j) / 6``."""
+    a = p.depths
+    quad = (a * a).sum(axis=1) + a[:, 0] * a[:, 1] + a[:, 1] * a[:, 2] + a[:, 0] * a[:, 2]
+    return float(0.5 * k * np.sum(p.cos * p.areas * quad) / 6.0)
+
+
+def stiffness(p: Pressed, k: float) -> NDArray:
+    """``(6, 6)`` the pads' stiffness in the hand frame about its origin, with each pad's
+    force held at the closing force.
+
+    Material part: a pad point's penetration changes by ``-(u . n) / c`` under an object
+    motion ``u = v + omega x x`` (``c = n . a``), so with ``J(x) = [n; x x n]``, per jaw,
+    ``K_m = k integral J J^T / c dA - m m^T / C``, ``m = k integral J dA``,
+    ``C = k integral c dA`` (the second term: the jaw moves to keep its force). ``J J^T``
+    is quadratic in ``x``, so the rule of the three edge midpoints (weights ``A / 3``)
+    integrates it exactly over each pressed triangle. Geometric part (per triangle, at its
+    pressure centroid, integrated over the pad plane, which is fixed in the hand): the
+    surface point under a pad point slides along ``a`` by ``ds = (J . xi) / c`` and its
+    normal turns by ``omega x n``, so the force changes by
+    ``f (omega x n - n ((omega x n) . a) / c)`` and its torque also by
+    ``ds f (a x n)``; on a pair of squeezed faces this is the squeeze times their
+    distance. Symmetrised; the curvature of the surface (facets are flat) is left out."""
+    V, n, c = p.triangles, p.normals, p.cos
+    A = k * p.areas
+    Q = 0.5 * (V + V[:, [1, 2, 0]]).reshape(-1, 3)  # edge midpoints
+    nq = np.repeat(n, 3, axis=0)
+    J = np.hstack([nq, cross(Q, nq)])  # (3 m, 6)
+    K = (J.T * np.repeat(A / (3.0 * np.maximum(c, 1e-6)), 3)) @ J
+    jq = np.repeat(p.jaw, 3)
+    wq = np.repeat(A / 3.0, 3)
+    for j in (0, 1):
+        m = wq[jq == j] @ J[jq == j]
+        sel = p.jaw == j
+        K -= np.outer(m, m) / max(float(A[sel] @ c[sel]), 1e-300)
+    # Geometric part, integrated over the fixed pad plane: under the motion xi the
+    # surface point under a pad point moves along the closing direction a by
+    # ds = (J . xi) / c, and its normal turns by omega x n, which changes the force
+    # f n / c per pad area by f (omega x n - n (omega x n) . a / c).
+    f, pt = p.forces, p.points
+    a = np.zeros_like(n)
+    a[:, 0] = 1.0 - 2.0 * p.jaw
+    na = cross(n, a)
+    J_t = np.hstack([n, cross(pt, n)])
+    D_fr = -f[:, None, None] * skew(n) - (f / c)[:, None, None] * n[:, :, None] * na[:, None, :]
+    D = np.zeros((6, 6))
+    D[:3, 3:] = D_fr.sum(axis=0)
+    D[3:, :] = np.einsum("m,mi,mj->ij", -f / c, na, J_t)  # (a x n) = -(n x a)
+    D[3:, 3:] += np.einsum("mij,mjk->ik", skew(pt), D_fr)
+    K -= 0.5 * (D + D.T)
+    return K
+
+
+@dataclass(frozen=True, eq=False)
+class Request:
+    """A pressed state that a closing asks for (:func:`pressed_states`): the pads pressed with
+    ``force`` at the object pose ``grasp``, on ``surface``'s faces (``None``: the whole
+    mesh), near the state ``near``."""
+
+    grasp: ParallelJawGrasp
+    force: float
+    surface: Surface | None
+    near: State | None = None
+
+
+def pressed_state(
+    obj: GraspableObject,
+    grasp: ParallelJawGrasp,
+    gripper: ParallelJawGripper,
+    force: float,
+    surface: Surface | None,
+    near: State | None = None,
+) -> State:
+    """The pads at the object pose ``grasp`` (:func:`pressed_states` of one request; raises its
+    :class:`~wrenchspace.errors.NoContactError`)."""
+    out = pressed_states(obj, gripper, [Request(grasp, force, surface, near)])[0]
+    if isinstance(out, NoContactError):
+        raise out
+    return out
+
+
+def pressed_states(
+    obj: GraspableObject, gripper: ParallelJawGripper, requests: Sequence[Request]
+) -> list[State | NoContactError]:
+    """The pressed states of several requests at once, each a :class:`State` or the
+    :class:`~wrenchspace.errors.NoContactError` it meets. ``near``, a state at a nearby
+    pose, starts the pads' depth search, and the jaws close from where they were there
+    (:func:`closing_from`) rather than from the open gripper.
+
+    The requests on a chosen surface go through one clip, one first-touch search and one
+    depth solve for all of them (the per-triangle arithmetic does not depend on which
+    other requests share the batch, so one request's answer is the same alone or in a
+    batch); a request on the whole mesh, one whose chosen faces no longer cover its
+    touches (:meth:`Surface.misses`) or one that meets no contact is answered alone
+    (:func:`_state_alone`)."""
+    out: list[State | NoContactError | None] = [None] * len(requests)
+    batch = [i for i, r in enumerate(requests) if r.surface is not None and len(r.surface.faces)]
+    for i in set(range(len(requests))) - set(batch):
+        out[i] = _state_alone(obj, gripper, requests[i])
+    if not batch:
+        return out  # type: ignore[return-value]
+    reqs = [requests[i] for i in batch]
+    starts = [closing_from(r.near, r.grasp, gripper) for r in reqs]
+    jaws = np.array([c[0] for c in starts], dtype=float)
+    body = np.array([c[1] for c in starts], dtype=float)
+    surfaces = [sf for r in reqs if (sf := r.surface) is not None]  # all: see batch
+    faces = np.concatenate([sf.faces for sf in surfaces])
+    of = np.repeat(np.arange(len(reqs)), [len(sf.faces) for sf in surfaces])
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    # Only faces whose bounds, widened by the motion since their surface was chosen, reach
+    # the pads' footprint are moved into the hand frame and clipped (the rest clip to
+    # nothing): the same triangles, in the same order.
+    lo, hi = widened(
+        surfaces,
+        [r.grasp for r in reqs],
+        of,
+        np.concatenate([sf.face_lo for sf in surfaces]),
+        np.concatenate([sf.face_hi for sf in surfaces]),
+        np.concatenate([sf.face_radius for sf in surfaces]),
+    )
+    near = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
+    faces, of = faces[near], of[near]
+    R = np.stack([r.grasp.rotation for r in reqs])
+    c = np.stack([r.grasp.center for r in reqs])
+    tris = to_hand(obj.triangles[faces] - c[of][:, None, :], R[of])
+    local, at = clip_rect(tris, np.arange(len(faces)), (-w, w), (-h, h))
+    req, src = of[at], faces[at]
+    s0, s1, status = first_touches(local, req, None, body, jaws)
+    alone = status != TOUCHED
+    ok = np.flatnonzero(~alone)
+    alone[ok] = misses(
+        [surfaces[k] for k in ok],
+        [reqs[k].grasp for k in ok],
+        s0[ok],
+        s1[ok],
+        jaws[ok],
+        body[ok],
+    )
+    keep = in_reach(local, s0, s1, req, gripper) & ~alone[req]
+    local, req, src = local[keep], req[keep], src[keep]
+    # Renumber the batched requests so that the depth solve sees only them.
+    use = np.flatnonzero(~alone)
+    index = np.full(len(reqs), -1)
+    index[use] = np.arange(len(use))
+    req = index[req]
+    normals = -to_hand(obj.face_normals[src][:, None, :], R[use][req])[:, 0, :]
+    guess = np.full((len(use), 2), np.nan)
+    for row, k in enumerate(use):
+        nearby = reqs[k].near
+        if nearby is not None:
+            guess[row] = nearby.pressed.depth
+    forces = np.array([reqs[k].force for k in use], dtype=float)
+    pressed = press_many(local, src, normals, req, s0[use], s1[use], gripper, forces, guess)
+    for k, p in zip(use, pressed, strict=True):
+        out[batch[k]] = (
+            p if isinstance(p, NoContactError) else State(reqs[k].grasp, p, gripper.stiffness)
+        )
+    for k in np.flatnonzero(alone):
+        out[batch[k]] = _state_alone(obj, gripper, reqs[k])
+    return out  # type: ignore[return-value]
+
+
+def to_hand(d: NDArray, R: NDArray) -> NDArray:
+    """``d @ R`` per row of ``(m, v, 3)`` points with ``(m, 3, 3)`` rotations, written out
+    elementwise so that each row's answer does not depend on the others."""
+    return (
+        d[..., 0:1] * R[:, None, 0, :]
+        + d[..., 1:2] * R[:, None, 1, :]
+        + d[..., 2:3] * R[:, None, 2, :]
+    )
+
+
+def _state_alone(
+    obj: GraspableObject, gripper: ParallelJawGripper, request: Request
+) -> State | NoContactError:
+    """One request of :func:`pressed_states` on its own: the first touches on the chosen faces,
+    chosen again when a face left out has come into reach (or none touches), else on the
+    whole mesh."""
+    grasp, surface, near = request.grasp, request.surface, request.near
+    jaws, body = closing_from(near, grasp, gripper)
+    try:
+        if surface is None:
+            local, src, s0, s1 = pad_surface(obj, grasp, gripper, None, jaws, body)
+        else:
+            try:
+                local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
+                stale = surface.misses(grasp, s0, s1, jaws, body)
+            except NoContactError:  # perhaps only on the chosen faces
+                stale = len(surface.left_out) > 0
+                if not stale:
+                    raise
+            if stale:
+                surface.refresh(grasp, jaws, body)
+                local, src, s0, s1 = pad_surface(obj, grasp, gripper, surface.faces, jaws, body)
+        R = np.broadcast_to(grasp.rotation, (len(src), 3, 3))
+        normals = -to_hand(obj.face_normals[src][:, None, :], R)[:, 0, :]
+        guess = None if near is None else near.pressed.depth
+        pressed = press(local, src, normals, s0, s1, gripper, request.force, guess)
+    except NoContactError as exc:
+        return exc
+    return State(grasp, pressed, gripper.stiffness)
+
+
+def closing_from(
+    near: State | None, grasp: ParallelJawGrasp, gripper: ParallelJawGripper
+) -> tuple[tuple[float, float], float]:
+    """Where the jaw faces close from along the axis at the object pose ``grasp``, and how
+    far behind them a surface means the object has run into a jaw: at the commanded pose
+    (``near`` is ``None``) the open gripper's faces ``-+opening / 2`` and the jaws' body
+    thickness (:func:`~wrenchspace.patch.first_touch`). While the object settles the
+    jaws are closed on it, at the touches of the nearby state ``near``: surface that
+    comes to lie up to a body's thickness behind a pad face (plus ``gap``, the farthest
+    a point of the box between the touches and under the pads moves from ``near``'s
+    pose to ``grasp``; a rigid motion's displacement is affine, so its largest norm over
+    the box is at a corner) pushes that force-driven jaw back; surface farther behind is
+    behind the jaw (a far wall of a mug behind a pad closed inside it), and only surface
+    across that plane has run into it. The open faces bound both."""
+    half = 0.5 * gripper.opening_for(grasp)
+    if near is None:
+        return (-half, half), gripper.jaw_thickness
+    w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
+    corners = np.array(
+        [[s, y, z] for s in (near.s0, near.s1) for y in (-w, w) for z in (-h, h)], dtype=float
+    )
+    Ra, ca = near.grasp.rotation, near.grasp.center
+    Rb, cb = grasp.rotation, grasp.center
+    moved = (corners @ Ra.T + (ca - cb)) @ Rb  # the same object points at the new pose
+    back = float(np.max(np.linalg.norm(moved - corners, axis=1))) + gripper.jaw_thickness
+    return (max(near.s0 - back, -half), min(near.s1 + back, half)), 0.0
+
+
+def moved(grasp: ParallelJawGrasp, xi: NDArray) -> ParallelJawGrasp:
+    """The hand's pose in the object frame after the object moves by the hand-frame twist
+    ``xi = (v, omega)`` (``x_H -> exp(omega) x_H + v``)."""
+    Rw = so3_exp(xi[3:])
+    G = grasp.rotation @ Rw.T
+    c = grasp.center - G @ xi[:3]
+    return ParallelJawGrasp._of_rotation(G, c, grasp.opening)
+
+
+def residual(wrench: NDArray, force: float, length: float) -> float:
+    return float(
+        max(np.max(np.abs(wrench[:3])) / force, np.max(np.abs(wrench[3:])) / (force * length))
+    )
