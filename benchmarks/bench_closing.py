@@ -97,7 +97,7 @@ def main() -> None:
     if args.simgrasps is not None:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from simgrasps_to_dataset import convert
-        from wrenchspace.evaluation import read_dataset
+        from wrenchspace.io.dataset import read_dataset
 
         with tempfile.TemporaryDirectory() as tmp:
             ds = read_dataset(convert(args.simgrasps, Path(tmp)))

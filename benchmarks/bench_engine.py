@@ -24,7 +24,7 @@ import numpy as np
 import wrenchspace as ws
 from wrenchspace.bundled import bundled, bundled_names
 from wrenchspace.engine import label_dataset
-from wrenchspace.evaluation import LabelledGrasp, write_dataset
+from wrenchspace.io.dataset import LabelledGrasp, write_dataset
 from wrenchspace.sampling import antipodal_grasps
 
 

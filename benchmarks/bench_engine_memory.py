@@ -39,7 +39,7 @@ def make(n: int, root: str) -> None:
     """Write the dataset (in its own process, so its memory is not counted)."""
     import wrenchspace as ws
     from wrenchspace.bundled import bundled, bundled_names
-    from wrenchspace.evaluation import LabelledGrasp, write_dataset
+    from wrenchspace.io.dataset import LabelledGrasp, write_dataset
     from wrenchspace.sampling import antipodal_grasps
 
     rng = np.random.default_rng(0)
@@ -58,7 +58,7 @@ def make(n: int, root: str) -> None:
 
 def one(root: str, workers: int) -> dict:
     from wrenchspace.engine import label_dataset
-    from wrenchspace.evaluation import scan_dataset
+    from wrenchspace.io.dataset import scan_dataset
 
     scan_dataset(root)
     after_scan = _rss_mb()

@@ -25,13 +25,8 @@ import numpy as np  # noqa: E402
 import wrenchspace as ws  # noqa: E402
 from wrenchspace.bundled import bundled, bundled_names  # noqa: E402
 from wrenchspace.contacts.area import Reach, area_model  # noqa: E402
-from wrenchspace.evaluation import (  # noqa: E402
-    LabelledGrasp,
-    evaluate,
-    predict,
-    read_dataset,
-    write_dataset,
-)
+from wrenchspace.evaluation import evaluate, predict  # noqa: E402
+from wrenchspace.io.dataset import LabelledGrasp, read_dataset, write_dataset  # noqa: E402
 from wrenchspace.jaws import warm_up  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402
 

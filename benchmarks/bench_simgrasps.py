@@ -43,7 +43,8 @@ from sklearn.metrics import average_precision_score  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from simgrasps_to_dataset import convert  # noqa: E402
 from wrenchspace.contacts.area import Reach, area_model  # noqa: E402
-from wrenchspace.evaluation import read_dataset, reliabilities  # noqa: E402
+from wrenchspace.evaluation import reliabilities  # noqa: E402
+from wrenchspace.io.dataset import read_dataset  # noqa: E402
 from wrenchspace.jaws import warm_up  # noqa: E402
 from wrenchspace.robust import NOMINAL, Uncertainty  # noqa: E402
 

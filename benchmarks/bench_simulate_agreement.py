@@ -33,7 +33,7 @@ import wrenchspace as ws  # noqa: E402
 from bench_simgrasps import classification, mean_ap, run  # noqa: E402
 from wrenchspace.bundled import bundled, bundled_names  # noqa: E402
 from wrenchspace.contacts.area import Reach, area_model  # noqa: E402
-from wrenchspace.evaluation import Dataset, LabelledGrasp  # noqa: E402
+from wrenchspace.io.dataset import Dataset, LabelledGrasp  # noqa: E402
 from wrenchspace.jaws import warm_up  # noqa: E402
 from wrenchspace.robust import NOMINAL, Uncertainty  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402

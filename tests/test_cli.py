@@ -364,7 +364,7 @@ def test_library_errors_name_fields_and_the_cli_names_its_flags(tmp_path, capsys
         assert code == 2 and err.startswith(f"wrenchspace: error: {needle}"), err
     code = cli.main(["label", str(tmp_path / "ds"), "--out", str(tmp_path / "out")])
     assert code == 2 and "error: DATASET: no grasps.csv" in capsys.readouterr().err
-    from wrenchspace.evaluation import LabelledGrasp, write_dataset
+    from wrenchspace.io.dataset import LabelledGrasp, write_dataset
 
     box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1)
     g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, -1])

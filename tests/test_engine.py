@@ -18,7 +18,7 @@ import pytest
 import wrenchspace as ws
 from wrenchspace.bundled import bundled
 from wrenchspace.engine import label_dataset, read_results
-from wrenchspace.evaluation import LabelledGrasp, write_dataset
+from wrenchspace.io.dataset import LabelledGrasp, write_dataset
 from wrenchspace.sampling import antipodal_grasps
 
 
@@ -254,7 +254,8 @@ def test_export_csv_and_parquet(dataset, tmp_path):
 def test_suction_metrics_are_labelled_like_predict_suction(tmp_path):
     import trimesh
 
-    from wrenchspace.evaluation import predict_suction, read_dataset
+    from wrenchspace.evaluation import predict_suction
+    from wrenchspace.io.dataset import read_dataset
 
     # suction targets on a 60 x 50 x 40 mm box, approaching along the inward face normal
     box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.06, 0.05, 0.04]), mass=0.2)
@@ -345,7 +346,7 @@ def test_scan_runs_and_chunk_ranges(tmp_path):
     """Chunks are ranges of consecutive rows on one object, skipping finished rows; the
     dataset is checked in one streaming pass (expected values written out by hand)."""
     from wrenchspace.engine.label import _ranges
-    from wrenchspace.evaluation import read_dataset, scan_dataset
+    from wrenchspace.io.dataset import read_dataset, scan_dataset
 
     vase, mug = bundled("vase"), bundled("mug")
     gv = antipodal_grasps(vase, ws.YUMI, 4, rng=0)

@@ -13,16 +13,8 @@ from sklearn.metrics import average_precision_score, recall_score, roc_auc_score
 import wrenchspace as ws
 from wrenchspace import cli
 from wrenchspace.errors import InvalidInputError
-from wrenchspace.evaluation import (
-    AR_THRESHOLDS,
-    LabelledGrasp,
-    average_recall,
-    cross_validate,
-    evaluate,
-    predict,
-    read_dataset,
-    write_dataset,
-)
+from wrenchspace.evaluation import AR_THRESHOLDS, average_recall, cross_validate, evaluate, predict
+from wrenchspace.io.dataset import LabelledGrasp, read_dataset, write_dataset
 
 
 def test_per_object_averages_by_hand():
@@ -110,7 +102,7 @@ def test_dataset_roundtrip_and_predictions(dataset):
     np.testing.assert_array_equal(q[[1, 3]], 0.0)  # the pads miss
     np.testing.assert_array_equal(q[[0, 2]], 1.0)
     # A grasp's prediction does not depend on the others evaluated with it.
-    sub = ws.evaluation.Dataset(ds.root, ds.gripper, ds.objects, ds.grasps[2:])
+    sub = ws.io.dataset.Dataset(ds.root, ds.gripper, ds.objects, ds.grasps[2:])
     q_sub = predict(sub, ["point", "6dfc"], robust=4, uncertainty=shift)
     np.testing.assert_array_equal(q_sub, q[2:])
 
@@ -171,7 +163,7 @@ def test_the_opening_column(tmp_path):
     # wider than the dataset's gripper opens is an error naming the row.
     import trimesh
 
-    from wrenchspace.evaluation import read_dataset, write_dataset
+    from wrenchspace.io.dataset import read_dataset, write_dataset
 
     box = ws.GraspableObject.from_mesh(trimesh.creation.box([0.02] * 3), mass=0.1)
     rows = [

@@ -15,7 +15,7 @@ from wrenchspace.bundled import bundled
 from wrenchspace.contacts.area import AREA_MODELS, SoftPointFromPatch, register_model
 from wrenchspace.criteria import CRITERIA, get_criterion, register_criterion
 from wrenchspace.engine import label_dataset, read_results
-from wrenchspace.evaluation import LabelledGrasp, write_dataset
+from wrenchspace.io.dataset import LabelledGrasp, write_dataset
 from wrenchspace.quality import load_margin
 from wrenchspace.sampling import antipodal_grasps
 

@@ -108,7 +108,7 @@ def test_every_parametric_model_round_trips_and_the_others_are_refused(tmp_path)
         SuctionRing(0.5, 0.01, 18.0, 1.0, 20.0, linearisation="exact"),
         SoftSuction(0.5, 0.005, 18.0, 20.0),
     ]
-    assert {io._MODEL_NAMES[type(m)] for m in models} == set(io.CONTACT_MODELS)
+    assert {io.contacts._MODEL_NAMES[type(m)] for m in models} == set(io.CONTACT_MODELS)
     grasp = ws.ContactGrasp(
         tuple(ws.Contact.at(m, [0.01 * i, 0, 0], [0, 0, 1]) for i, m in enumerate(models))
     )

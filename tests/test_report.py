@@ -14,7 +14,7 @@ import pytest
 import wrenchspace as ws
 from wrenchspace.bundled import bundled
 from wrenchspace.engine import label_dataset
-from wrenchspace.evaluation import LabelledGrasp, write_dataset
+from wrenchspace.io.dataset import LabelledGrasp, write_dataset
 from wrenchspace.report import write_report
 from wrenchspace.sampling import antipodal_grasps
 

@@ -118,7 +118,8 @@ def test_bad_input():
 
 
 def test_a_grasps_samples_depend_on_the_grasp_not_on_its_row_or_the_other_models():
-    from wrenchspace.evaluation import Dataset, LabelledGrasp, predict
+    from wrenchspace.evaluation import predict
+    from wrenchspace.io.dataset import Dataset, LabelledGrasp
 
     obj = ws.GraspableObject.from_mesh(trimesh.creation.icosphere(3, radius=0.015), mass=0.4)
     grasps = [

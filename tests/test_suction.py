@@ -210,7 +210,8 @@ def test_suction_cli(capsys):
 
 
 def test_evaluate_suction_dataset(tmp_path, capsys, slab):
-    from wrenchspace.evaluation import LabelledGrasp, predict_suction, read_dataset, write_dataset
+    from wrenchspace.evaluation import predict_suction
+    from wrenchspace.io.dataset import LabelledGrasp, read_dataset, write_dataset
 
     # Two targets that hold (centre of the top face) and two that do not (over the edge).
     rows = []

@@ -95,18 +95,8 @@ _LAZY = {
         "prehension",
     ),
     **dict.fromkeys(["ContactGraph", "ews_approximation", "grow_regions", "prototype_gws"], "icr"),
-    **dict.fromkeys(
-        [
-            "Dataset",
-            "LabelledGrasp",
-            "cross_validate",
-            "evaluate",
-            "predict",
-            "read_dataset",
-            "write_dataset",
-        ],
-        "evaluation",
-    ),
+    **dict.fromkeys(["cross_validate", "evaluate", "predict"], "evaluation"),
+    **dict.fromkeys(["Dataset", "LabelledGrasp", "read_dataset", "write_dataset"], "io.dataset"),
     **dict.fromkeys(["export_results", "label_dataset", "plan_objects", "read_run"], "engine"),
     "write_report": "report",
     **dict.fromkeys(

@@ -48,7 +48,8 @@ def write_report(
     """Write the report of the run stored in ``results`` to ``out`` (an ``.html`` file);
     ``threshold`` defaults to the stored score's (0.5 for reliabilities, 1 for margins)."""
     from .engine import read_run
-    from .evaluation import evaluate, read_dataset, score_thresholds
+    from .evaluation import evaluate, score_thresholds
+    from .io.dataset import read_dataset
     from .plotting import evaluation_figure, plot_grasps, plot_suction, pyplot
 
     run = read_run(results)

@@ -45,10 +45,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         evaluate,
         parameter_grid,
         predict,
-        read_dataset,
         score_thresholds,
-        write_predictions,
     )
+    from ..io.dataset import read_dataset, write_predictions
     from ..robust import Uncertainty
 
     check_counts(args, "robust")
@@ -204,8 +203,9 @@ def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
 
 
 def _evaluate_suction(args: argparse.Namespace) -> int:
-    from ..evaluation import evaluate, predict_suction, read_dataset, write_predictions
+    from ..evaluation import evaluate, predict_suction
     from ..grippers import BELLOWS_20MM, read_cup
+    from ..io.dataset import read_dataset, write_predictions
     from ..suction import METRICS
 
     names = [m.strip() for m in args.models.split(",") if m.strip()]

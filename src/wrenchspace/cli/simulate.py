@@ -23,8 +23,8 @@ from .common import (
 def _cmd_simulate(args: argparse.Namespace) -> int:
 
     from ..bundled import bundled
-    from ..evaluation import read_dataset, write_dataset
     from ..grippers import YUMI, read_gripper
+    from ..io.dataset import read_dataset, write_dataset
     from ..objects import DEFAULT_MU, load_object
     from ..robust import Uncertainty
     from ..sampling import antipodal_grasps

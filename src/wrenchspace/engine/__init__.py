@@ -8,7 +8,7 @@ crashes.
 one object a chunk. Both run on the same engines and store:
 
 - **Streaming**: the dataset is checked row by row without keeping its grasps
-  (:func:`~wrenchspace.evaluation.scan_dataset`); chunks are ranges of consecutive rows on
+  (:func:`~wrenchspace.io.dataset.scan_dataset`); chunks are ranges of consecutive rows on
   one object (``chunk_size`` each), read from the CSV as they are submitted, and at most two
   chunks per worker are in flight, so memory does not grow with the dataset.
 - **Engines**: ``"local"``, a process pool over the machine's cores (each worker limited to

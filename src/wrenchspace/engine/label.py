@@ -17,7 +17,7 @@ from .. import _validate
 from ..contacts.area import AREA_MODELS
 from ..criteria import get_criterion
 from ..errors import InvalidInputError, WrenchSpaceError
-from ..evaluation import write_predictions
+from ..io.dataset import write_predictions
 from .executors import WORKER_CACHE, limit_threads, run_dask, run_local
 from .store import ResultsStore, mesh_digest, prediction_rows
 
@@ -34,7 +34,8 @@ def _run_chunk(
 ) -> tuple[int, np.ndarray, float, dict[str, float]]:
     """Predict one chunk (runs in a worker): its first row, ``(len(grasps), n_models)``
     reliabilities, seconds, and seconds per part."""
-    from ..evaluation import Dataset, predict, predict_suction
+    from ..evaluation import predict, predict_suction
+    from ..io.dataset import Dataset
 
     limit_threads()
     begin = time.perf_counter()
@@ -195,8 +196,8 @@ def label_dataset(
             run, or a results folder that is not a wrenchspace store.
         WrenchSpaceError: a chunk failed ``retries`` times.
     """
-    from ..evaluation import scan_dataset
     from ..grippers import BELLOWS_20MM
+    from ..io.dataset import scan_dataset
     from ..suction import METRICS
 
     _validate.choice("engine", engine, ("local", "dask"))

@@ -301,7 +301,7 @@ def export_results(folder: str | Path, path: str | Path) -> Path:
     label`` and ``q_<model>`` per model), as CSV or, for a ``.parquet`` path, Parquet
     (needs pyarrow: extra ``parquet``), streamed. Grasps not yet labelled have ``nan`` (CSV)
     or null (Parquet) values."""
-    from ..evaluation import scan_dataset, write_predictions
+    from ..io.dataset import scan_dataset, write_predictions
 
     path = Path(path)
     fmt = path.suffix.lower()

@@ -341,11 +341,11 @@ def simulate_labels(
     progress: Callable[[int, int], None] | None = None,
 ) -> list[Any]:
     """Labels by simulation (``wrenchspace simulate``): each job ``(object name, grasp,
-    gravity, force)`` becomes a :class:`~wrenchspace.evaluation.LabelledGrasp` whose label
+    gravity, force)`` becomes a :class:`~wrenchspace.io.dataset.LabelledGrasp` whose label
     is the success rate of its ``trials`` (:func:`simulate_trials`, seeded by ``seed`` and
-    the job's index), ready for :func:`~wrenchspace.evaluation.write_dataset`.
+    the job's index), ready for :func:`~wrenchspace.io.dataset.write_dataset`.
     ``progress(done, total)`` is called after each job."""
-    from ..evaluation import LabelledGrasp
+    from ..io.dataset import LabelledGrasp
 
     rows = []
     for i, (name, grasp, g, force) in enumerate(jobs):

@@ -30,11 +30,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from . import _validate
-from .contacts import Contact, Frictionless, PointWithFriction, SoftPoint
-from .contacts.suction import SoftSuction, SuctionRing
-from .errors import InvalidInputError
-from .grasps import ContactGrasp
+from .. import _validate
+from ..contacts import Contact, Frictionless, PointWithFriction, SoftPoint
+from ..contacts.suction import SoftSuction, SuctionRing
+from ..errors import InvalidInputError
+from ..grasps import ContactGrasp
 
 __all__ = [
     "CONTACT_MODELS",
