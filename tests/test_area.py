@@ -21,7 +21,8 @@ from wrenchspace.contacts.area import (
 from wrenchspace.contacts.soft_point import SoftPoint
 from wrenchspace.errors import InvalidInputError
 from wrenchspace.grasps import ParallelJawGrasp, weight_wrench
-from wrenchspace.grippers import YUMI, parse_gripper, read_gripper
+from wrenchspace.grippers import YUMI
+from wrenchspace.io.grippers import parse_gripper, read_gripper
 from wrenchspace.jaws import jaw_contacts, resists_gravity
 from wrenchspace.limit_surface import unit_directions as ws_unit_directions
 from wrenchspace.objects import GraspableObject

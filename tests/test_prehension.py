@@ -289,7 +289,7 @@ def test_layout_file_fields(tmp_path):
     import trimesh
 
     from wrenchspace.errors import InvalidInputError
-    from wrenchspace.prehension import read_layout
+    from wrenchspace.io.prehension import read_layout
 
     digit = {"name": "th", "position": [0, 0, 0]}
 

@@ -15,7 +15,8 @@ from wrenchspace import cli
 from wrenchspace.contacts.suction import SoftSuction, SuctionRing
 from wrenchspace.grasps import SuctionGrasp
 from wrenchspace.grippers import BELLOWS_20MM as CUP
-from wrenchspace.grippers import SuctionCup, read_cup
+from wrenchspace.grippers import SuctionCup
+from wrenchspace.io.grippers import read_cup
 from wrenchspace.quality import wrench_resistance
 from wrenchspace.suction import (
     SuctionUncertainty,

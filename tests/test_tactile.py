@@ -11,6 +11,7 @@ import trimesh
 
 import wrenchspace as ws
 from wrenchspace import cli
+from wrenchspace.io.tactile import parse_snapshot, snapshot_to_dict
 from wrenchspace.quality import task_scale
 from wrenchspace.solvers import solve_lp
 from wrenchspace.tactile import (
@@ -23,9 +24,7 @@ from wrenchspace.tactile import (
     fit_plane,
     gravity_tasks,
     max_normal_force,
-    parse_snapshot,
     predict_tactile,
-    snapshot_to_dict,
     synthetic_snapshot,
 )
 

@@ -37,7 +37,8 @@ from .errors import (
     WrenchSpaceError,
 )
 from .grasps import ContactGrasp, ParallelJawGrasp
-from .grippers import YUMI, ParallelJawGripper, read_gripper
+from .grippers import YUMI, ParallelJawGripper
+from .io.grippers import read_gripper
 from .jaws import jaw_contacts, resists_gravity
 from .objects import GraspableObject, load_object
 from .patch import ContactPatch, contact_patches
@@ -64,7 +65,8 @@ _LAZY = {
     "bundled_names": "bundled",  # the objects themselves: ws.bundled.bundled(name)
     **dict.fromkeys(["ExactPatch", "area_model"], "contacts.area"),
     "SuctionGrasp": "grasps",
-    **dict.fromkeys(["BELLOWS_20MM", "SuctionCup", "read_cup"], "grippers"),
+    **dict.fromkeys(["BELLOWS_20MM", "SuctionCup"], "grippers"),
+    "read_cup": "io.grippers",
     **dict.fromkeys(["SoftSuction", "SuctionRing"], "contacts.suction"),
     "seal_formation": "suction_seal",
     **dict.fromkeys(
@@ -85,15 +87,13 @@ _LAZY = {
             "TactileSnapshot",
             "evaluate_predictions",
             "predict_tactile",
-            "read_snapshot",
             "three_finger_hand",
         ],
         "tactile",
     ),
-    **dict.fromkeys(
-        ["Digit", "Layout", "analyse_trial", "compare_conditions", "read_layout", "read_trial"],
-        "prehension",
-    ),
+    "read_snapshot": "io.tactile",
+    **dict.fromkeys(["Digit", "Layout", "analyse_trial", "compare_conditions"], "prehension"),
+    **dict.fromkeys(["read_layout", "read_trial"], "io.prehension"),
     **dict.fromkeys(["ContactGraph", "ews_approximation", "grow_regions", "prototype_gws"], "icr"),
     **dict.fromkeys(["cross_validate", "evaluate", "predict"], "evaluation"),
     **dict.fromkeys(["Dataset", "LabelledGrasp", "read_dataset", "write_dataset"], "io.dataset"),

@@ -28,7 +28,6 @@ without a hand. The snapshot JSON format is documented in the README.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -63,11 +62,9 @@ __all__ = [
     "max_torsion",
     "plot_snapshot",
     "predict_tactile",
-    "read_snapshot",
     "sensitivity",
     "synthetic_snapshot",
     "three_finger_hand",
-    "write_snapshot",
 ]
 
 
@@ -281,124 +278,6 @@ def predict_tactile(
 
 
 # ------------------------------------------------------------------------ files
-
-
-def _pad_from_json(i: int, d: Any) -> PadReading:
-    where = f"pads[{i}]"
-    if not isinstance(d, dict):
-        raise InvalidInputError(f"{where}: expected an object")
-    known = {"name", "rows", "cols", "pitch", "radius", "pose", "readings", "jacobian",
-             "torque_limits"}  # fmt: skip
-    unknown = sorted(set(d) - known)
-    if unknown:
-        raise InvalidInputError(f"{where}: unknown field(s) {', '.join(unknown)}")
-    try:
-        pad = TactilePad(
-            str(d.get("name", f"pad{i}")),
-            d["rows"],
-            d["cols"],
-            tuple(d.get("pitch", (0.0034, 0.0034))),
-            d.get("radius", 0.0),
-        )
-        pose = d.get("pose", {})
-        R = np.asarray(pose.get("rotation", np.eye(3)), dtype=float)
-        if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-6):
-            raise InvalidInputError("pose.rotation: expected a 3 x 3 rotation matrix")
-        p = _validate.vector("pose.position", pose.get("position", [0, 0, 0]), 3)
-        g = np.asarray(d["readings"], dtype=float)
-        if g.shape != (pad.rows, pad.cols):
-            raise InvalidInputError(
-                f"readings: expected {pad.rows} x {pad.cols} values, got shape {g.shape}"
-            )
-        if not np.all(np.isfinite(g)) or np.any(g < 0):
-            raise InvalidInputError("readings: must be finite and >= 0")
-        J = np.asarray(d["jacobian"], dtype=float)
-        if J.ndim != 2 or J.shape[0] != 3 or not np.all(np.isfinite(J)):
-            raise InvalidInputError(f"jacobian: expected 3 x k numbers, got shape {J.shape}")
-        tau = _validate.vector("torque_limits", d["torque_limits"], J.shape[1])
-    except KeyError as exc:
-        raise InvalidInputError(f"{where}: missing field {exc.args[0]!r}") from None
-    except InvalidInputError as exc:
-        raise InvalidInputError(f"{where}: {exc}") from None
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{where}: {exc}") from None
-    return PadReading(pad, R, p, g, J, tau)
-
-
-def parse_snapshot(data: Any, name: str = "snapshot") -> TactileSnapshot:
-    """A snapshot from its JSON object (format in the README)."""
-    if not isinstance(data, dict):
-        raise InvalidInputError(f"{name}: expected a JSON object")
-    known = {"pads", "mass", "com", "mu", "gravity", "label", "name"}
-    unknown = sorted(set(data) - known)
-    if unknown:
-        raise InvalidInputError(f"{name}: unknown field(s) {', '.join(unknown)}")
-    for key in ("pads", "mass", "com", "mu"):
-        if key not in data:
-            raise InvalidInputError(f"{name}: missing field {key!r}")
-    if not isinstance(data["pads"], list) or not data["pads"]:
-        raise InvalidInputError(f"{name}: pads: expected a non-empty list")
-    try:
-        label = data.get("label")
-        return TactileSnapshot(
-            pads=[_pad_from_json(i, d) for i, d in enumerate(data["pads"])],
-            mass=_validate.real("mass", data["mass"], minimum=0, strict=True),
-            com=_validate.vector("com", data["com"], 3),
-            mu=_validate.real("mu", data["mu"], minimum=0, strict=True),
-            gravity=_validate.vector(
-                "gravity", data.get("gravity", list(GRAVITY)), 3, nonzero=True
-            ),
-            label=None if label is None else _validate.real("label", label, minimum=0),
-            name=str(data.get("name", name)),
-        )
-    except InvalidInputError as exc:
-        msg = str(exc)
-        raise InvalidInputError(msg if msg.startswith(name) else f"{name}: {msg}") from None
-
-
-def read_snapshot(path: str | Path) -> TactileSnapshot:
-    """Read a snapshot JSON file."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InvalidInputError(f"snapshot: no such file: {str(path)!r}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"snapshot: {str(path)!r} is not valid JSON ({exc})") from None
-    return parse_snapshot(data, path.name)
-
-
-def snapshot_to_dict(s: TactileSnapshot) -> dict[str, Any]:
-    """The JSON object of a snapshot."""
-    return {
-        "name": s.name,
-        "mass": s.mass,
-        "com": s.com.tolist(),
-        "mu": s.mu,
-        "gravity": s.gravity.tolist(),
-        **({} if s.label is None else {"label": s.label}),
-        "pads": [
-            {
-                "name": r.pad.name,
-                "rows": r.pad.rows,
-                "cols": r.pad.cols,
-                "pitch": list(r.pad.pitch),
-                "radius": r.pad.radius,
-                "pose": {"rotation": r.R.tolist(), "position": r.p.tolist()},
-                "readings": r.readings.tolist(),
-                "jacobian": r.jacobian.tolist(),
-                "torque_limits": r.torque_limits.tolist(),
-            }
-            for r in s.pads
-        ],
-    }
-
-
-def write_snapshot(s: TactileSnapshot, path: str | Path) -> Path:
-    """Write a snapshot JSON file."""
-    path = Path(path)
-    path.write_text(json.dumps(snapshot_to_dict(s)))
-    return path
 
 
 # ------------------------------------------------------------- synthetic snapshots

@@ -204,8 +204,9 @@ def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
 
 def _evaluate_suction(args: argparse.Namespace) -> int:
     from ..evaluation import evaluate, predict_suction
-    from ..grippers import BELLOWS_20MM, read_cup
+    from ..grippers import BELLOWS_20MM
     from ..io.dataset import read_dataset, write_predictions
+    from ..io.grippers import read_cup
     from ..suction import METRICS
 
     names = [m.strip() for m in args.models.split(",") if m.strip()]

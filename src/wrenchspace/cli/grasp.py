@@ -89,7 +89,8 @@ def _grasp_text(out: dict[str, Any], obj: Any, model: str) -> str:
 def _cmd_grasp(args: argparse.Namespace) -> int:
     from ..contacts.area import PAPER_SETTINGS, area_model, paper_model
     from ..grasps import ParallelJawGrasp
-    from ..grippers import YUMI, read_gripper
+    from ..grippers import YUMI
+    from ..io.grippers import read_gripper
     from ..jaws import resists_gravity, warm_up
     from ..objects import DEFAULT_MU, load_object
 

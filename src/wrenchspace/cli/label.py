@@ -22,7 +22,7 @@ from .common import (
 
 def _cmd_label(args: argparse.Namespace) -> int:
     from ..engine import label_dataset
-    from ..grippers import read_cup
+    from ..io.grippers import read_cup
 
     check_counts(args, "robust")
     if args.chunk_size is not None:

@@ -70,7 +70,8 @@ def _plan_inputs(args: argparse.Namespace) -> list[Any]:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from ..grippers import YUMI, read_gripper
+    from ..grippers import YUMI
+    from ..io.grippers import read_gripper
     from ..planning import object_seed, plan_grasps
     from ..robust import Uncertainty
 
@@ -119,7 +120,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
     """``plan`` on several objects: the engine, its store, one plan per object."""
     from ..engine import plan_objects
-    from ..grippers import read_gripper
+    from ..io.grippers import read_gripper
 
     if not args.out:
         raise InvalidInputError("--out: several objects need a results folder (--out RESULTS)")
@@ -175,7 +176,8 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
 
 
 def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
-    from ..grippers import BELLOWS_20MM, read_cup
+    from ..grippers import BELLOWS_20MM
+    from ..io.grippers import read_cup
     from ..suction import plan_suction
 
     cup = read_cup(args.cup) if args.cup else BELLOWS_20MM

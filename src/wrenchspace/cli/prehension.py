@@ -13,7 +13,8 @@ from .common import add_json, add_plot
 
 
 def _cmd_prehension(args: argparse.Namespace) -> int:
-    from ..prehension import analyse_trial, compare_conditions, read_layout, read_trial
+    from ..io.prehension import read_layout, read_trial
+    from ..prehension import analyse_trial, compare_conditions
 
     layout = read_layout(args.layout)
     results = [analyse_trial(layout, read_trial(t, layout), args.frame) for t in args.trials]

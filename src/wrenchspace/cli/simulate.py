@@ -23,8 +23,9 @@ from .common import (
 def _cmd_simulate(args: argparse.Namespace) -> int:
 
     from ..bundled import bundled
-    from ..grippers import YUMI, read_gripper
+    from ..grippers import YUMI
     from ..io.dataset import read_dataset, write_dataset
+    from ..io.grippers import read_gripper
     from ..objects import DEFAULT_MU, load_object
     from ..robust import Uncertainty
     from ..sampling import antipodal_grasps

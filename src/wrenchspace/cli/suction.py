@@ -20,7 +20,8 @@ from .common import (
 
 def _cmd_suction(args: argparse.Namespace) -> int:
     from ..grasps import SuctionGrasp
-    from ..grippers import BELLOWS_20MM, read_cup
+    from ..grippers import BELLOWS_20MM
+    from ..io.grippers import read_cup
     from ..suction import METRICS, nearest_surface_normal, suction_metrics
 
     obj = load_mesh_object(args)

@@ -17,14 +17,8 @@ from .common import (
 
 
 def _cmd_tactile(args: argparse.Namespace) -> int:
-    from ..tactile import (
-        evaluate_predictions,
-        example_snapshot,
-        plot_snapshot,
-        predict_tactile,
-        read_snapshot,
-        write_snapshot,
-    )
+    from ..io.tactile import read_snapshot, write_snapshot
+    from ..tactile import evaluate_predictions, example_snapshot, plot_snapshot, predict_tactile
 
     check_counts(args, "ellipsoid_samples")
     if args.task_wrenches < 0:

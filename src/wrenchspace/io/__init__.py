@@ -1,7 +1,10 @@
 """File formats, one module each: :mod:`~wrenchspace.io.contacts` (a grasp as contacts,
-JSON) and :mod:`~wrenchspace.io.dataset` (labelled grasp datasets and the predictions
-CSV). Each reader names the field and the value in its errors, never a command-line flag
-(the CLI adds its own names)."""
+JSON), :mod:`~wrenchspace.io.dataset` (labelled grasp datasets and the predictions CSV),
+:mod:`~wrenchspace.io.grippers` (gripper and suction cup JSON),
+:mod:`~wrenchspace.io.tactile` (tactile snapshots) and :mod:`~wrenchspace.io.prehension`
+(handle layouts and trials). The results store of dataset runs is
+:mod:`wrenchspace.engine.store`. Each reader names the field and the value in its errors,
+never a command-line flag (the CLI adds its own names)."""
 
 from .contacts import (
     CONTACT_MODELS,

@@ -39,7 +39,8 @@ from numpy.typing import NDArray
 from ..constants import STANDARD_GRAVITY
 from ..errors import InvalidInputError, WrenchSpaceError
 from ..grasps import ParallelJawGrasp
-from ..grippers import YUMI, ParallelJawGripper, read_gripper
+from ..grippers import YUMI, ParallelJawGripper
+from ..io.grippers import read_gripper
 from ..objects import DEFAULT_MU, GraspableObject, load_object
 
 __all__ = [

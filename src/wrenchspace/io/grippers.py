@@ -1,0 +1,100 @@
+"""The gripper files (JSON): a parallel-jaw gripper (:func:`read_gripper`; its fields are
+:class:`~wrenchspace.grippers.ParallelJawGripper`'s) and a suction cup
+(:func:`read_cup`; :class:`~wrenchspace.grippers.SuctionCup`'s). Unknown fields are errors."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from .. import _validate
+from ..errors import InvalidInputError
+from ..grippers import (
+    BELLOWS_20MM,
+    YUMI,
+    ParallelJawGripper,
+    SuctionCup,
+)
+
+__all__ = ["parse_gripper", "read_cup", "read_gripper"]
+
+
+_FIELDS = {
+    "name",
+    "pad_width",
+    "pad_height",
+    "pad_thickness",
+    "modulus",
+    "stiffness",
+    "max_depth",
+    "max_opening",
+    "max_force",
+    "finger_thickness",
+    "finger_length",
+    "palm_depth",
+    "finger_tip",
+    "palm_distance",
+    "palm_width",
+}
+
+
+def parse_gripper(data: Any, source: str = "<data>") -> ParallelJawGripper:
+    """A gripper from the JSON object of a gripper file; missing fields take YuMi's."""
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"{source}: expected a JSON object, got {type(data).__name__}")
+    unknown = sorted(set(data) - _FIELDS)
+    if unknown:
+        raise InvalidInputError(
+            f"{source}: unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(_FIELDS))}"
+        )
+    kwargs = {k: v for k, v in data.items() if k != "stiffness"}
+    if "stiffness" in data:
+        if "modulus" in data:
+            raise InvalidInputError(f"{source}: give modulus or stiffness, not both")
+        t = data.get("pad_thickness", YUMI.pad_thickness)
+        k = _validate.real("stiffness", data["stiffness"], minimum=0, strict=True)
+        kwargs["modulus"] = k * _validate.real("pad_thickness", t, minimum=0, strict=True)
+    if "name" in kwargs and not isinstance(kwargs["name"], str):
+        raise InvalidInputError(f"name: expected a string, got {kwargs['name']!r}")
+    try:
+        return ParallelJawGripper(**{**asdict(YUMI), "name": source, **kwargs})
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{source}: {exc}") from None
+
+
+def read_gripper(path: str | Path) -> ParallelJawGripper:
+    """Read a gripper JSON file (format in the module docstring)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InvalidInputError(f"gripper: no such file: {str(path)!r}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidInputError(f"gripper: {str(path)!r} is not valid JSON ({exc})") from None
+    return parse_gripper(data, path.name)
+
+
+def read_cup(path: str | Path) -> SuctionCup:
+    """Read a suction cup JSON file; missing fields take :data:`BELLOWS_20MM`'s."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InvalidInputError(f"cup: no such file: {str(path)!r}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidInputError(f"cup: {str(path)!r} is not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"{path.name}: expected a JSON object")
+    known = set(asdict(BELLOWS_20MM))
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise InvalidInputError(
+            f"{path.name}: unknown field(s) {', '.join(unknown)}; "
+            f"known: {', '.join(sorted(known))}"
+        )
+    try:
+        return SuctionCup(**{**asdict(BELLOWS_20MM), "name": path.stem, **data})
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{path.name}: {exc}") from None
