@@ -1,0 +1,60 @@
+"""The import picture stays one-directional (checked on the source, statically): the
+library never imports the command line, and the metrics import no patches, plotting,
+files or workflows."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parent.parent / "src" / "wrenchspace"
+
+WORKFLOWS = {
+    "patch", "plotting", "io", "robust", "planning", "evaluation", "engine", "closing",
+    "jaws", "sim", "report", "showcase", "suction", "tactile", "prehension", "icr", "cli",
+}  # fmt: skip
+METRICS = ("quality", "wrench", "criteria", "solvers", "contacts/base", "contacts/point",
+           "contacts/soft_point")  # fmt: skip
+
+
+def imports(path: Path) -> set[str]:
+    """The wrenchspace top-level modules (or subpackages) that a file imports."""
+    package = list(path.relative_to(SRC).parts[:-1])  # the file's package, below wrenchspace
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = package[: len(package) - (node.level - 1)]
+            if node.module:
+                target = [*base, *node.module.split(".")]
+                out.add(target[0])
+            else:  # from . import a, b
+                out.update(base[:1] or [a.name for a in node.names])
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("wrenchspace."):
+            out.add(node.module.split(".")[1])
+        elif isinstance(node, ast.Import):
+            out.update(
+                a.name.split(".")[1] for a in node.names if a.name.startswith("wrenchspace.")
+            )
+    return out
+
+
+def test_the_library_never_imports_the_cli():
+    for path in SRC.rglob("*.py"):
+        rel = path.relative_to(SRC)
+        if rel.parts[0] == "cli" or rel.name == "__main__.py":
+            continue
+        assert "cli" not in imports(path), rel
+
+
+def test_metrics_import_no_workflows():
+    for name in METRICS:
+        found = imports(SRC / f"{name}.py") & WORKFLOWS
+        assert not found, (name, found)
+
+
+def test_the_checker_sees_imports():
+    # the checker itself must see what is there: the CLI imports the engine, jaws imports
+    # the closing, and quality imports wrench
+    assert "engine" in imports(SRC / "cli" / "label.py")
+    assert "closing" in imports(SRC / "jaws.py")
+    assert "wrench" in imports(SRC / "quality.py")
