@@ -48,8 +48,12 @@ def test_the_library_never_imports_the_cli():
 
 def test_metrics_import_no_workflows():
     for name in METRICS:
-        found = imports(SRC / f"{name}.py") & WORKFLOWS
-        assert not found, (name, found)
+        files = (
+            sorted((SRC / name).rglob("*.py")) if (SRC / name).is_dir() else [SRC / f"{name}.py"]
+        )
+        for path in files:
+            found = imports(path) & WORKFLOWS
+            assert not found, (path.relative_to(SRC), found)
 
 
 def test_the_checker_sees_imports():
@@ -57,4 +61,4 @@ def test_the_checker_sees_imports():
     # the closing, and quality imports wrench
     assert "engine" in imports(SRC / "cli" / "label.py")
     assert "closing" in imports(SRC / "jaws.py")
-    assert "wrench" in imports(SRC / "quality.py")
+    assert "wrench" in imports(SRC / "quality" / "hull.py")

@@ -371,7 +371,7 @@ def test_load_margin_of_a_pinch():
     capped = load_margin(grasp, w / 100.0)
     assert capped.capped and capped.margin == LOAD_MARGIN_CAP
     # the fallback used when the LP back ends fail: bisection on the resistance QP
-    bisected = quality._margin_by_bisection(grasp, w, LOAD_MARGIN_CAP, None, ws.tol)
+    bisected = quality.resistance._margin_by_bisection(grasp, w, LOAD_MARGIN_CAP, None, ws.tol)
     assert bisected == pytest.approx(expected, rel=2e-4)  # the QP verdict's tolerance
     # the margin and the resistance QP agree: s w is in the wrench set for s below the
     # margin (residual 0) and outside it above (a positive residual; the QP's verdict has a
