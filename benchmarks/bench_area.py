@@ -91,9 +91,9 @@ def per_model(n_grasps: int, quick: bool) -> list[tuple[float, str, float]]:
 
 def plot(rows: list[tuple[float, str, float]], path: str) -> None:
     """Per-grasp time against patch triangles, one line per model (cf. Fig. 3d)."""
-    from wrenchspace.plotting import _pyplot
+    from wrenchspace.plotting import pyplot
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for name in dict.fromkeys(r[1] for r in rows):
         pts = sorted((t, ms) for t, n, ms in rows if n == name)

@@ -28,11 +28,11 @@ import numpy as np  # noqa: E402
 
 import wrenchspace as ws  # noqa: E402
 from wrenchspace.bundled import bundled, bundled_names  # noqa: E402
-from wrenchspace.cli import demo_rows  # noqa: E402
 from wrenchspace.jaws import warm_up  # noqa: E402
 from wrenchspace.planning import plan_grasps  # noqa: E402
 from wrenchspace.robust import reliability  # noqa: E402
 from wrenchspace.sampling import antipodal_grasps  # noqa: E402
+from wrenchspace.showcase import demo_rows  # noqa: E402
 
 
 def bench_reliability(n_grasps: int) -> None:
@@ -73,7 +73,7 @@ def bench_plan() -> None:
 def bench_demo() -> None:
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        demo_rows(out, 100, 10, quiet=True)
+        demo_rows(out, 100, 10)
         print(
             f"\nwrenchspace demo (point + 6dfc, 100 candidates, N_r = 10, figures): "
             f"{time.perf_counter() - start:.1f} s"
