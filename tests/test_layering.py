@@ -62,3 +62,17 @@ def test_the_checker_sees_imports():
     assert "engine" in imports(SRC / "cli" / "label.py")
     assert "closing" in imports(SRC / "jaws.py")
     assert "wrench" in imports(SRC / "quality" / "hull.py")
+
+
+def test_the_benchmarks_imports_resolve():
+    # The benchmark scripts run by hand, not in the suite: the names they import from the
+    # package must exist (a rename or a move would otherwise break them silently).
+    import importlib
+
+    root = SRC.parent.parent
+    for path in [*sorted((root / "benchmarks").glob("*.py")), root / "docs" / "make_figures.py"]:
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("wrenchspace"):
+                module = importlib.import_module(node.module)
+                for alias in node.names:
+                    assert hasattr(module, alias.name), (path.name, node.module, alias.name)
