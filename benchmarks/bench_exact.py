@@ -71,7 +71,7 @@ def make(label: str, before: bool):
 
 def _six_d(surface, planes):
     """The earlier plane directions: the 6D set whatever the fit's dimension."""
-    U, inradius, vertices = limit_surface._unit_set(planes)
+    U, inradius, vertices = limit_surface.planes._unit_set(planes)
     return U, vertices, inradius
 
 
@@ -93,7 +93,8 @@ def main() -> None:
         f"Python {platform.python_version()}, numpy {np.__version__}, "
         f"wrenchspace {ws.__version__}, {platform.machine()}, one BLAS thread\n"
     )
-    refine, planes = limit_surface.refined_patch, limit_surface._plane_directions
+    # the helpers --before swaps, in the modules that look them up
+    refine, planes = limit_surface.exact.refined_patch, limit_surface.planes._plane_directions
     ratios: dict[str, list[float]] = {m: [] for m in MODELS}
     zero_claims = dict.fromkeys(MODELS, 0)
     times: dict[str, list[float]] = {m: [] for m in (*MODELS, "6dfc-exact")}
@@ -117,8 +118,8 @@ def main() -> None:
                 if args.before and ("conservative" in m or "samples" in m):
                     continue
                 if args.before:
-                    limit_surface.refined_patch = lambda p, tolerance=0.0: p
-                    limit_surface._plane_directions = _six_d
+                    limit_surface.exact.refined_patch = lambda p, tolerance=0.0: p
+                    limit_surface.planes._plane_directions = _six_d
                 try:
                     start = time.perf_counter()
                     model = make(m, args.before)
@@ -127,8 +128,8 @@ def main() -> None:
                     got = [load_margin(grasp, w, cap=CAP).margin for w in loads]
                     times[m].append(time.perf_counter() - start)
                 finally:
-                    limit_surface.refined_patch = refine
-                    limit_surface._plane_directions = planes
+                    limit_surface.exact.refined_patch = refine
+                    limit_surface.planes._plane_directions = planes
                 for e, v in zip(exact, got, strict=True):
                     if e > 1e-9:
                         ratios[m].append(v / e)

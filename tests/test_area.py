@@ -201,7 +201,7 @@ def test_gripper_json(tmp_path):
 
 def test_every_metric_accepts_area_contacts():
     from wrenchspace.jaws import warm_up
-    from wrenchspace.limit_surface import _unit_set
+    from wrenchspace.limit_surface.planes import _unit_set
     from wrenchspace.quality import force_closure, task_scale
 
     # warm_up builds the tangent-plane table up front: asking for it afterwards is a hit.
