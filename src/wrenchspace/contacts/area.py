@@ -31,7 +31,7 @@ fitted :class:`~wrenchspace.limit_surface.LimitSurface`.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import ClassVar, Protocol
+from typing import ClassVar, Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -54,11 +54,15 @@ from ..limit_surface import (
 )
 from ..patch import ContactPatch
 from .base import Contact, ContactModel, SecondOrderCone, WrenchSet
-from .soft_point import SoftPoint
+from .soft_point import SoftLinearisation, SoftPoint
+
+#: The fitted area models' linearisations: the ellipsoid's tangent planes, or the ellipsoid.
+AreaLinearisation = Literal["tangent-planes", "exact"]
 
 __all__ = [
     "AREA_MODELS",
     "PAPER_SETTINGS",
+    "AreaLinearisation",
     "AreaModel",
     "AtMaxForce",
     "EllipsoidCone",
@@ -114,7 +118,7 @@ class EllipsoidCone:
     max_force: float
     fixed_load: bool = False
     planes: int = 136
-    linearisation: str = "tangent-planes"
+    linearisation: AreaLinearisation = "tangent-planes"
 
     def __post_init__(self) -> None:
         _validate.choice("linearisation", self.linearisation, ("tangent-planes", "exact"))
@@ -332,7 +336,7 @@ class _EllipsoidRecipe:
     sampler: str = "6dfc"
     calibrate: bool = True
     planes: int = 136
-    linearisation: str = "tangent-planes"
+    linearisation: AreaLinearisation = "tangent-planes"
     conservative: bool = False
     fit: str = "support"
 
@@ -416,7 +420,7 @@ class SoftPointFromPatch:
     """
 
     gamma: float | None = None
-    linearisation: str = "tangent-planes"
+    linearisation: AreaLinearisation = "tangent-planes"
     edges: int = 8
     planes: int = 128
     at_max_force: bool = False
@@ -483,7 +487,7 @@ class Reach:
     """
 
     k: int | None = None
-    linearisation: str = "polytope"
+    linearisation: SoftLinearisation = "polytope"
     edges: int = 16
     planes: int = 32
 

@@ -15,15 +15,18 @@ V-view generators are at unit normal force, ``[mu t_k, 1, 0, 0, 0]``.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Literal, get_args
 
 import numpy as np
 
 from .. import _validate
 from .base import SecondOrderCone, Section, WrenchSet, basis, polyhedral_cone
 
-__all__ = ["Frictionless", "PointWithFriction"]
+__all__ = ["Frictionless", "PointLinearisation", "PointWithFriction"]
 
-_POINT_LINEARISATIONS = ("inner", "outer", "exact")
+#: The point contact's linearisations: the inscribed cone, the circumscribed one, the cone.
+PointLinearisation = Literal["inner", "outer", "exact"]
+_POINT_LINEARISATIONS: tuple[str, ...] = get_args(PointLinearisation)
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,7 @@ class PointWithFriction:
     mu: float
     max_force: float = 1.0
     edges: int = 8
-    linearisation: str = "inner"
+    linearisation: PointLinearisation = "inner"
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__

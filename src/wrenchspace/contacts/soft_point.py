@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import cache
+from typing import Literal
 
 import numpy as np
 
@@ -36,8 +37,11 @@ from ..geometry import fibonacci_sphere
 from .base import SecondOrderCone, Section, WrenchSet, basis, check_bounded, polyhedral_cone
 from .point import circle_points
 
-__all__ = ["SoftPoint"]
+__all__ = ["SoftLinearisation", "SoftPoint"]
 
+#: The soft point's linearisations (``inner`` and ``outer`` are aliases of ``polytope``
+#: and ``tangent-planes``).
+SoftLinearisation = Literal["polytope", "box", "tangent-planes", "exact", "inner", "outer"]
 _SOFT_LINEARISATIONS = ("polytope", "box", "tangent-planes", "exact")
 _ALIASES = {"inner": "polytope", "outer": "tangent-planes"}
 _KIND = {"polytope": "inner", "box": "inner", "tangent-planes": "outer"}
@@ -77,7 +81,7 @@ class SoftPoint:
     gamma: float
     max_force: float = 1.0
     edges: int = 8
-    linearisation: str = "polytope"
+    linearisation: SoftLinearisation = "polytope"
     planes: int = 32
 
     def __post_init__(self) -> None:

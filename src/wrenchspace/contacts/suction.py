@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 
@@ -64,7 +65,7 @@ class SuctionRing:
     vacuum: float
     kappa: float
     max_force: float = 50.0
-    linearisation: str = "box"
+    linearisation: Literal["box", "exact"] = "box"
 
     def __post_init__(self) -> None:
         for f in ("mu", "radius", "vacuum", "kappa", "max_force"):
