@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .errors import InvalidInputError
 
@@ -50,10 +51,10 @@ def write_report(
     from .engine import read_run
     from .evaluation import evaluate, score_thresholds
     from .io.dataset import read_dataset
-    from .plotting import evaluation_figure, plot_grasps, plot_suction, pyplot
+    from .plotting import evaluation_figure
 
     run = read_run(results)
-    params, stored, version = run.params, run.results, run.version
+    params, stored = run.params, run.results
     if not params or "dataset" not in params:
         raise InvalidInputError(f"results: {str(results)!r} holds no finished run")
     ds = read_dataset(params["dataset"])
@@ -62,61 +63,71 @@ def write_report(
     if not names or any(len(stored[m]) < n for m in names):
         raise InvalidInputError(f"results: {str(results)!r} is not complete; run 'label' again")
     scores = np.array([[stored[m][i] for m in names] for i in range(n)])
-    timings = run.timings
-    per_grasp = 1e3 / max(timings["grasps"], 1.0)  # seconds summed -> ms per grasp
-    labels, objects = ds.labels, ds.object_names
-    suction = params.get("gripper") == "suction"
-    if suction:
-        from .grippers import SuctionCup
-        from .suction import nearest_surface_normal
-
-        cup = SuctionCup(**params["cup"])
-        settings = f"suction cup {html.escape(cup.name)}, {params['robust']} RWR samples"
-    else:
-        settings = (
-            f"parallel jaws, {params['robust']} Monte Carlo samples per grasp, "
-            f"sigma_r {params['sigma_r']} m, {params['patch']} patches, settling "
-            f"{params.get('settle', 'none')}, lift acceleration {params.get('lift_accel', 0.0)} "
-            f"m/s^2, score {params.get('score', 'reliability')}"
-        )
     score = params.get("score", "reliability")
     default, ar_thresholds = score_thresholds(score)
     threshold = default if threshold is None else threshold
-    metrics = evaluate(labels, scores, objects, names, threshold, ar_thresholds=ar_thresholds)
-    plt = pyplot()
+    metrics = evaluate(
+        ds.labels, scores, ds.object_names, names, threshold, ar_thresholds=ar_thresholds
+    )
     tmp = Path(out).with_suffix(".curves.png")
-    evaluation_figure(labels, scores, names, metrics, tmp)
+    evaluation_figure(ds.labels, scores, names, metrics, tmp)
     curves = "data:image/png;base64," + base64.b64encode(tmp.read_bytes()).decode("ascii")
     tmp.unlink()
+    main, per_obj, shared = _metric_tables(ds, names, metrics, run.timings, threshold)
+    cases = _worst_cases(ds, names, scores, threshold, worst, params)
+    page = _PAGE.format(
+        dataset=html.escape(str(params["dataset"])),
+        n=n,
+        objects=len(ds.objects),
+        successes=int(np.sum(ds.labels >= 0.5)),
+        models=", ".join(names),
+        settings=_settings_text(params),
+        seed=params["seed"],
+        version=html.escape(run.version),
+        main=main,
+        shared=shared,
+        score=score,
+        threshold=threshold,
+        curves=curves,
+        per_obj=per_obj,
+        cases="".join(cases),
+    )
+    out = Path(out)
+    try:
+        out.write_text(page)
+    except OSError as exc:
+        raise InvalidInputError(f"report: cannot write {str(out)!r} ({exc})") from None
+    return out
+
+
+def _settings_text(params: dict) -> str:
+    """The run's settings in a sentence."""
+    if params.get("gripper") == "suction":
+        from .grippers import SuctionCup
+
+        cup = SuctionCup(**params["cup"])
+        return f"suction cup {html.escape(cup.name)}, {params['robust']} RWR samples"
+    return (
+        f"parallel jaws, {params['robust']} Monte Carlo samples per grasp, "
+        f"sigma_r {params['sigma_r']} m, {params['patch']} patches, settling "
+        f"{params.get('settle', 'none')}, lift acceleration {params.get('lift_accel', 0.0)} "
+        f"m/s^2, score {params.get('score', 'reliability')}"
+    )
+
+
+def _metric_tables(
+    ds: Any, names: list[str], metrics: dict, timings: dict, threshold: float
+) -> tuple[str, str, str]:
+    """The metrics table, the per-object table and the sentence on the workers' time."""
+    per_grasp = 1e3 / max(timings["grasps"], 1.0)  # seconds summed -> ms per grasp
+    labels, objects = ds.labels, ds.object_names
+    keys = ("mAP", "mAR", "roc_auc", "precision", "recall", "accuracy", "spearman")
     rows = [
-        [
-            m,
-            metrics[m]["mAP"],
-            metrics[m]["mAR"],
-            metrics[m]["roc_auc"],
-            metrics[m]["precision"],
-            metrics[m]["recall"],
-            metrics[m]["accuracy"],
-            metrics[m]["spearman"],
-            timings[m] * per_grasp if m in timings else float("nan"),
-        ]
+        [m, *(metrics[m][k] for k in keys), timings[m] * per_grasp if m in timings else np.nan]
         for m in names
     ]
-    main = _table(
-        [
-            "model",
-            "mAP",
-            "mAR",
-            "ROC AUC",
-            f"precision@{threshold}",
-            f"recall@{threshold}",
-            "accuracy",
-            "Spearman",
-            "ms / grasp",
-        ],
-        rows,
-        "metrics",
-    )
+    head = ["model", "mAP", "mAR", "ROC AUC", f"precision@{threshold}", f"recall@{threshold}"]
+    main = _table([*head, "accuracy", "Spearman", "ms / grasp"], rows, "metrics")
     shared = f"Worker time {timings['total'] * per_grasp:.1f} ms per grasp in all" + (
         f", of which {timings['patch'] * per_grasp:.1f} ms on the contact patches that the "
         "models share (the table's times are each model's contacts and QPs)."
@@ -135,8 +146,24 @@ def write_report(
         ],
         "objects",
     )
+    return main, per_obj, shared
+
+
+def _worst_cases(
+    ds: Any, names: list[str], scores: NDArray, threshold: float, worst: int, params: dict
+) -> list[str]:
+    """Pictures of each model's ``worst`` false positives and false negatives."""
+    from .plotting import plot_grasps, plot_suction, pyplot
+
+    plt = pyplot()
+    suction = params.get("gripper") == "suction"
+    if suction:
+        from .grippers import SuctionCup
+        from .suction import nearest_surface_normal
+
+        cup = SuctionCup(**params["cup"])
     cases = []
-    y = labels >= 0.5
+    y = ds.labels >= 0.5
     for j, m in enumerate(names):
         q = scores[:, j]
         for kind, sel, order in (
@@ -166,7 +193,10 @@ def write_report(
                 imgs.append(f'<figure><img alt="grasp {lg.row}" src="{_png(fig)}"></figure>')
             body = "".join(imgs) if imgs else "<p>none</p>"
             cases.append(f"<h3>{html.escape(m)}: worst {kind}</h3><div class='cases'>{body}</div>")
-    page = f"""<!DOCTYPE html>
+    return cases
+
+
+_PAGE = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>wrenchspace report</title>
 <style>
 body {{ font-family: sans-serif; margin: 2em; color: #222; }}
@@ -179,20 +209,14 @@ figure {{ margin: 0; }}
 img {{ max-width: 100%; height: auto; }}
 </style></head><body>
 <h1>wrenchspace report</h1>
-<p>Dataset <code>{html.escape(str(params["dataset"]))}</code>: {n} grasps on
-{len(ds.objects)} objects, {int(y.sum())} successes. Models {", ".join(names)}; {settings};
-seed {params["seed"]}; wrenchspace {html.escape(version)}.</p>
+<p>Dataset <code>{dataset}</code>: {n} grasps on
+{objects} objects, {successes} successes. Models {models}; {settings};
+seed {seed}; wrenchspace {version}.</p>
 <h2>Metrics</h2>{main}
 <p>{shared} Precision and recall at {score} {threshold}; mAP and mAR are the means of the
 per-object average precision and recall (the 6DFC paper's Table I).</p>
 <img id="curves" alt="precision-recall and success curves" src="{curves}">
 <h2>Per object</h2>{per_obj}
-<h2>Worst cases</h2>{"".join(cases)}
+<h2>Worst cases</h2>{cases}
 </body></html>
 """
-    out = Path(out)
-    try:
-        out.write_text(page)
-    except OSError as exc:
-        raise InvalidInputError(f"report: cannot write {str(out)!r} ({exc})") from None
-    return out
