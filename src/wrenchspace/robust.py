@@ -367,8 +367,7 @@ def reliability(
     Raises:
         SolverError: a QP or LP failed.
     """
-    from .jaws import jaw_load, settled_patches_many
-    from .limit_surface import refined_patches
+    from .jaws import jaw_load
 
     n = _validate.integer("n", n, minimum=1)
     judge = get_criterion(criterion)
@@ -391,28 +390,9 @@ def reliability(
     failures: dict[str, int] = {}
     t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
     per_model = np.zeros(len(chosen))
-    # The samples' closings, computed together; samples that move nothing share one.
-    keys = [(i if uncertainty.moves_pose else 0, float(s.mu)) for i, s in enumerate(samples)]
-    first: dict[tuple, int] = {}
-    for i, key in enumerate(keys):
-        first.setdefault(key, i)
-    t0 = time.perf_counter()
-    closings = settled_patches_many(
-        obj,
-        [samples[i].grasp for i in first.values()],
-        gripper,
-        F,
-        mu=[samples[i].mu for i in first.values()],
-        settle=settle,
-        patch_depth=patch_depth,
-        patch_method=patch_method,
+    keys, closing_of = _sample_closings(
+        obj, gripper, samples, uncertainty, F, settle, patch_depth, patch_method, t
     )
-    closing_of = dict(zip(first, closings, strict=True))
-    t1 = time.perf_counter()
-    t["patch"] += t1 - t0
-    # the friction models' refined patches, all samples' in one pass
-    refined_patches([p for c in closings if c.patches is not None for p in c.patches])
-    t["model"] += time.perf_counter() - t1
     cache: dict[int, ContactGrasp] = {}
     previous = None
     for i, s in enumerate(samples):
@@ -424,17 +404,13 @@ def reliability(
             failures[closing.outcome] = failures.get(closing.outcome, 0) + 1
             continue
         turned[i] = closing.turned
-        patches = closing.patches
-        assert patches is not None  # a closing that is ok carries its patches
         for k, model in enumerate(chosen):
             t1 = time.perf_counter()
             cg = cache.get(k)
             if cg is None:  # the same patches and friction give the same contacts
-                m_rng = model_rng(seq, i, model.name)
-                contacts = tuple(c for p in patches for c in model.contacts(p, s.mu, F, m_rng))
-                cg = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
-                _ = cg.grasp_map, cg.constraints
-                cache[k] = cg
+                cg = cache[k] = _contact_grasp(
+                    obj, closing, model, s.mu, F, model_rng(seq, i, model.name)
+                )
             t2 = time.perf_counter()
             t["model"] += t2 - t1
             for j, gj in enumerate(g):
@@ -458,3 +434,55 @@ def reliability(
         timings=t,
         model_seconds={m.name: float(s) for m, s in zip(chosen, per_model, strict=True)},
     )
+
+
+def _sample_closings(
+    obj: GraspableObject,
+    gripper: ParallelJawGripper,
+    samples: list[Sample],
+    uncertainty: Uncertainty,
+    F: float,
+    settle: str,
+    patch_depth: str,
+    patch_method: str,
+    t: dict[str, float],
+) -> tuple[list[tuple], dict[tuple, Any]]:
+    """Close the jaws in every sample, all together (:func:`~wrenchspace.jaws.
+    settled_patches_many`); samples that move nothing share one closing. Returns each
+    sample's key and the closing of each key; ``t`` accumulates the seconds."""
+    from .jaws import settled_patches_many
+    from .limit_surface import refined_patches
+
+    keys = [(i if uncertainty.moves_pose else 0, float(s.mu)) for i, s in enumerate(samples)]
+    first: dict[tuple, int] = {}
+    for i, key in enumerate(keys):
+        first.setdefault(key, i)
+    t0 = time.perf_counter()
+    closings = settled_patches_many(
+        obj,
+        [samples[i].grasp for i in first.values()],
+        gripper,
+        F,
+        mu=[samples[i].mu for i in first.values()],
+        settle=settle,
+        patch_depth=patch_depth,
+        patch_method=patch_method,
+    )
+    t1 = time.perf_counter()
+    t["patch"] += t1 - t0
+    # the friction models' refined patches, all samples' in one pass
+    refined_patches([p for c in closings if c.patches is not None for p in c.patches])
+    t["model"] += time.perf_counter() - t1
+    return keys, dict(zip(first, closings, strict=True))
+
+
+def _contact_grasp(
+    obj: GraspableObject, closing: Any, model: AreaModel, mu: float, F: float, rng: Any
+) -> ContactGrasp:
+    """A model's contacts on a closing's patches, with its grasp map and constraints built."""
+    patches = closing.patches
+    assert patches is not None  # a closing that is ok carries its patches
+    contacts = tuple(c for p in patches for c in model.contacts(p, mu, F, rng))
+    cg = ContactGrasp(contacts, obj.com, 1.0 / max(obj.extent, 1e-9))
+    _ = cg.grasp_map, cg.constraints
+    return cg
