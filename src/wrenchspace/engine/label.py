@@ -196,52 +196,18 @@ def label_dataset(
             run, or a results folder that is not a wrenchspace store.
         WrenchSpaceError: a chunk failed ``retries`` times.
     """
-    from ..grippers import BELLOWS_20MM
-    from ..io.dataset import scan_dataset
-    from ..suction import METRICS
-
     _validate.choice("engine", engine, ("local", "dask"))
-    _validate.choice("patch", patch, ("csg", "clip"))
-    robust = _validate.integer("robust", robust, minimum=1)
     if chunk_size is not None:
         chunk_size = _validate.integer("chunk_size", chunk_size, minimum=1)
     retries = _validate.integer("retries", retries, minimum=0)
-    models = list(models)
-    suction = bool(models) and all(m in METRICS for m in models)
-    jaw_models = tuple(AREA_MODELS)  # at call time: models may be registered later
-    known = METRICS if suction else jaw_models
-    if not models or any(m not in known for m in models) or len(set(models)) < len(models):
-        raise InvalidInputError(
-            f"models: expected distinct names from {', '.join(jaw_models)} (parallel jaws) "
-            f"or from {', '.join(METRICS)} (suction), got {models}"
-        )
     if workers is not None:
         workers = _validate.integer("workers", workers, minimum=1)
-    root = str(Path(dataset).resolve())
-    index = scan_dataset(root)  # checks every row before any work, keeping none
-    n = index.n
-    params: dict[str, Any] = {
-        "kind": "label",
-        "dataset": root,
-        "grasps": n,
-        "gripper": "suction" if suction else "jaws",
-        "models": models,
-        "robust": robust,
-        "seed": int(seed),
-    }
-    params["checksum"] = _dataset_checksum(index)
-    if suction:
-        params["cup"] = (BELLOWS_20MM if cup is None else cup).to_dict()
-    else:
-        params.update(
-            sigma_r=float(sigma_r),
-            reach_k=None if reach_k is None else int(reach_k),
-            patch=patch,
-            settle=_validate.choice("settle", settle, ("quasi-static", "none")),
-            lift_accel=_validate.real("lift_accel", lift_accel, minimum=0.0),
-            score=_validate.choice("score", score, ("reliability", "margin")),
-            criterion=get_criterion(criterion).name,
-        )
+    models = list(models)
+    index, params = _label_parameters(
+        dataset, models, robust, sigma_r, seed, reach_k, patch, settle, lift_accel, score,
+        criterion, cup,
+    )  # fmt: skip
+    n, root = index.n, params["dataset"]
     store = ResultsStore(out)
     start = time.perf_counter()
     try:
@@ -279,3 +245,60 @@ def label_dataset(
         )
     finally:
         store.close()
+
+
+def _label_parameters(
+    dataset: str | Path,
+    models: list[str],
+    robust: int,
+    sigma_r: float,
+    seed: int,
+    reach_k: int | None,
+    patch: str,
+    settle: str,
+    lift_accel: float,
+    score: str,
+    criterion: str,
+    cup: Any,
+) -> tuple[Any, dict[str, Any]]:
+    """The dataset's index (every row checked, none kept) and the run's parameters, as
+    stored with it (:func:`label_dataset`'s arguments, checked)."""
+    from ..grippers import BELLOWS_20MM
+    from ..io.dataset import scan_dataset
+    from ..suction import METRICS
+
+    _validate.choice("patch", patch, ("csg", "clip"))
+    robust = _validate.integer("robust", robust, minimum=1)
+    suction = bool(models) and all(m in METRICS for m in models)
+    jaw_models = tuple(AREA_MODELS)  # at call time: models may be registered later
+    known = METRICS if suction else jaw_models
+    if not models or any(m not in known for m in models) or len(set(models)) < len(models):
+        raise InvalidInputError(
+            f"models: expected distinct names from {', '.join(jaw_models)} (parallel jaws) "
+            f"or from {', '.join(METRICS)} (suction), got {models}"
+        )
+    root = str(Path(dataset).resolve())
+    index = scan_dataset(root)  # checks every row before any work, keeping none
+    params: dict[str, Any] = {
+        "kind": "label",
+        "dataset": root,
+        "grasps": index.n,
+        "gripper": "suction" if suction else "jaws",
+        "models": models,
+        "robust": robust,
+        "seed": int(seed),
+    }
+    params["checksum"] = _dataset_checksum(index)
+    if suction:
+        params["cup"] = (BELLOWS_20MM if cup is None else cup).to_dict()
+    else:
+        params.update(
+            sigma_r=float(sigma_r),
+            reach_k=None if reach_k is None else int(reach_k),
+            patch=patch,
+            settle=_validate.choice("settle", settle, ("quasi-static", "none")),
+            lift_accel=_validate.real("lift_accel", lift_accel, minimum=0.0),
+            score=_validate.choice("score", score, ("reliability", "margin")),
+            criterion=get_criterion(criterion).name,
+        )
+    return index, params
