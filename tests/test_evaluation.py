@@ -71,6 +71,9 @@ def test_cross_validation_never_sees_the_held_out_labels():
     assert cv.chosen == {"A": ("p1",), "B": ("p1",), "C": ("p1",)}
     np.testing.assert_array_equal(cv.scores[:4], bad)
     assert cv.metrics["AP"]["A"] < 1.0 and cv.metrics["AP"]["B"] == 1.0
+    # one object leaves nothing to choose from: a clear error (was a numpy traceback)
+    with pytest.raises(ws.InvalidInputError, match="needs two objects or more"):
+        cross_validate(labels[:4], objects[:4], {("p1",): p1[:4]})
 
 
 @pytest.fixture

@@ -346,6 +346,12 @@ def cross_validate(
     params = list(predictions)
     if not params:
         raise InvalidInputError("predictions: give at least one parameter set")
+    names = list(dict.fromkeys(objects.tolist()))
+    if len(names) < 2:
+        raise InvalidInputError(
+            f"objects: leave-one-object-out cross-validation needs two objects or more, "
+            f"got {names}"
+        )
     scores = np.zeros(len(labels))
     chosen: dict[str, tuple] = {}
     for o in dict.fromkeys(objects):

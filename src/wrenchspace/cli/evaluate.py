@@ -40,8 +40,6 @@ def _eval_models(args: argparse.Namespace) -> list[Any]:
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from ..evaluation import (
-        cross_validate,
-        cv_predictions,
         evaluate,
         parameter_grid,
         predict,
@@ -66,6 +64,10 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     )
     dataset = read_dataset(args.dataset)
     n = len(dataset.grasps)
+    if args.cv and len(dataset.objects) < 2:  # before any work
+        raise InvalidInputError(
+            f"--cv: leave-one-object-out needs two objects or more, got {sorted(dataset.objects)}"
+        )
     threshold, ar_t = score_thresholds(args.score)
     if args.threshold is not None:
         threshold = args.threshold
@@ -84,24 +86,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             score=args.score,
             progress=lambda done, total: bar.update(task, completed=done),
         )
-        cv = {}
-        if args.cv:
-            for m in models:
-                task_cv = bar.add_task(f"cross-validating {m.name}", total=len(grid) * n)
-                preds = cv_predictions(
-                    dataset,
-                    m,
-                    grid,
-                    robust=args.robust,
-                    rng=args.seed,
-                    patch_method=args.patch,
-                    settle=args.settle,
-                    lift_accel=args.lift_accel,
-                    criterion=args.criterion,
-                    score=args.score,
-                    progress=functools.partial(_scaled_progress, bar, task_cv, n),
-                )
-                cv[m.name] = cross_validate(dataset.labels, dataset.object_names, preds, threshold)
+        cv = _cross_validations(args, dataset, models, grid, threshold, bar) if args.cv else {}
     metrics = evaluate(
         dataset.labels, scores, dataset.object_names, names, threshold, ar_thresholds=ar_t
     )
@@ -142,9 +127,44 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         out["plot"] = str(evaluation_figure(dataset.labels, scores, names, metrics, args.plot))
     if args.json:
         print(json.dumps(out))
-        return 0
+    else:
+        _print_evaluation(args, out, metrics, cv, threshold)
+    return 0
+
+
+def _cross_validations(
+    args: argparse.Namespace, dataset: Any, models: list, grid: list, threshold: float, bar: Any
+) -> dict[str, Any]:
+    """Each model's leave-one-object-out cross-validation over ``grid``, on ``bar``."""
+    from ..evaluation import cross_validate, cv_predictions
+
+    n = len(dataset.grasps)
+    cv = {}
+    for m in models:
+        task_cv = bar.add_task(f"cross-validating {m.name}", total=len(grid) * n)
+        preds = cv_predictions(
+            dataset,
+            m,
+            grid,
+            robust=args.robust,
+            rng=args.seed,
+            patch_method=args.patch,
+            settle=args.settle,
+            lift_accel=args.lift_accel,
+            criterion=args.criterion,
+            score=args.score,
+            progress=functools.partial(_scaled_progress, bar, task_cv, n),
+        )
+        cv[m.name] = cross_validate(dataset.labels, dataset.object_names, preds, threshold)
+    return cv
+
+
+def _print_evaluation(
+    args: argparse.Namespace, out: dict[str, Any], metrics: dict, cv: dict, threshold: float
+) -> None:
+    """The evaluation as text."""
     print(
-        f"{n} grasps on {len(dataset.objects)} objects, {out['successes']} successes; "
+        f"{out['grasps']} grasps on {len(out['objects'])} objects, {out['successes']} successes; "
         f"{args.robust} samples per grasp; settling {args.settle}, lift acceleration "
         f"{args.lift_accel:g} m/s^2; score: {args.score}, holds at >= {threshold:g}"
     )
@@ -165,7 +185,6 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     for key in ("predictions", "plot"):
         if key in out:
             print(f"{key}: {out[key]}")
-    return 0
 
 
 def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
