@@ -22,13 +22,10 @@ from .common import (
 def _cmd_icr(args: argparse.Namespace) -> int:
     from ..icr import (
         ContactGraph,
-        default_tws,
         ews_approximation,
         grow_regions,
         grow_regions_brute_force,
         parallel_shift_regions,
-        prototype_gws,
-        random_prototype,
     )
 
     obj = load_mesh_object(args)
@@ -37,25 +34,7 @@ def _cmd_icr(args: argparse.Namespace) -> int:
         raise InvalidInputError(
             "--contacts/--random: give the prototype's vertices or --random SEED"
         )
-    if args.contacts is not None:
-        bad = [v for v in args.contacts if not 0 <= v < len(graph.points)]
-        if bad:
-            raise InvalidInputError(
-                f"--contacts: vertex indices must be in 0..{len(graph.points) - 1}, got {bad}"
-            )
-        proto = np.asarray(args.contacts, dtype=np.int64)
-    else:
-        proto = random_prototype(graph, args.fingers, args.random)
-    if args.tws is not None:
-        try:
-            tws: Any = np.asarray(json.loads(Path(args.tws).read_text()), dtype=float)
-        except (OSError, ValueError) as exc:
-            raise InvalidInputError(f"--tws: cannot read {args.tws!r} ({exc})") from None
-        if tws.ndim != 2 or tws.shape[1] != 6:
-            raise InvalidInputError(f"--tws: expected a JSON list of 6-vectors, got {tws.shape}")
-    else:
-        prototype_gws(graph, proto)  # refuses a prototype that is not form closure
-        tws = default_tws(graph, proto) if args.tws_radius is None else args.tws_radius
+    proto, tws = _prototype_and_tws(args, graph)
     order = None if args.grow is None else [int(x) for x in args.grow.split(",")]
     fixed = {int(k): [int(proto[int(k)])] for k in (args.fixed or [])}
     start = time.perf_counter()
@@ -111,6 +90,33 @@ def _cmd_icr(args: argparse.Namespace) -> int:
     if args.plot:
         print(f"figure: {args.plot}")
     return 0
+
+
+def _prototype_and_tws(args: argparse.Namespace, graph: Any) -> tuple[Any, Any]:
+    """The prototype's vertices (given, or a random form-closure grasp) and the task
+    wrench space (a file of wrenches, a ball's radius, or the default ball)."""
+    from ..icr import default_tws, prototype_gws, random_prototype
+
+    if args.contacts is not None:
+        bad = [v for v in args.contacts if not 0 <= v < len(graph.points)]
+        if bad:
+            raise InvalidInputError(
+                f"--contacts: vertex indices must be in 0..{len(graph.points) - 1}, got {bad}"
+            )
+        proto = np.asarray(args.contacts, dtype=np.int64)
+    else:
+        proto = random_prototype(graph, args.fingers, args.random)
+    if args.tws is not None:
+        try:
+            tws: Any = np.asarray(json.loads(Path(args.tws).read_text()), dtype=float)
+        except (OSError, ValueError) as exc:
+            raise InvalidInputError(f"--tws: cannot read {args.tws!r} ({exc})") from None
+        if tws.ndim != 2 or tws.shape[1] != 6:
+            raise InvalidInputError(f"--tws: expected a JSON list of 6-vectors, got {tws.shape}")
+    else:
+        prototype_gws(graph, proto)  # refuses a prototype that is not form closure
+        tws = default_tws(graph, proto) if args.tws_radius is None else args.tws_radius
+    return proto, tws
 
 
 def add_parser(sub: Any) -> None:

@@ -66,7 +66,13 @@ def _cmd_tactile(args: argparse.Namespace) -> int:
         out["sensitivity"] = sensitivity(snapshots[0])
     if args.json:
         print(json.dumps(out))
-        return 0
+    else:
+        _print_tactile(out, snapshots, results)
+    return 0
+
+
+def _print_tactile(out: dict[str, Any], snapshots: list, results: list) -> None:
+    """The predictions as text."""
     for s, r in zip(snapshots, results, strict=True):
         verdict = "holds" if r.success else "does NOT hold"
         t = {k: 1e3 * v for k, v in r.timings.items()}
@@ -103,9 +109,8 @@ def _cmd_tactile(args: argparse.Namespace) -> int:
         for key, rows in out["sensitivity"].items():
             cells = ", ".join(f"{x:g}: {q:.3g}" for x, q in rows)
             print(f"q* vs {names[key]}: {cells}")
-    if args.plot:
+    if "plot" in out:
         print(f"figure: {out['plot']}")
-    return 0
 
 
 def add_parser(sub: Any) -> None:
