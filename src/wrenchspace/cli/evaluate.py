@@ -90,6 +90,32 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     metrics = evaluate(
         dataset.labels, scores, dataset.object_names, names, threshold, ar_thresholds=ar_t
     )
+    out = _summary(args, dataset, metrics, cv, grid, threshold)
+    if args.predictions:
+        rows = zip(dataset.grasps, scores, strict=True)
+        out["predictions"] = str(write_predictions(args.predictions, rows, names))
+    if args.plot:
+        from ..plotting import evaluation_figure
+
+        out["plot"] = str(evaluation_figure(dataset.labels, scores, names, metrics, args.plot))
+    if args.json:
+        print(json.dumps(out))
+    else:
+        _print_evaluation(args, out, metrics, cv, threshold)
+    return 0
+
+
+def _summary(
+    args: argparse.Namespace,
+    dataset: Any,
+    metrics: dict,
+    cv: dict,
+    grid: list,
+    threshold: float,
+) -> dict[str, Any]:
+    """The evaluation's JSON object: the dataset, the settings, the metrics and the
+    cross-validations."""
+    n = len(dataset.grasps)
     out: dict[str, Any] = {
         "dataset": str(args.dataset),
         "grasps": n,
@@ -118,18 +144,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             }
             for name, c in cv.items()
         }
-    if args.predictions:
-        rows = zip(dataset.grasps, scores, strict=True)
-        out["predictions"] = str(write_predictions(args.predictions, rows, names))
-    if args.plot:
-        from ..plotting import evaluation_figure
-
-        out["plot"] = str(evaluation_figure(dataset.labels, scores, names, metrics, args.plot))
-    if args.json:
-        print(json.dumps(out))
-    else:
-        _print_evaluation(args, out, metrics, cv, threshold)
-    return 0
+    return out
 
 
 def _cross_validations(
