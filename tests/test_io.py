@@ -211,3 +211,24 @@ def test_the_api_is_reachable_from_the_package():
     code = f"import sys, wrenchspace; print(sorted({heavy} & set(sys.modules)))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_every_json_reader_gives_one_line_for_a_bad_file(tmp_path):
+    # A folder, a binary file, invalid JSON and a JSON bomb (too deep to decode), through
+    # each format's reader: one InvalidInputError naming the format (io.files.read_json).
+    from wrenchspace.io.grippers import read_cup, read_gripper
+    from wrenchspace.io.prehension import read_layout
+    from wrenchspace.io.tactile import read_snapshot
+
+    (tmp_path / "binary.json").write_bytes(b"\xff\xfe\x00\x81")
+    (tmp_path / "broken.json").write_text('{"a": ', encoding="utf-8")
+    (tmp_path / "bomb.json").write_text("[" * 100_000 + "]" * 100_000, encoding="utf-8")
+    cases = {tmp_path: "cannot read", tmp_path / "binary.json": "cannot read",
+             tmp_path / "broken.json": "invalid JSON at line 1",
+             tmp_path / "bomb.json": "nests too deeply"}  # fmt: skip
+    readers = {"contacts": io.read_contacts, "gripper": read_gripper, "cup": read_cup,
+               "layout": read_layout, "snapshot": read_snapshot}  # fmt: skip
+    for field, reader in readers.items():
+        for path, message in cases.items():
+            with pytest.raises(ws.InvalidInputError, match=f"^{field}: .*{message}"):
+                reader(path)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -107,10 +106,12 @@ def _prototype_and_tws(args: argparse.Namespace, graph: Any) -> tuple[Any, Any]:
     else:
         proto = random_prototype(graph, args.fingers, args.random)
     if args.tws is not None:
+        from ..io.files import read_json
+
         try:
-            tws: Any = np.asarray(json.loads(Path(args.tws).read_text()), dtype=float)
-        except (OSError, ValueError) as exc:
-            raise InvalidInputError(f"--tws: cannot read {args.tws!r} ({exc})") from None
+            tws: Any = np.asarray(read_json(args.tws, "--tws"), dtype=float)
+        except ValueError as exc:  # ragged or not numbers
+            raise InvalidInputError(f"--tws: expected a JSON list of 6-vectors ({exc})") from None
         if tws.ndim != 2 or tws.shape[1] != 6:
             raise InvalidInputError(f"--tws: expected a JSON list of 6-vectors, got {tws.shape}")
     else:

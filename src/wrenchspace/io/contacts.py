@@ -35,6 +35,7 @@ from ..contacts import Contact, Frictionless, PointWithFriction, SoftPoint
 from ..contacts.suction import SoftSuction, SuctionRing
 from ..errors import InvalidInputError
 from ..grasps import ContactGrasp
+from .files import read_json
 
 __all__ = [
     "CONTACT_MODELS",
@@ -142,20 +143,7 @@ def parse_contacts(data: Any, source: str = "<data>") -> GraspFile:
 
 def read_contacts(path: str | Path) -> GraspFile:
     """Read a contacts JSON file (see the module docstring for the format)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InvalidInputError(f"{path}: no such file") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise InvalidInputError(f"{path}: cannot read ({exc.__class__.__name__})") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(
-            f"{path}: invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}"
-        ) from None
-    return parse_contacts(data, str(path))
+    return parse_contacts(read_json(path, "contacts"), str(path))
 
 
 def grasp_to_dict(grasp: ContactGrasp, mass: float | None = None) -> dict[str, Any]:

@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -17,6 +16,7 @@ from ..grippers import (
     ParallelJawGripper,
     SuctionCup,
 )
+from .files import read_json
 
 __all__ = ["parse_gripper", "read_cup", "read_gripper"]
 
@@ -67,24 +67,13 @@ def parse_gripper(data: Any, source: str = "<data>") -> ParallelJawGripper:
 def read_gripper(path: str | Path) -> ParallelJawGripper:
     """Read a gripper JSON file (format in the module docstring)."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InvalidInputError(f"gripper: no such file: {str(path)!r}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"gripper: {str(path)!r} is not valid JSON ({exc})") from None
-    return parse_gripper(data, path.name)
+    return parse_gripper(read_json(path, "gripper"), path.name)
 
 
 def read_cup(path: str | Path) -> SuctionCup:
     """Read a suction cup JSON file; missing fields take :data:`BELLOWS_20MM`'s."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InvalidInputError(f"cup: no such file: {str(path)!r}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"cup: {str(path)!r} is not valid JSON ({exc})") from None
+    data = read_json(path, "cup")
     if not isinstance(data, dict):
         raise InvalidInputError(f"{path.name}: expected a JSON object")
     known = set(asdict(BELLOWS_20MM))

@@ -5,7 +5,6 @@ formats in the README and :mod:`wrenchspace.prehension`."""
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +21,7 @@ from ..prehension import (
     Surface,
     Trial,
 )
+from .files import read_json
 
 __all__ = ["read_layout", "read_trial"]
 
@@ -81,14 +81,7 @@ def read_layout(path: str | Path) -> Layout:
     """Read a layout JSON file (format in the README). Unknown fields are errors; a mesh
     surface's ``file`` is relative to the layout file."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InvalidInputError(f"layout: no such file: {str(path)!r}") from None
-    except (IsADirectoryError, UnicodeDecodeError, RecursionError, OSError) as exc:
-        raise InvalidInputError(f"layout: cannot read {str(path)!r} ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"layout: {str(path)!r} is not valid JSON ({exc})") from None
+    data = read_json(path, "layout")
     try:
         data = _fields("layout", data, _LAYOUT_FIELDS, ("mass", "digits"))
         if not isinstance(data["digits"], list) or not data["digits"]:

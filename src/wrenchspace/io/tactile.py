@@ -18,6 +18,7 @@ from ..tactile import (
     PadReading,
     TactileSnapshot,
 )
+from .files import read_json
 
 __all__ = ["parse_snapshot", "read_snapshot", "snapshot_to_dict", "write_snapshot"]
 
@@ -98,13 +99,7 @@ def parse_snapshot(data: Any, name: str = "snapshot") -> TactileSnapshot:
 def read_snapshot(path: str | Path) -> TactileSnapshot:
     """Read a snapshot JSON file."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InvalidInputError(f"snapshot: no such file: {str(path)!r}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"snapshot: {str(path)!r} is not valid JSON ({exc})") from None
-    return parse_snapshot(data, path.name)
+    return parse_snapshot(read_json(path, "snapshot"), path.name)
 
 
 def snapshot_to_dict(s: TactileSnapshot) -> dict[str, Any]:
