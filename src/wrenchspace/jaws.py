@@ -26,7 +26,7 @@ from . import _validate
 from ._validate import RNG
 from .closing import Closing, close_jaws_many
 from .constants import GRAVITY
-from .contacts.area import AreaModel, ExactPatch, area_model
+from .contacts.area import AreaModel, ExactPatch, area_models
 from .errors import NoContactError
 from .grasps import ContactGrasp, ParallelJawGrasp, weight_wrench
 from .grippers import ParallelJawGripper
@@ -95,10 +95,6 @@ class JawContacts:
     force: float
     timings: dict[str, float]
     closing: Closing
-
-
-def _as_model(model: AreaModel | str) -> AreaModel:
-    return area_model(model) if isinstance(model, str) else model
 
 
 def settled_patches(
@@ -195,7 +191,7 @@ def jaw_contacts(
     Raises:
         ClosingFailed: the jaws do not close on the object (its ``closing`` says why).
     """
-    model = _as_model(model)
+    (model,) = area_models(model)
     rng = np.random.default_rng(rng)
     mu = obj.mu if mu is None else _validate.real("mu", mu, minimum=0.0, strict=True)
     F = (

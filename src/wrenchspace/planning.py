@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from . import _validate
 from ._validate import RNG
 from .constants import GRAVITY
-from .contacts.area import AreaModel, area_model
+from .contacts.area import AreaModel, area_models
 from .criteria import Criterion
 from .grasps import ParallelJawGrasp
 from .grippers import ParallelJawGripper
@@ -220,8 +220,7 @@ def plan_grasps(
     robust = _validate.integer("robust", robust, minimum=1)
     min_distance = _validate.real("min_distance", min_distance, minimum=0.0)
     min_angle = _validate.real("min_angle", min_angle, minimum=0.0)
-    given: list[Any] = list(models) if isinstance(models, (list, tuple)) else [models]
-    chosen: list[AreaModel] = [area_model(m) if isinstance(m, str) else m for m in given]
+    chosen = area_models(models)
     names = tuple(m.name for m in chosen)
     T, prob = obj.stable_poses(max_poses=poses)
     gravity = np.stack([t[:3, :3].T @ np.array(GRAVITY) for t in T])

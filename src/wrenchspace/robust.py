@@ -43,7 +43,7 @@ from scipy.stats import truncnorm
 from . import _validate
 from ._validate import RNG
 from .constants import GRAVITY
-from .contacts.area import AreaModel, area_model
+from .contacts.area import AreaModel, area_models
 from .criteria import Criterion, get_criterion
 from .errors import InvalidInputError
 from .geometry import perturb_pose, sample_unit_vectors, so3_exp
@@ -371,8 +371,7 @@ def reliability(
 
     n = _validate.integer("n", n, minimum=1)
     judge = get_criterion(criterion)
-    given: list[Any] = list(models) if isinstance(models, (list, tuple)) else [models]
-    chosen: list[AreaModel] = [area_model(m) if isinstance(m, str) else m for m in given]
+    chosen = area_models(models)
     g = np.atleast_2d(np.asarray(gravity, dtype=float))
     if g.shape[1] != 3 or not np.all(np.isfinite(g)):
         raise InvalidInputError(f"gravity: expected (3,) or (k, 3) vectors, got {g}")

@@ -45,7 +45,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         predict,
         score_thresholds,
     )
-    from ..io.dataset import read_dataset, write_predictions
+    from ..io.dataset import read_dataset
     from ..robust import Uncertainty
 
     check_counts(args, "robust")
@@ -91,6 +91,20 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         dataset.labels, scores, dataset.object_names, names, threshold, ar_thresholds=ar_t
     )
     out = _summary(args, dataset, metrics, cv, grid, threshold)
+    _write_outputs(args, dataset, scores, names, metrics, out)
+    if args.json:
+        print(json.dumps(out))
+    else:
+        _print_evaluation(args, out, metrics, cv, threshold)
+    return 0
+
+
+def _write_outputs(
+    args: argparse.Namespace, dataset: Any, scores: Any, names: list, metrics: dict, out: dict
+) -> None:
+    """``--predictions`` and ``--plot``, their paths added to ``out``."""
+    from ..io.dataset import write_predictions
+
     if args.predictions:
         rows = zip(dataset.grasps, scores, strict=True)
         out["predictions"] = str(write_predictions(args.predictions, rows, names))
@@ -98,11 +112,6 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         from ..plotting import evaluation_figure
 
         out["plot"] = str(evaluation_figure(dataset.labels, scores, names, metrics, args.plot))
-    if args.json:
-        print(json.dumps(out))
-    else:
-        _print_evaluation(args, out, metrics, cv, threshold)
-    return 0
 
 
 def _summary(
@@ -239,7 +248,7 @@ def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
 def _evaluate_suction(args: argparse.Namespace) -> int:
     from ..evaluation import evaluate, predict_suction
     from ..grippers import BELLOWS_20MM
-    from ..io.dataset import read_dataset, write_predictions
+    from ..io.dataset import read_dataset
     from ..io.grippers import read_cup
     from ..suction import METRICS
 
@@ -267,13 +276,7 @@ def _evaluate_suction(args: argparse.Namespace) -> int:
     threshold = 0.5 if args.threshold is None else args.threshold
     metrics = evaluate(dataset.labels, scores, dataset.object_names, names, threshold)
     out = {"dataset": str(args.dataset), "grasps": n, "gripper": "suction", "metrics": metrics}
-    if args.predictions:
-        rows = zip(dataset.grasps, scores, strict=True)
-        out["predictions"] = str(write_predictions(args.predictions, rows, names))
-    if args.plot:
-        from ..plotting import evaluation_figure
-
-        out["plot"] = str(evaluation_figure(dataset.labels, scores, names, metrics, args.plot))
+    _write_outputs(args, dataset, scores, names, metrics, out)
     if args.json:
         print(json.dumps(out))
         return 0

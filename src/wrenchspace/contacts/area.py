@@ -30,8 +30,9 @@ fitted :class:`~wrenchspace.limit_surface.LimitSurface`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import ClassVar, Literal, Protocol
+from typing import Any, ClassVar, Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -73,6 +74,7 @@ __all__ = [
     "Reach",
     "SoftPointFromPatch",
     "area_model",
+    "area_models",
     "paper_model",
     "register_model",
 ]
@@ -567,6 +569,13 @@ def paper_model(name: str) -> AreaModel:
 #: :func:`~wrenchspace.robust.reliability`: the object held at the commanded pose, the
 #: patch at the pads' largest depth (sec. IV-C.1).
 PAPER_SETTINGS = {"settle": "none", "patch_depth": "max"}
+
+
+def area_models(models: AreaModel | str | Sequence[AreaModel | str]) -> list[AreaModel]:
+    """One area model (or name) or several, as a list of models (names by
+    :func:`area_model` with default options)."""
+    given: list[Any] = list(models) if isinstance(models, (list, tuple)) else [models]
+    return [area_model(m) if isinstance(m, str) else m for m in given]
 
 
 def area_model(name: str, **options) -> AreaModel:
