@@ -4,7 +4,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
@@ -21,23 +21,9 @@ from .files import read_json
 __all__ = ["parse_gripper", "read_cup", "read_gripper"]
 
 
-_FIELDS = {
-    "name",
-    "pad_width",
-    "pad_height",
-    "pad_thickness",
-    "modulus",
-    "stiffness",
-    "max_depth",
-    "max_opening",
-    "max_force",
-    "finger_thickness",
-    "finger_length",
-    "palm_depth",
-    "finger_tip",
-    "palm_distance",
-    "palm_width",
-}
+#: The gripper file's fields: the gripper's own, and ``stiffness`` (per depth, Pa/m) as an
+#: alternative to ``modulus``.
+_FIELDS = {f.name for f in fields(ParallelJawGripper)} | {"stiffness"}
 
 
 def parse_gripper(data: Any, source: str = "<data>") -> ParallelJawGripper:
