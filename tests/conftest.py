@@ -59,3 +59,18 @@ def pytest_terminal_summary(terminalreporter) -> None:
     terminalreporter.write_line(f"{'case':<44} {'min':>7} {'max':>7} {'rms':>7}")
     for case, lo, hi, rms in ELLIPSOID_ERRORS:
         terminalreporter.write_line(f"{case:<44} {lo:7.3f} {hi:7.3f} {rms:7.3f}")
+
+
+def nested_close(x, y) -> bool:
+    """Nested dicts and lists equal but for rounding (a grasp's axes are renormalised)."""
+    if isinstance(x, dict):
+        return (
+            isinstance(y, dict)
+            and x.keys() == y.keys()
+            and all(nested_close(x[k], y[k]) for k in x)
+        )
+    if isinstance(x, list):
+        return isinstance(y, list) and len(x) == len(y) and all(map(nested_close, x, y))
+    if isinstance(x, float) and isinstance(y, float):
+        return bool(np.isclose(x, y, rtol=1e-12, atol=1e-15, equal_nan=True))
+    return x == y

@@ -298,14 +298,19 @@ def test_suction_metrics_are_labelled_like_predict(tmp_path):
         label_dataset(root, tmp_path / "c", models=["6dfc", "wr"])
 
 
+def _dicts(run):
+    return {name: plan.to_dict() for name, plan in run.plans.items()}
+
+
 PLAN_KW = {"models": ["point", "6dfc"], "candidates": 16, "robust": 2, "poses": 2, "top": 2}
 
 
 def test_plan_objects_same_on_every_engine_and_equal_to_plan_grasps(tmp_path):
     import zlib
 
+    from conftest import nested_close
     from wrenchspace.engine import plan_objects, read_plans
-    from wrenchspace.planning import plan_grasps
+    from wrenchspace.planning import Plan, plan_grasps, plan_rows
     from wrenchspace.robust import Uncertainty
 
     objects = [bundled("vase"), bundled("bracket")]
@@ -313,7 +318,9 @@ def test_plan_objects_same_on_every_engine_and_equal_to_plan_grasps(tmp_path):
     b = plan_objects(objects[::-1], tmp_path / "b", workers=2, seed=4, **PLAN_KW)
     c = plan_objects(objects, tmp_path / "c", engine="dask", workers=2, seed=4, **PLAN_KW)
     assert list(a.plans) == ["vase", "bracket"] and a.computed == 2
-    assert a.plans == c.plans and a.plans == {k: b.plans[k] for k in a.plans}
+    assert all(isinstance(p, Plan) for p in a.plans.values())  # one Plan type (issue 18)
+    assert _dicts(a) == _dicts(c) and _dicts(a) == {k: _dicts(b)[k] for k in a.plans}
+    # (read back from the store: equal to the plan's dict but for the axes' renormalising)
     direct = plan_grasps(
         objects[1],
         ws.YUMI,
@@ -325,11 +332,16 @@ def test_plan_objects_same_on_every_engine_and_equal_to_plan_grasps(tmp_path):
         uncertainty=Uncertainty(sigma_r=0.003),
         rng=[4, zlib.crc32(b"bracket")],
     )
-    assert a.plans["bracket"] == json.loads(json.dumps(direct.to_dict()))
-    assert any(p["grasps"]["6dfc"] for p in a.plans["vase"]["poses"])
+    assert nested_close(_dicts(a)["bracket"], json.loads(json.dumps(direct.to_dict())))
+    # the rows a robot gets are the same from the stored plan as from the direct one
+    stored, live = plan_rows(a.plans["bracket"]), plan_rows(direct)
+    assert len(stored) == len(live) > 0
+    for x, y in zip(stored, live, strict=True):
+        assert np.allclose(x["T_table"], y["T_table"]) and x["q"] == y["q"]
+    assert any(p.grasps["6dfc"] for p in a.plans["vase"].poses)
     again = plan_objects(objects, tmp_path / "a", workers=1, seed=4, **PLAN_KW)
-    assert again.computed == 0 and again.skipped == 2 and again.plans == a.plans
-    assert read_plans(tmp_path / "a") == a.plans
+    assert again.computed == 0 and again.skipped == 2 and _dicts(again) == _dicts(a)
+    assert {k: p.to_dict() for k, p in read_plans(tmp_path / "a").items()} == _dicts(a)
     with pytest.raises(ws.InvalidInputError, match="seed differ"):
         plan_objects(objects, tmp_path / "a", workers=1, seed=5, **PLAN_KW)
     with pytest.raises(ws.InvalidInputError, match="repeated: vase"):

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import trimesh
 
 import wrenchspace as ws
+from conftest import nested_close
 from wrenchspace.bundled import bundled, bundled_names
-from wrenchspace.planning import axis_angle, plan_grasps, suppress
+from wrenchspace.planning import Plan, axis_angle, plan_grasps, suppress
 from wrenchspace.robust import NOMINAL
 from wrenchspace.sampling import (
     _vertices_inside,
@@ -112,6 +115,17 @@ def test_plan_is_reproducible_and_respects_suppression():
     a = plan_grasps(obj, ws.YUMI, ["point", "6dfc"], **kw)
     b = plan_grasps(obj, ws.YUMI, ["point", "6dfc"], **kw)
     assert a.to_dict() == b.to_dict()
+    # A plan read back from its dict (the store, --json) is a Plan with the same grasps.
+    back = Plan.from_dict(json.loads(json.dumps(a.to_dict())))
+    assert nested_close(back.to_dict(), a.to_dict()) and back.q.shape == (2, 2, 0)
+    pg, pb = a.poses[0].grasps["6dfc"][0], back.poses[0].grasps["6dfc"][0]
+    assert type(pb.grasp) is type(pg.grasp) and np.array_equal(pb.grasp.axis, pg.grasp.axis)
+    cup = plan_grasps(obj, ws.BELLOWS_20MM, "ring", poses=1, candidates=6, robust=1, rng=1)
+    again = Plan.from_dict(cup.to_dict())
+    assert isinstance(again.poses[0].grasps["ring"][0].grasp, ws.SuctionGrasp)
+    assert nested_close(again.to_dict(), cup.to_dict())
+    with pytest.raises(ws.InvalidInputError, match="not a plan"):
+        Plan.from_dict({"object": "x"})
     for pose in a.poses:
         for grasps in pose.grasps.values():
             assert len(grasps) <= 3

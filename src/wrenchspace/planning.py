@@ -27,6 +27,7 @@ from . import _validate
 from ._validate import RNG
 from .constants import GRAVITY
 from .criteria import Criterion
+from .errors import InvalidInputError
 from .grasp_models import grasp_model
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
@@ -116,6 +117,21 @@ class PlannedGrasp:
             "margin": self.margin,
         }
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PlannedGrasp:
+        """The planned grasp of :meth:`to_dict` (a suction target when ``d`` has a
+        ``point``, a parallel-jaw grasp otherwise)."""
+        from .grasps import ParallelJawGrasp, SuctionGrasp
+
+        try:
+            if "point" in d:
+                grasp: Any = SuctionGrasp(d["point"], d["approach"])
+            else:
+                grasp = ParallelJawGrasp(d["center"], d["axis"], d["approach"], d.get("opening"))
+            return cls(grasp, *(float(d[k]) for k in ("q", "low", "high", "margin")))
+        except KeyError as exc:
+            raise InvalidInputError(f"plan: a planned grasp has no {exc.args[0]!r}") from None
+
 
 @dataclass(frozen=True, eq=False)
 class PosePlan:
@@ -149,10 +165,37 @@ class PosePlan:
             "grasps": {m: [g.to_dict() for g in gs] for m, gs in self.grasps.items()},
         }
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PosePlan:
+        """The pose plan of :meth:`to_dict`."""
+        return cls(
+            int(d["index"]),
+            np.asarray(d["transform"], dtype=float),
+            float(d["probability"]),
+            np.asarray(d["gravity"], dtype=float),
+            int(d["candidates"]),
+            {m: [PlannedGrasp.from_dict(g) for g in gs] for m, gs in d["grasps"].items()},
+        )
+
 
 @dataclass(frozen=True, eq=False)
 class Plan:
-    """Answer of :func:`plan_grasps`."""
+    """Answer of :func:`plan_grasps` (and, per object, of
+    :func:`~wrenchspace.engine.plan_objects`).
+
+    Attributes:
+        object: the object's name.
+        models: the contact models that ranked the grasps.
+        poses: the stable poses' plans, most probable first.
+        candidates: every candidate grasp, in sampling order.
+        q: ``(n_models, n_poses, n_candidates)`` the candidates' reliabilities; NaN where a
+            candidate belongs to another pose (each pose samples its own).
+        settings: the plan's settings (JSON-ready).
+
+    :meth:`to_dict` keeps the planned grasps, not every candidate: a plan read back
+    (:meth:`from_dict`, :func:`~wrenchspace.engine.read_plans`) has ``candidates == []``
+    and ``q`` of shape ``(n_models, n_poses, 0)``.
+    """
 
     object: str
     models: tuple[str, ...]
@@ -166,10 +209,31 @@ class Plan:
         return {
             "object": self.object,
             "models": list(self.models),
-            "candidates": len(self.candidates),
+            "candidates": sum(p.candidates for p in self.poses),
             "settings": self.settings,
             "poses": [p.to_dict() for p in self.poses],
         }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Plan:
+        """The plan of :meth:`to_dict` (without the candidates: see the class).
+
+        Raises:
+            InvalidInputError: ``d`` is not a plan's dict.
+        """
+        try:
+            poses = [PosePlan.from_dict(p) for p in d["poses"]]
+            models = tuple(d["models"])
+            return cls(
+                str(d["object"]),
+                models,
+                poses,
+                [],
+                np.empty((len(models), len(poses), 0)),
+                dict(d.get("settings", {})),
+            )
+        except (KeyError, TypeError) as exc:
+            raise InvalidInputError(f"plan: not a plan's dict (missing or bad {exc})") from None
 
 
 def plan_rows(

@@ -27,26 +27,25 @@ from .common import (
 )
 
 
-def _plan_text(plan: dict[str, Any]) -> str:
-    """A plan (:meth:`~wrenchspace.planning.Plan.to_dict`) as text."""
-    lines = [
-        f"{plan['object']}: {plan['candidates']} antipodal candidates, "
-        f"{plan['settings']['robust']} samples each"
-    ]
-    for pose in plan["poses"]:
+def _plan_text(plan: Any) -> str:
+    """A parallel-jaw :class:`~wrenchspace.planning.Plan` as text."""
+    total = sum(p.candidates for p in plan.poses)
+    robust = plan.settings["robust"]
+    lines = [f"{plan.object}: {total} antipodal candidates, {robust} samples each"]
+    for pose in plan.poses:
         lines.append(
-            f"  pose {pose['index']} (probability {pose['probability']:.3f}, "
-            f"{pose['candidates']} candidates clear of the table)"
+            f"  pose {pose.index} (probability {pose.probability:.3f}, "
+            f"{pose.candidates} candidates clear of the table)"
         )
-        for model, grasps in pose["grasps"].items():
+        for model, grasps in pose.grasps.items():
             if not grasps:
                 lines.append(f"    {model}: no grasp holds")
             for rank, x in enumerate(grasps, 1):
-                c = np.round(1e3 * np.asarray(x["center"]), 1).tolist()
-                a = np.round(np.asarray(x["axis"]), 3).tolist()
-                ap = np.round(np.asarray(x["approach"]), 3).tolist()
+                g = x.grasp
+                c = np.round(1e3 * g.center, 1).tolist()
+                a, ap = np.round(g.axis, 3).tolist(), np.round(g.approach, 3).tolist()
                 lines.append(
-                    f"    {model} #{rank}: Q = {x['q']:.2f} [{x['low']:.2f}, {x['high']:.2f}]  "
+                    f"    {model} #{rank}: Q = {x.q:.2f} [{x.low:.2f}, {x.high:.2f}]  "
                     f"centre {c} mm  axis {a}  approach {ap} (object frame)"
                 )
     return "\n".join(lines)
@@ -102,7 +101,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(out))
     else:
-        print(_plan_text(plan.to_dict()))
+        print(_plan_text(plan))
         if args.plot:
             print(f"  figure: {out['plot']}")
     return 0
@@ -149,7 +148,7 @@ def _plan_export(args: argparse.Namespace, objects: list[Any], gripper: Any) -> 
         )
         rows += plan_rows(plan, obj, gripper)
         if not args.json and not args.quiet:
-            print(_plan_text(plan.to_dict()))
+            print(_plan_text(plan))
     path = write_plans(args.out, rows)
     if args.json:
         print(json.dumps({"out": str(path), "grasps": len(rows), "objects": len(objects)}))
@@ -202,7 +201,7 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
                     "seconds": run.seconds,
                     "engine": run.engine,
                     "workers": run.workers,
-                    "plans": run.plans,
+                    "plans": {k: p.to_dict() for k, p in run.plans.items()},
                 }
             )
         )
@@ -259,7 +258,8 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
         print(json.dumps(out))
         return 0
     key = "q" if options["score"] == "reliability" else "margin"
-    print(f"{obj.name}: {len(plan.candidates)} suction targets ranked by {metric}")
+    total = sum(p.candidates for p in plan.poses)
+    print(f"{obj.name}: {total} suction targets ranked by {metric}")
     for pose in plan.poses:
         print(
             f"  pose {pose.index} (probability {pose.probability:.3f}), {pose.candidates} "

@@ -13,6 +13,7 @@ from .. import _validate
 from ..contacts.area import AREA_MODELS
 from ..criteria import get_criterion
 from ..errors import InvalidInputError
+from ..planning import Plan
 from .executors import limit_threads, run_dask, run_local
 from .store import ResultsStore, mesh_digest, open_existing
 
@@ -50,8 +51,9 @@ class PlansResult:
 
     Attributes:
         folder: the results folder.
-        plans: object name -> its plan (:meth:`~wrenchspace.planning.Plan.to_dict`), in the
-            order the objects were given.
+        plans: object name -> its :class:`~wrenchspace.planning.Plan` (read back from the
+            store: the planned grasps, not every candidate), in the order the objects were
+            given.
         computed: objects planned by this run.
         skipped: objects already in the store (resumed).
         seconds: wall-clock seconds of this run.
@@ -59,7 +61,7 @@ class PlansResult:
     """
 
     folder: Path
-    plans: dict[str, dict[str, Any]]
+    plans: dict[str, Plan]
     computed: int
     skipped: int
     seconds: float
@@ -167,7 +169,7 @@ def plan_objects(
             finished += 1
             if progress is not None:
                 progress(finished, len(objects))
-        plans = store.plans()
+        plans = {name: Plan.from_dict(d) for name, d in store.plans().items()}
         return PlansResult(
             Path(out),
             plans,
@@ -181,10 +183,11 @@ def plan_objects(
         store.close()
 
 
-def read_plans(folder: str | Path) -> dict[str, dict[str, Any]]:
-    """The plans of a stored :func:`plan_objects` run, object name -> plan."""
+def read_plans(folder: str | Path) -> dict[str, Plan]:
+    """The plans of a stored :func:`plan_objects` run, object name ->
+    :class:`~wrenchspace.planning.Plan` (the planned grasps, not every candidate)."""
     store = open_existing(folder)
     try:
-        return store.plans()
+        return {name: Plan.from_dict(d) for name, d in store.plans().items()}
     finally:
         store.close()
