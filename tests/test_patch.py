@@ -116,6 +116,22 @@ def test_no_contact_and_too_wide():
         contact_patches(big, X, YUMI)
 
 
+def test_a_jaw_landing_on_a_boss_is_named_as_such():
+    """A 30 mm cube with a 15 mm boss on its +x face spans 45 mm: it fits the 50 mm
+    opening, but grasped at the cube's centre the open jaw 1 (at x = +25 mm) lands on the
+    boss (issue 18: it was "does not fit"); centred on the span (x = 7.5 mm) it closes."""
+    boss = trimesh.creation.cylinder(radius=0.004, height=0.017, sections=32)
+    boss.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+    boss.apply_translation([0.0225 - 0.001, 0, 0])
+    solid = trimesh.boolean.union([trimesh.creation.box([0.03] * 3), boss], engine="manifold")
+    part = obj(solid)
+    at_cube = ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, -1])
+    with pytest.raises(NoContactError, match=r"open jaw 1 would land on the object.*0\.045 m"):
+        contact_patches(part, at_cube, YUMI)
+    p0, p1 = contact_patches(part, ParallelJawGrasp([0.0075, 0, 0], [1, 0, 0], [0, 0, -1]), YUMI)
+    assert p1.area == pytest.approx(np.pi * 0.004**2, rel=0.02)  # jaw 1 on the boss's end
+
+
 def test_meshes_are_repaired_or_refused():
     box = trimesh.creation.box([0.04] * 3)
     holed = trimesh.Trimesh(box.vertices, box.faces[1:], process=False)

@@ -153,16 +153,29 @@ def first_touch(
     req = np.zeros(len(local), dtype=np.int64)
     at = None if jaws is None else np.array([jaws], dtype=float)
     s0, s1, status = first_touches(local, req, np.array([opening], dtype=float), body, at)
+    if len(local):
+        lo, hi = corner_bounds(local[:, :, 0])
+        raise_touch(int(status[0]), opening, float(hi.max() - lo.min()))
     raise_touch(int(status[0]), opening)
     return float(s0[0]), float(s1[0])
 
 
-def raise_touch(status: int, opening: float) -> None:
-    """The error of a :func:`first_touches` status other than :data:`TOUCHED`."""
+def raise_touch(status: int, opening: float, span: float | None = None) -> None:
+    """The error of a :func:`first_touches` status other than :data:`TOUCHED`; ``span``:
+    the extent along the axis of the surface under the pads, which says whether the object
+    is too wide for the jaws or only off-centre (a boss that a jaw would land on)."""
     if status in (IN_JAW_0, IN_JAW_1):
+        jaw = 0 if status == IN_JAW_0 else 1
+        if span is not None and span < opening:
+            raise JawCollisionError(
+                f"open jaw {jaw} would land on the object: under the pads it spans "
+                f"{span:g} m along the axis, which fits the opening ({opening:g} m), but "
+                f"not centred (move the grasp centre along the axis)"
+            )
         raise JawCollisionError(
-            f"the object does not fit between the open jaws (opening {opening:g} m): it "
-            f"reaches into jaw {0 if status == IN_JAW_0 else 1}, which would land on it"
+            f"the object does not fit between the open jaws (opening {opening:g} m"
+            + ("" if span is None else f"; under the pads it spans {span:g} m")
+            + f"): it reaches into jaw {jaw}, which would land on it"
         )
     if status == NOT_UNDER:
         raise NoContactError("no object surface under the pads")
@@ -205,8 +218,8 @@ def pad_surface(
         s0, s1 = first_touch(local, opening, body, jaws)
     except JawCollisionError as exc:
         raise JawCollisionError(
-            f"grasp: {exc} along the closing line through {grasp.center.tolist()} "
-            f"(axis {grasp.axis.tolist()})"
+            f"grasp: on the closing line through {grasp.center.tolist()} (axis "
+            f"{grasp.axis.tolist()}), {exc}"
         ) from None
     except NoContactError as exc:
         raise miss(grasp, gripper, str(exc)) from None
