@@ -143,7 +143,18 @@ def plot_patches(
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     ax.figure.colorbar(sm, ax=ax, shrink=0.6, label="pressure (kPa)")
     _equal_axes(ax, lo, hi, margin)
-    ax.set_title("contact patch: pressure" if len(patches) == 1 else "contact patches: pressure")
+    jaws = ", ".join(str(p.jaw) for p in patches)
+    title = f"jaw {jaws}: contact patch pressure"
+    full = [p for p in patches if p.saturated]
+    if full:  # the pad is fully pressed: its elastic pressure is scaled up to the force
+        p = full[0]
+        elastic = float(p.pressures.max()) * p.elastic_force / p.force / 1e3
+        title += (
+            f"\npad saturated (pressed {1e3 * p.depth:.3g} mm): the elastic pad makes "
+            f"{p.elastic_force:.3g} of {p.force:.3g} N\n(at most {elastic:.3g} kPa); "
+            f"pressures shown scaled up to the closing force"
+        )
+    ax.set_title(title, fontsize=9)
     return ax
 
 
@@ -154,12 +165,15 @@ def plot_friction_cone(
     axes: tuple[int, int, int] = (0, 2, 5),
     forces: Sequence[float] = (0.25, 0.5, 0.75, 1.0),
     ax: Any = None,
+    title: str = "6D friction cone",
 ) -> Any:
-    """A 3D projection of the 6D friction cone ``(w - f f_N)^T A (w - f f_N) <= f^2``.
+    """A 3D projection of the 6D friction cone ``(w - f f_N)^T A (w - f f_N) <= f^2``, in
+    the patch frame (origin at the pressure centre, z along the inward normal).
 
     The projection of an ellipsoid ``{w : w^T A w <= 1}`` onto the components ``axes`` is
     the ellipsoid ``{y : y^T (S A^-1 S^T)^-1 y <= 1}``; it is drawn at the closing forces
-    ``forces`` (fractions of ``max_force``), centred at ``f S f_N``.
+    ``forces`` (fractions of ``max_force``), centred at ``f S f_N``, each named in the
+    legend.
     """
     if len(set(axes)) != 3 or not all(0 <= a < 6 for a in axes):
         raise InvalidInputError(f"axes: expected 3 distinct wrench components 0-5, got {axes}")
@@ -172,21 +186,30 @@ def plot_friction_cone(
     L = Q * np.sqrt(np.maximum(lam, 0.0))
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 30), np.linspace(0, np.pi, 15))
     sphere = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1)
-    cmap = plt.get_cmap("coolwarm")
+    from matplotlib.lines import Line2D
+
+    cmap = plt.get_cmap("viridis")
+    handles = []
     for frac in forces:
         f = frac * max_force
         pts = f * sphere @ L.T + f * np.asarray(normal_wrench)[sel]
+        colour = cmap(0.85 * (1.0 - frac))  # dark to light as the force drops
         ax.plot_wireframe(
-            pts[..., 0], pts[..., 1], pts[..., 2], color=cmap(frac), linewidth=0.4, alpha=0.8
+            pts[..., 0], pts[..., 1], pts[..., 2], color=colour, linewidth=0.4, alpha=0.8
         )
+        handles.append(Line2D([], [], color=colour, linewidth=2, label=f"$f_C$ = {f:.3g} N"))
     ax.set(xlabel=_LABELS[axes[0]], ylabel=_LABELS[axes[1]], zlabel=_LABELS[axes[2]])
-    ax.set_title("6D friction cone (projection)")
+    ax.legend(
+        handles=handles, loc="upper left", fontsize=7, title="closing force", title_fontsize=7
+    )
+    ax.set_title(f"{title}\nprojected on its patch frame (z: inward normal)", fontsize=9)
     return ax
 
 
 def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) -> Path:
-    """Save the closing (with ``gripper``: the commanded and the settled gripper), jaw 0's
-    patch pressure map and, for ellipsoid models, its cone projection.
+    """Save the closing (with ``gripper``: the commanded and the settled gripper), a patch's
+    pressure map (jaw 0's, or a saturated pad's) and, for ellipsoid models, jaw 0's cone
+    projection.
 
     Args:
         result: a :class:`~wrenchspace.jaws.JawResult` (or :class:`~wrenchspace.jaws.JawContacts`).
@@ -215,9 +238,12 @@ def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) 
         if panel == "closing":
             plot_closing(mesh, closing, gripper, ax)
         elif panel == "patch":
-            plot_patches(mesh, jc.patches[:1], ax)
+            shown = next((p for p in jc.patches if p.saturated), jc.patches[0])
+            plot_patches(mesh, [shown], ax)
         elif cone is not None:
-            plot_friction_cone(cone.surface, cone.normal_wrench, cone.max_force, ax=ax)
+            plot_friction_cone(
+                cone.surface, cone.normal_wrench, cone.max_force, ax=ax, title="jaw 0: 6D cone"
+            )
     fig.tight_layout()
     return save_figure(fig, path, 150)
 
@@ -246,44 +272,71 @@ def plot_grasps(
     labels: Sequence[str] | None = None,
     ax: Any = None,
     closings: Sequence[Any] | None = None,
+    empty: str = "no grasp",
 ) -> Any:
-    """Draw the object (placed by ``transform``, e.g. a stable pose) and each grasp's open
-    gripper as wire boxes with its closing axis, best first in warmer colours. With
-    ``closings`` (:class:`~wrenchspace.closing.Closing`, one per grasp), the commanded
-    gripper is dashed and the hand where it ends up once the object has settled solid."""
+    """Draw the object (placed by ``transform``, e.g. a stable pose, with the table
+    ``z = 0`` then drawn) and each grasp's open gripper as wire boxes with its closing axis
+    and its pad centres, best first in warmer colours, named in the legend by rank and
+    ``labels``. With ``closings`` (:class:`~wrenchspace.closing.Closing`, one per grasp),
+    the commanded gripper is dashed, the hand where it ends up once the object has settled
+    solid, and the settled contact patches filled. Without grasps, ``empty`` is written
+    across the panel."""
+    from matplotlib.lines import Line2D
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     plt = pyplot()
     if ax is None:
         ax = plt.figure().add_subplot(projection="3d")
     T = np.eye(4) if transform is None else np.asarray(transform, dtype=float)
-    tri = np.asarray(mesh.triangles) @ T[:3, :3].T + T[:3, 3]
+    R, t = T[:3, :3], T[:3, 3]
+    tri = np.asarray(mesh.triangles) @ R.T + t
     _draw_mesh(ax, tri, 0.5)
     pts = [tri.reshape(-1, 3)]
     cmap = plt.get_cmap("autumn")
+    handles = []
     for i, g in enumerate(grasps):
         colour = cmap(i / max(len(grasps) - 1, 1))
         closing = None if closings is None else closings[i]
-        edges = _gripper_edges(gripper, g, gripper.opening_for(g)) @ T[:3, :3].T + T[:3, 3]
+        opening = gripper.opening_for(g)
+        edges = _gripper_edges(gripper, g, opening) @ R.T + t
         style = "--" if closing is not None else "-"
         for a, b in edges:
             ax.plot(*zip(a, b, strict=True), color=colour, linewidth=0.7, linestyle=style)
         pts.append(edges.reshape(-1, 3))
+        c, axis = R @ g.center + t, R @ g.axis
+        pads = c + np.outer([-0.5 * opening, 0.5 * opening], axis)  # the open pad faces
         if closing is not None and closing.pads is not None:
             x0, x1 = closing.pads
             settled = _gripper_edges(gripper, closing.grasp, x1 - x0, 0.5 * (x0 + x1))
-            for a, b in settled @ T[:3, :3].T + T[:3, 3]:
+            for a, b in settled @ R.T + t:
                 ax.plot(*zip(a, b, strict=True), color=colour, linewidth=1.0)
-        c = T[:3, :3] @ g.center + T[:3, 3]
-        half = 0.5 * gripper.opening_for(g) * (T[:3, :3] @ g.axis)
-        ax.plot(*zip(c - half, c + half, strict=True), color=colour, linewidth=1.5)
-        if labels is not None:
-            ax.text(*(c + 0.6 * half), labels[i], color="k", fontsize=7)
-    if closings is not None:
-        ax.plot([], [], color="0.4", linestyle="--", linewidth=0.7, label="commanded")
-        ax.plot([], [], color="0.4", linewidth=1.0, label="settled")
-        ax.legend(loc="upper left", fontsize=6)
+            gs = closing.grasp
+            pads = (gs.center + np.outer([x0, x1], gs.axis)) @ R.T + t
+            for p in closing.patches or ():
+                ax.add_collection3d(
+                    Poly3DCollection(p.triangles @ R.T + t, facecolor=colour, edgecolor="k",
+                                     linewidth=0.2)
+                )  # fmt: skip
+        ax.plot(*zip(pads[0], pads[1], strict=True), color=colour, linewidth=1.5)
+        ax.scatter(*pads.T, color=colour, edgecolor="k", s=14, depthshade=False)
+        name = f"#{i + 1}" + ("" if labels is None else f" {labels[i]}")
+        handles.append(Line2D([], [], color=colour, marker="o", markeredgecolor="k", label=name))
+    if closings is not None and len(grasps):
+        handles.append(Line2D([], [], color="0.4", linestyle="--", linewidth=0.7,
+                              label="commanded"))  # fmt: skip
+        handles.append(Line2D([], [], color="0.4", linewidth=1.0, label="settled"))
     P = np.vstack(pts)
-    _equal_axes(ax, P.min(axis=0), P.max(axis=0), floor=True)
+    _equal_axes(ax, P.min(axis=0), P.max(axis=0), floor=transform is not None)
+    if transform is not None:  # the table the object rests on
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        table = [[(x0, y0, 0.0), (x1, y0, 0.0), (x1, y1, 0.0), (x0, y1, 0.0)]]
+        ax.add_collection3d(Poly3DCollection(table, facecolor="tab:brown", alpha=0.15))
+        handles.append(Line2D([], [], color="tab:brown", alpha=0.4, linewidth=4,
+                              label="table z = 0"))  # fmt: skip
+    if not len(grasps):
+        ax.text2D(0.5, 0.5, empty, transform=ax.transAxes, ha="center", fontsize=8)
+    if handles:
+        ax.legend(handles=handles, loc="upper left", fontsize=6)
     return ax
 
 
@@ -394,14 +447,20 @@ def plan_figure(plan: Any, mesh: Any, gripper: Any, path: str | Path, obj: Any =
         for c, model in enumerate(plan.models):
             ax = fig.add_subplot(rows, cols, r * cols + c + 1, projection="3d")
             top = pose.grasps[model]
+            empty = (
+                "no candidate clear of the table"
+                if pose.candidates == 0
+                else f"no grasp holds here\n(Q = 0 on {pose.candidates} candidates)"
+            )
             plot_grasps(
                 mesh,
                 [x.grasp for x in top],
                 gripper,
                 pose.transform,
-                [f"Q={x.q:.2f}" for x in top],
+                [f"Q = {x.q:.2f} [{x.low:.2f}, {x.high:.2f}]" for x in top],
                 ax,
                 None if closing is None else [closing(x.grasp) for x in top],
+                empty,
             )
             ax.set_title(
                 f"{plan.object}, pose {pose.index} (p={pose.probability:.2f}): {model}",
@@ -435,10 +494,11 @@ def evaluation_figure(
     )
     b.axhline(float(np.mean(y)), color="0.5", linestyle="--", linewidth=0.8, label="base rate")
     b.set(
-        xlabel="attempts (most reliable first)",
-        ylabel="success rate",
+        xlabel="fraction of grasps attempted (most reliable first)",
+        ylabel="success rate of those attempted",
+        xlim=(0, 1),
         ylim=(0, 1.02),
-        title="success vs attempts (Dex-Net 3.0)",
+        title="success vs fraction attempted (Dex-Net 3.0)",
     )
     a.legend(fontsize=8)
     b.legend(fontsize=8)
@@ -447,21 +507,40 @@ def evaluation_figure(
 
 
 def icr_figure(
-    points: NDArray, regions: Sequence[NDArray], prototype: NDArray, path: str | Path, title: str
+    points: NDArray,
+    regions: Sequence[NDArray],
+    prototype: NDArray,
+    path: str | Path,
+    title: str,
+    mesh: Any = None,
+    com: NDArray | None = None,
 ) -> Path:
-    """The contact regions on the mesh's vertices (``points``, object frame): each region in
-    its colour, its prototype contact ringed, the other vertices in grey."""
+    """The contact regions on the mesh's vertices (``points``, object frame, metres): the
+    object's surface (``mesh``) in light grey, each region in its colour with its size in
+    the legend, its prototype contact ringed in black, the centre of mass ``com`` as a
+    cross."""
     plt = pyplot()
-    fig = plt.figure(figsize=(6, 5))
+    fig = plt.figure(figsize=(6.5, 5.5))
     ax = fig.add_subplot(projection="3d")
-    ax.scatter(*points.T, s=1, c="0.8")
+    if mesh is not None:
+        _draw_mesh(ax, np.asarray(mesh.triangles), 0.15)
+    else:
+        ax.scatter(*points.T, s=1, c="0.8")
     cmap = plt.get_cmap("tab10")
     for k, r in enumerate(regions):
-        ax.scatter(*points[r].T, s=8, color=cmap(k % 10), label=f"region {k} ({len(r)})")
-        ax.scatter(*points[prototype[k]], s=40, color=cmap(k % 10), edgecolor="k")
+        ax.scatter(
+            *points[r].T,
+            s=8,
+            color=cmap(k % 10),
+            label=f"region {k + 1}: {len(r)} vertex" + ("" if len(r) == 1 else "es"),
+        )
+        ax.scatter(*points[prototype[k]], s=60, color=cmap(k % 10), edgecolor="k", zorder=5)
+    ax.scatter([], [], s=60, color="w", edgecolor="k", label="prototype contact")
+    if com is not None:
+        ax.scatter(*np.asarray(com, dtype=float), marker="x", s=60, color="k", label="centre of mass")
     ax.legend(fontsize=7, loc="upper left")
-    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)", title=title)
     _equal_axes(ax, points.min(axis=0), points.max(axis=0))
+    ax.set_title(title, fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path, 130)
 

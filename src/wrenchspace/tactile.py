@@ -533,7 +533,7 @@ def plot_snapshot(result: TactileResult, snapshot: TactileSnapshot, path: str | 
     by_pad = {c.pad: c for c in result.contacts}
     for ax, r in zip(axes[0], pads, strict=True):
         img = ax.imshow(r.readings, origin="lower", cmap="viridis")
-        fig.colorbar(img, ax=ax, shrink=0.7)
+        fig.colorbar(img, ax=ax, shrink=0.7, label="taxel reading (sensor units)")
         c = by_pad.get(r.pad.name)
         if c is not None:
             # Pressure centre and frame axes, from the hand frame to pad pixel coordinates.
@@ -554,6 +554,9 @@ def plot_snapshot(result: TactileResult, snapshot: TactileSnapshot, path: str | 
             ax.set_title(f"{r.pad.name}\n(no contact)", fontsize=7)
         ax.set_xticks([])
         ax.set_yticks([])
-    fig.suptitle(f"{snapshot.name}: q* = {result.q:.3g}", fontsize=9)
+    verdict = "holds" if result.success else "does not hold"
+    fig.suptitle(
+        f"{snapshot.name}: q* = {result.q:.3g} ({result.form}): {verdict}", fontsize=9
+    )
     fig.tight_layout()
     return save_figure(fig, path, 130)

@@ -60,7 +60,7 @@ def _cmd_icr(args: argparse.Namespace) -> int:
         from ..plotting import icr_figure
 
         title = f"independent contact regions ({out['method']}): {out['points']} points"
-        icr_figure(graph.points, regions, proto, args.plot, title)
+        icr_figure(graph.points, regions, proto, args.plot, title, obj.mesh, obj.com)
         out["plot"] = args.plot
     if args.json:
         print(json.dumps(out, default=float))
