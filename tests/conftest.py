@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -74,3 +78,52 @@ def nested_close(x, y) -> bool:
     if isinstance(x, float) and isinstance(y, float):
         return bool(np.isclose(x, y, rtol=1e-12, atol=1e-15, equal_nan=True))
     return x == y
+
+
+def browser_path() -> str | None:
+    """A headless-capable Chromium on this machine, or ``None``."""
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def screenshot(browser: str, page, png, tmp_path, size=(1200, 1400)) -> np.ndarray:
+    """The page rendered by headless Chromium, ``(height, width, 3)`` RGB in 0-255."""
+    import matplotlib.image as mpimg
+
+    subprocess.run(
+        [
+            browser,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--force-device-scale-factor=1",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            f"--window-size={size[0]},{size[1]}",
+            "--virtual-time-budget=5000",
+            f"--screenshot={png}",
+            page.as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    return np.round(mpimg.imread(png)[..., :3] * 255).astype(int)
+
+
+def count_pixels(img: np.ndarray, colour: tuple[int, int, int], tol: int) -> int:
+    return int(np.sum(np.max(np.abs(img - np.array(colour)), axis=2) <= tol))
+
+
+def require_browser() -> str:
+    """Chromium's path; skips the test without one, unless ``WRENCHSPACE_REQUIRE_BROWSER``
+    is set (CI installs it), where a missing browser fails."""
+    browser = browser_path()
+    if browser is None:
+        if os.environ.get("WRENCHSPACE_REQUIRE_BROWSER"):
+            pytest.fail("WRENCHSPACE_REQUIRE_BROWSER is set but no Chromium was found")
+        pytest.skip("no Chromium (the CI script installs Debian's chromium)")
+    return browser

@@ -12,7 +12,7 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "wrenchspace"
 WORKFLOWS = {
     "patch", "plotting", "io", "robust", "planning", "evaluation", "engine", "closing",
     "jaws", "sim", "report", "showcase", "suction", "tactile", "prehension", "icr", "cli",
-    "grasp_models", "uncertainty",
+    "grasp_models", "uncertainty", "view",
 }  # fmt: skip
 METRICS = ("quality", "wrench", "criteria", "solvers", "contacts/base", "contacts/point",
            "contacts/soft_point")  # fmt: skip

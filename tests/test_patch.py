@@ -128,7 +128,7 @@ def test_a_jaw_landing_on_a_boss_is_named_as_such():
     at_cube = ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, -1])
     with pytest.raises(NoContactError, match=r"open jaw 1 would land on the object.*0\.045 m"):
         contact_patches(part, at_cube, YUMI)
-    p0, p1 = contact_patches(part, ParallelJawGrasp([0.0075, 0, 0], [1, 0, 0], [0, 0, -1]), YUMI)
+    _, p1 = contact_patches(part, ParallelJawGrasp([0.0075, 0, 0], [1, 0, 0], [0, 0, -1]), YUMI)
     assert p1.area == pytest.approx(np.pi * 0.004**2, rel=0.02)  # jaw 1 on the boss's end
 
 

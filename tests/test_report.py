@@ -3,15 +3,13 @@ that it renders in a real browser (headless Chromium) with the tables and figure
 
 from __future__ import annotations
 
-import os
 import re
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
 
 import wrenchspace as ws
+from conftest import count_pixels, require_browser, screenshot
 from wrenchspace.bundled import bundled
 from wrenchspace.engine import label_dataset
 from wrenchspace.io.dataset import LabelledGrasp, write_dataset
@@ -57,61 +55,22 @@ def test_incomplete_or_missing_runs_are_refused(tmp_path):
         write_report(tmp_path, tmp_path / "r.html")
 
 
-def _browser() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
-
-
-def _screenshot(browser: str, page, png, tmp_path) -> np.ndarray:
-    import matplotlib.image as mpimg
-
-    subprocess.run(
-        [
-            browser,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--hide-scrollbars",
-            "--force-device-scale-factor=1",
-            f"--user-data-dir={tmp_path / 'profile'}",
-            "--window-size=1200,1400",
-            f"--screenshot={png}",
-            page.as_uri(),
-        ],
-        check=True,
-        capture_output=True,
-        timeout=120,
-    )
-    return np.round(mpimg.imread(png)[..., :3] * 255).astype(int)
-
-
-def _pixels(img: np.ndarray, colour: tuple[int, int, int], tol: int) -> int:
-    return int(np.sum(np.max(np.abs(img - np.array(colour)), axis=2) <= tol))
-
-
 def test_report_renders_in_headless_chromium(report, tmp_path):
-    browser = _browser()
-    if browser is None:
-        if os.environ.get("WRENCHSPACE_REQUIRE_BROWSER"):
-            pytest.fail("WRENCHSPACE_REQUIRE_BROWSER is set but no Chromium was found")
-        pytest.skip("no Chromium (the CI script installs Debian's chromium)")
-    shot = _screenshot(browser, report, tmp_path / "page.png", tmp_path)
+    browser = require_browser()
+    shot = screenshot(browser, report, tmp_path / "page.png", tmp_path)
     assert shot.shape == (1400, 1200, 3)
     # the metrics and per-object tables: header rows in their background colour (two
     # header rows of ~600 x 30 px each at least)
-    assert _pixels(shot, HEADER, 0) > 10_000
+    assert count_pixels(shot, HEADER, 0) > 10_000
     # the embedded curves: the orange 6dfc curves of the PR and success-vs-attempt plots
-    assert _pixels(shot, ORANGE, 20) > 500
+    assert count_pixels(shot, ORANGE, 20) > 500
     # control: the same page with its images removed shows the tables and no curves, so
     # the check above sees the figures and not something else on the page
     bare = tmp_path / "bare.html"
     bare.write_text(re.sub(r'src="data:image/png;base64,[^"]*"', 'src=""', report.read_text()))
-    control = _screenshot(browser, bare, tmp_path / "bare.png", tmp_path)
-    assert _pixels(control, HEADER, 0) > 10_000
-    assert _pixels(control, ORANGE, 20) == 0
+    control = screenshot(browser, bare, tmp_path / "bare.png", tmp_path)
+    assert count_pixels(control, HEADER, 0) > 10_000
+    assert count_pixels(control, ORANGE, 20) == 0
 
 
 def test_cli_report_export_and_errors(report, tmp_path, capsys):
@@ -161,3 +120,23 @@ def test_suction_report_draws_the_cup(tmp_path):
     # the run's settings are the cup's: no parallel-jaw settings in the sentence
     assert "suction cup bellows-20mm, 1 Monte Carlo samples per grasp" in page
     assert "sigma r" not in page and "clip patches" not in page
+
+
+def test_report_view_shows_the_worst_cases_in_3d(report, tmp_path, capsys):
+    import json
+
+    from wrenchspace import cli
+
+    page, view = tmp_path / "r.html", tmp_path / "worst.html"
+    argv = ["report", str(report.parent / "res"), "--out", str(page), "--worst", "1"]
+    assert cli.main([*argv, "--view", str(view), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["view"] == str(view)
+    text = view.read_text()
+    data = json.loads(re.search(r'id="ws-data">(.*?)</script>', text, re.S).group(1))
+    titles = [s["title"] for s in data["scenes"]]
+    # one scene per picture of the report, in its order, with the same title
+    pictures = re.findall(r'<img alt="grasp (\d+)"', page.read_text())
+    assert len(titles) == len(pictures) > 0
+    assert all(re.search(r"row \d+: Q = [\d.]+, label [01]", t) for t in titles)
+    assert '<a href="worst.html">' in page.read_text()
+    assert "http://" not in text and "https://" not in text

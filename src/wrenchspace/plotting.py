@@ -532,12 +532,14 @@ def icr_figure(
             *points[r].T,
             s=8,
             color=cmap(k % 10),
-            label=f"region {k + 1}: {len(r)} vertex" + ("" if len(r) == 1 else "es"),
+            label=f"region {k + 1}: {len(r)} " + ("vertex" if len(r) == 1 else "vertices"),
         )
         ax.scatter(*points[prototype[k]], s=60, color=cmap(k % 10), edgecolor="k", zorder=5)
     ax.scatter([], [], s=60, color="w", edgecolor="k", label="prototype contact")
     if com is not None:
-        ax.scatter(*np.asarray(com, dtype=float), marker="x", s=60, color="k", label="centre of mass")
+        ax.scatter(
+            *np.asarray(com, dtype=float), marker="x", s=60, color="k", label="centre of mass"
+        )
     ax.legend(fontsize=7, loc="upper left")
     _equal_axes(ax, points.min(axis=0), points.max(axis=0))
     ax.set_title(title, fontsize=9)

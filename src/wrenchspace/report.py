@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import html
 import io
+import os
 from pathlib import Path
 from typing import Any
 
@@ -44,10 +45,16 @@ def _table(header: list[str], rows: list[list[Any]], cls: str = "") -> str:
 
 
 def write_report(
-    results: str | Path, out: str | Path, threshold: float | None = None, worst: int = 3
+    results: str | Path,
+    out: str | Path,
+    threshold: float | None = None,
+    worst: int = 3,
+    view: str | Path | None = None,
 ) -> Path:
     """Write the report of the run stored in ``results`` to ``out`` (an ``.html`` file);
-    ``threshold`` defaults to the stored score's (0.5 for reliabilities, 1 for margins)."""
+    ``threshold`` defaults to the stored score's (0.5 for reliabilities, 1 for margins).
+    With ``view`` (an ``.html`` file), the worst cases are also written there as an
+    interactive 3D page (:func:`~wrenchspace.view.cases_view`), linked from the report."""
     from .engine import read_run
     from .engine.label import run_predictions
     from .evaluation import evaluate, score_thresholds
@@ -82,7 +89,17 @@ def write_report(
     tmp.unlink()
     main, per_obj, shared = _metric_tables(ds, names, metrics, run.timings, threshold)
     model, _ = run_predictions(params, ds.gripper)
-    cases = _worst_cases(ds, names, scores, threshold, worst, model)
+    cases, shown = _worst_cases(ds, names, scores, threshold, worst, model)
+    if view is not None:
+        from .view import cases_view
+
+        if not shown:
+            raise InvalidInputError("--view: the report has no worst case to show")
+        cases_view(shown, view, f"worst cases of {params['dataset']}")
+        rel = os.path.relpath(Path(view).resolve(), Path(out).resolve().parent)
+        cases.insert(
+            0, f'<p>The same cases in 3D: <a href="{html.escape(rel)}">{html.escape(rel)}</a></p>'
+        )
     page = _PAGE.format(
         dataset=html.escape(str(params["dataset"])),
         n=n,
@@ -159,12 +176,14 @@ def _metric_tables(
 
 def _worst_cases(
     ds: Any, names: list[str], scores: NDArray, threshold: float, worst: int, model: Any
-) -> list[str]:
-    """Pictures of each model's ``worst`` false positives and false negatives."""
+) -> tuple[list[str], list[tuple[str, Any, Any, Any]]]:
+    """Pictures of each model's ``worst`` false positives and false negatives, and the
+    cases themselves (title, grasp model, object, grasp)."""
     from .plotting import plot_grasp, pyplot
 
     plt = pyplot()
     cases = []
+    shown = []
     y = ds.labels >= 0.5
     for j, m in enumerate(names):
         q = scores[:, j]
@@ -180,14 +199,15 @@ def _worst_cases(
                 fig = plt.figure(figsize=(3.2, 3.0))
                 ax = fig.add_subplot(projection="3d")
                 obj = ds.objects[lg.object]
-                plot_grasp(model, obj, model.row_grasp(lg, obj), ax=ax)
-                ax.set_title(
-                    f"{lg.object}, row {lg.row}: Q = {q[i]:.2f}, label {lg.label:g}", fontsize=7
-                )
+                grasp = model.row_grasp(lg, obj)
+                plot_grasp(model, obj, grasp, ax=ax)
+                title = f"{lg.object}, row {lg.row}: Q = {q[i]:.2f}, label {lg.label:g}"
+                ax.set_title(title, fontsize=7)
+                shown.append((f"{m}, {kind[:-1]}: {title}", model, obj, grasp))
                 imgs.append(f'<figure><img alt="grasp {lg.row}" src="{_png(fig)}"></figure>')
             body = "".join(imgs) if imgs else "<p>none</p>"
             cases.append(f"<h3>{html.escape(m)}: worst {kind}</h3><div class='cases'>{body}</div>")
-    return cases
+    return cases, shown
 
 
 _PAGE = """<!DOCTYPE html>

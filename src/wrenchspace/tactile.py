@@ -555,8 +555,6 @@ def plot_snapshot(result: TactileResult, snapshot: TactileSnapshot, path: str | 
         ax.set_xticks([])
         ax.set_yticks([])
     verdict = "holds" if result.success else "does not hold"
-    fig.suptitle(
-        f"{snapshot.name}: q* = {result.q:.3g} ({result.form}): {verdict}", fontsize=9
-    )
+    fig.suptitle(f"{snapshot.name}: q* = {result.q:.3g} ({result.form}): {verdict}", fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path, 130)

@@ -276,6 +276,15 @@ def add_plot(parser: argparse.ArgumentParser, what: str) -> None:
     parser.add_argument("--plot", metavar="FILE", help=what)
 
 
+def add_view(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--view FILE.html``: write an interactive 3D page of ``what`` (:mod:`wrenchspace.view`)."""
+    parser.add_argument(
+        "--view",
+        metavar="FILE.html",
+        help=f"write {what} as an interactive 3D page (rotate, zoom, layers; works offline)",
+    )
+
+
 def add_criterion(parser: argparse.ArgumentParser) -> None:
     """``--criterion NAME``: the success criterion (:mod:`wrenchspace.criteria`)."""
     from ..criteria import CRITERIA

@@ -16,6 +16,7 @@ from .common import (
     add_json,
     add_plot,
     add_seed,
+    add_view,
     warn_sizes,
 )
 
@@ -154,6 +155,10 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         from ..plotting import grasp_figure
 
         out["plot"] = str(grasp_figure(result, obj.mesh, args.plot, gripper))
+    if args.view:
+        from ..view import grasp_view
+
+        out["view"] = str(grasp_view(obj, grasp, gripper, args.view, result.closing))
     if args.json:
         payload = {
             "mesh": str(args.mesh),
@@ -169,6 +174,8 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         print(_grasp_text(out, obj, args.model))
         if args.plot:
             print(f"  figure: {out['plot']}")
+        if args.view:
+            print(f"  3D view: {out['view']}")
     return 0
 
 
@@ -309,5 +316,6 @@ def add_parser(sub: Any) -> None:
     add_seed(gp, "seed of the limit-surface sampler")
     gp.add_argument("--solver", metavar="NAME", help="QP back end: daqp, piqp or clarabel")
     add_plot(gp, "save the pressure map and cone projection")
+    add_view(gp, "the object, the commanded and settled gripper and the patches")
     add_json(gp)
     gp.set_defaults(func=_cmd_grasp)

@@ -19,6 +19,7 @@ from .common import (
     add_plot,
     add_seed,
     add_sigma_rot,
+    add_view,
     check_counts,
     parse_models,
     progress_bar,
@@ -98,12 +99,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from ..plotting import plan_figure
 
         out["plot"] = str(plan_figure(plan, obj.mesh, gripper, args.plot, obj))
+    if args.view:
+        from ..view import plan_view
+
+        out["view"] = str(plan_view(plan, obj, gripper, args.view))
     if args.json:
         print(json.dumps(out))
     else:
         print(_plan_text(plan))
         if args.plot:
             print(f"  figure: {out['plot']}")
+        if args.view:
+            print(f"  3D view: {out['view']}")
     return 0
 
 
@@ -139,8 +146,9 @@ def _plan_export(args: argparse.Namespace, objects: list[Any], gripper: Any) -> 
     from ..io.plans import write_plans
     from ..planning import plan_rows
 
-    if args.plot:
-        raise InvalidInputError("--plot: draws one plan; not with --out FILE.json|.csv")
+    if args.plot or args.view:
+        option = "--plot" if args.plot else "--view"
+        raise InvalidInputError(f"{option}: shows one plan; not with --out FILE.json|.csv")
     rows = []
     for obj in objects:
         plan = (
@@ -166,8 +174,9 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
         raise InvalidInputError("--out: several objects need a results folder (--out RESULTS)")
     if args.gripper == "suction":
         raise InvalidInputError("--gripper suction: plans one object at a time, without --out")
-    if args.plot:
-        raise InvalidInputError("--plot: draws one object's plan, without --out")
+    if args.plot or args.view:
+        option = "--plot" if args.plot else "--view"
+        raise InvalidInputError(f"{option}: shows one object's plan, without --out")
     quiet = args.quiet or args.json
     with LazyBar(f"planning {len(objects)} objects", quiet, "objects") as bar:
         run = plan_objects(
@@ -250,10 +259,19 @@ def _suction_plan(args: argparse.Namespace, obj: Any) -> tuple[Any, dict[str, An
 def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
     """``plan --gripper suction`` on one object, printed."""
     if args.plot:
-        raise InvalidInputError("--plot: draws parallel-jaw plans; not with --gripper suction")
+        raise InvalidInputError(
+            "--plot: draws parallel-jaw plans; show a suction plan with --view FILE.html"
+        )
     plan, options = _suction_plan(args, obj)
     metric = args.metric
     out = {**plan.to_dict(), "metric": metric}
+    if args.view:
+        from ..grippers import BELLOWS_20MM
+        from ..io.grippers import read_cup
+        from ..view import plan_view
+
+        cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
+        out["view"] = str(plan_view(plan, obj, cup, args.view))
     if args.json:
         print(json.dumps(out))
         return 0
@@ -274,6 +292,8 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
                 f"{np.round(1e3 * g.grasp.point, 1).tolist()} mm  approach "
                 f"{np.round(g.grasp.approach, 3).tolist()}"
             )
+    if args.view:
+        print(f"  3D view: {out['view']}")
     return 0
 
 
@@ -338,6 +358,7 @@ def add_parser(sub: Any) -> None:
     add_seed(pl, "seed (sampling, perturbations, ties)")
     add_criterion(pl)
     add_plot(pl, "save the top grasps per pose as a figure")
+    add_view(pl, "the top grasps of each pose and model, on the table")
     add_json(pl)
     pl.add_argument(
         "--out",

@@ -12,11 +12,13 @@ from .common import add_json
 def _cmd_report(args: argparse.Namespace) -> int:
     from ..report import write_report
 
-    path = write_report(args.results, args.out, args.threshold, args.worst)
+    path = write_report(args.results, args.out, args.threshold, args.worst, args.view)
     if args.json:
-        print(json.dumps({"report": str(path)}))
+        print(json.dumps({"report": str(path), **({"view": args.view} if args.view else {})}))
     else:
         print(f"report written to {path}")
+        if args.view:
+            print(f"the worst cases in 3D: {args.view}")
     return 0
 
 
@@ -38,5 +40,11 @@ def add_parser(sub: Any) -> None:
         help="decision threshold (default: 0.5 for reliabilities, 1 for load margins)",
     )
     rp.add_argument("--worst", type=int, default=3, help="worst cases shown per kind (3)")
+    rp.add_argument(
+        "--view",
+        metavar="FILE.html",
+        help="also write the worst cases as an interactive 3D page (rotate, zoom; offline), "
+        "linked from the report",
+    )
     add_json(rp)
     rp.set_defaults(func=_cmd_report)
