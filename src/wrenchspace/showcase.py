@@ -1,5 +1,6 @@
 """The bundled showcases: the demo (grasps planned on the bundled objects, the README's
-main job) and the examples table (every metric on the bundled contacts files)."""
+main job), the examples table (every metric on the bundled contacts files) and the example
+files the README's commands use (:func:`write_example_files`)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,18 @@ from .grasps import weight_wrench
 from .io import example_names, example_path, read_contacts
 from .quality import ferrari_canny, force_closure, grasp_caliber, task_scale, wrench_resistance
 
-__all__ = ["demo_rows", "example_rows"]
+__all__ = ["EXAMPLE_FILES", "demo_rows", "example_rows", "write_example_files"]
+
+#: What :func:`write_example_files` writes, and what each is.
+EXAMPLE_FILES = {
+    "part.stl": "the bundled bracket in millimetres (read it with --scale 0.001)",
+    "parts/": "two meshes in metres: block.stl (50 x 30 x 60 mm) and can.stl (40 mm x 80 mm)",
+    "my-dataset/": "24 parallel-jaw grasps on the mug and the bracket (0.3 kg, friction 0.3), "
+    "labelled by the MuJoCo simulation (wrenchspace simulate, 3 trials each)",
+    "my-suction-dataset/": "12 suction targets on an 80 x 60 x 20 mm slab (0.3 kg), labelled "
+    "by construction: 1 where the 20 mm cup lies on the top face near the centre of mass, 0 "
+    "where its ring overhangs an edge (no seal)",
+}
 
 
 def example_rows() -> list[dict[str, Any]]:
@@ -123,3 +135,80 @@ def demo_rows(
                 }
             )
     return rows
+
+
+def write_example_files(folder: str | Path) -> list[Path]:
+    """Write the example files of the README's commands into ``folder``
+    (:data:`EXAMPLE_FILES`); returns the paths written.
+
+    ``my-dataset/grasps.csv`` is shipped with the package: it is the output of
+    ``wrenchspace simulate --object mug --grasps 12 --trials 3 --seed 1 --mass 0.3 --mu 0.3``
+    followed by the same for the bracket with ``--seed 2`` (MuJoCo 3), so that the
+    examples neither wait for the simulator nor depend on its version.
+    """
+    import json
+    import shutil
+    from importlib.resources import files
+
+    import numpy as np
+    import trimesh
+
+    from .bundled import bundled
+    from .grasps import ParallelJawGrasp
+    from .grippers import YUMI
+    from .io.dataset import LabelledGrasp, write_dataset
+    from .objects import GraspableObject
+
+    root = Path(folder)
+    try:
+        (root / "parts").mkdir(parents=True, exist_ok=True)
+        (root / "my-dataset").mkdir(exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"folder: cannot write to {str(folder)!r} ({exc})") from None
+    part = bundled("bracket").mesh.copy()
+    part.apply_scale(1000.0)
+    written = [root / "part.stl", root / "parts" / "block.stl", root / "parts" / "can.stl"]
+    part.export(written[0])
+    trimesh.creation.box([0.05, 0.03, 0.06]).export(written[1])
+    trimesh.creation.cylinder(radius=0.02, height=0.08, sections=48).export(written[2])
+    ds = root / "my-dataset"
+    for name in ("mug", "bracket"):
+        bundled(name).mesh.export(ds / f"{name}.stl")
+    (ds / "gripper.json").write_text(json.dumps(YUMI.to_dict(), indent=2))
+    shipped = files("wrenchspace").joinpath("data/example-files/my-dataset.csv")
+    with shipped.open("rb") as src, (ds / "grasps.csv").open("wb") as dst:
+        shutil.copyfileobj(src, dst)
+    written.append(ds)
+    slab = GraspableObject.from_mesh(
+        trimesh.creation.box([0.08, 0.06, 0.02]), mass=0.3, mu=0.5, name="slab"
+    )
+    # the top face spans |x| <= 40 mm, |y| <= 30 mm; the cup's ring has a 10 mm radius
+    inside = [
+        (0, 0),
+        (0.008, 0),
+        (-0.008, 0.004),
+        (0.004, -0.008),
+        (0.012, 0.006),
+        (-0.01, -0.006),
+    ]
+    over = [
+        (0.036, 0),
+        (-0.036, 0.01),
+        (0.02, 0.026),
+        (-0.015, -0.027),
+        (0.037, 0.027),
+        (-0.038, -0.02),
+    ]
+    rows = [
+        LabelledGrasp(
+            "slab",
+            ParallelJawGrasp(np.array([x, y, 0.01]), np.eye(3)[0], -np.eye(3)[2]),
+            label,
+            np.array([0, 0, -9.81]),
+            mass=0.3,
+        )
+        for points, label in ((inside, 1.0), (over, 0.0))
+        for x, y in points
+    ]
+    written.append(write_dataset(root / "my-suction-dataset", {"slab": slab}, rows))
+    return written

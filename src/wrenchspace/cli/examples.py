@@ -12,7 +12,17 @@ from .common import (
 
 
 def _cmd_examples(args: argparse.Namespace) -> int:
-    from ..showcase import example_rows
+    from ..showcase import EXAMPLE_FILES, example_rows, write_example_files
+
+    if args.write_files:
+        paths = write_example_files(args.write_files)
+        if args.json:
+            print(json.dumps({"written": [str(p) for p in paths]}))
+        else:
+            print(f"example files written to {args.write_files}:")
+            for name, what in EXAMPLE_FILES.items():
+                print(f"  {name}: {what}")
+        return 0
 
     rows = example_rows()
     if args.json:
@@ -59,6 +69,12 @@ def add_parser(sub: Any) -> None:
         help="every metric on the bundled example grasps (contacts files)",
         description="Evaluate force closure, Ferrari-Canny, caliber and "
         "gravity resistance on each bundled example grasp.",
+    )
+    e.add_argument(
+        "--write-files",
+        metavar="DIR",
+        help="instead, write the example files that the README's commands use (part.stl in "
+        "millimetres, parts/, my-dataset/ with simulated labels, my-suction-dataset/) to DIR",
     )
     add_json(e, "list")
     e.set_defaults(func=_cmd_examples)
