@@ -21,31 +21,6 @@ def antipodal(model, r: float = 0.02, axis: int = 2, tangent=(1.0, 0.0, 0.0)) ->
     )
 
 
-def run_readme_block(first: str, folder, capsys) -> dict[str, str]:
-    """Run the README's command block that starts with the line ``first``, as written, in
-    ``folder`` (the current directory): globs expanded, ``> FILE`` written as a shell
-    would, comments dropped. Returns each line's output; fails on a non-zero exit."""
-    import shlex
-    from pathlib import Path
-
-    from wrenchspace import cli
-
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
-    block = readme[readme.index(first) :]
-    lines = [ln.split("#")[0].strip() for ln in block[: block.index("```")].splitlines()]
-    outputs = {}
-    for line in [ln for ln in lines if ln]:
-        words = shlex.split(line)[1:]
-        target = words[words.index(">") + 1] if ">" in words else None
-        words = words[: words.index(">")] if target else words
-        argv = [str(p) for w in words for p in (sorted(Path(folder).glob(w)) if "*" in w else [w])]
-        assert cli.main(argv) == 0, line
-        outputs[line] = capsys.readouterr().out
-        if target:
-            Path(target).write_text(outputs[line])
-    return outputs
-
-
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
@@ -127,3 +102,12 @@ def require_browser() -> str:
             pytest.fail("WRENCHSPACE_REQUIRE_BROWSER is set but no Chromium was found")
         pytest.skip("no Chromium (the CI script installs Debian's chromium)")
     return browser
+
+
+@pytest.fixture(scope="session")
+def readme(tmp_path_factory):
+    """The README's blocks, all run once (:mod:`test_readme`): the folder they ran in, each
+    block's error (``None`` when it ran), and each command line's output."""
+    from readme_runner import run_readme
+
+    return run_readme(tmp_path_factory.mktemp("readme"))

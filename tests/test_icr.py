@@ -212,20 +212,14 @@ def test_icr_cli_takes_points_given_regions_and_writes_coordinates(capsys, tmp_p
     assert moved["com"] == [0.0, 0.0, 0.01] and moved["scale"] != d["scale"]
 
 
-def test_the_readme_icr_commands_run_as_written(tmp_path, capsys, monkeypatch):
-    # The README's ICR block on the bundled bracket: the points are the random prototype's
-    # vertices (to 0.01 mm), so they snap back onto it.
+def test_the_readme_icr_commands_run_as_written(readme):
+    # The README's ICR block on the bundled bracket (run once for every README test): the
+    # points are the random prototype's vertices (to 0.01 mm), so they snap back onto it.
     import json
-    from pathlib import Path
 
-    from conftest import run_readme_block
-
-    monkeypatch.chdir(tmp_path)
-    outputs = run_readme_block("wrenchspace icr --object bracket --random 0 --plot", tmp_path,
-                               capsys)  # fmt: skip
-    grown = json.loads(Path("icr.json").read_text())
-    snapped = next(t for k, t in outputs.items() if "--points" in k)
+    grown = json.loads((readme.folder / "icr.json").read_text())
+    snapped = readme.output("wrenchspace icr --object bracket --points")
     assert f"prototype {grown['prototype']}" in snapped and "mm away" in snapped
-    assert Path("regions.ply").is_file() and Path("regions.png").is_file()
-    last = list(outputs.values())[-1]
+    assert (readme.folder / "regions.ply").is_file() and (readme.folder / "regions.png").is_file()
+    last = readme.output("wrenchspace icr --object bracket --random 0 --regions icr.json")
     assert "given: " in last and "valid" in last

@@ -386,17 +386,13 @@ def test_layout_file_fields(tmp_path):
     assert lay.digits[0].surface.mesh.extents == pytest.approx([0.03] * 3, rel=0.05)
 
 
-def test_the_shipped_study_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
+def test_the_shipped_study_runs_as_the_readme_says(readme):
     # The README's prehension commands, as written, on the example study (three subjects
     # whose squeeze falls by 20 % with fatigue): the comparison pairs the trials by subject
     # and finds the intensity lower during fatigue, the caliber (the same PWAs) unchanged.
     import json
 
-    from conftest import run_readme_block
-
-    monkeypatch.chdir(tmp_path)
-    outputs = run_readme_block("wrenchspace prehension --write-example", tmp_path, capsys)
-    out = json.loads(list(outputs.values())[-1])
+    out = json.loads(readme.output("wrenchspace prehension control*.csv fatigue*.csv"))
     tests = out["compare"]["tests"]
     assert out["compare"]["paired"] == "by subject" and tests["intensity"]["subjects"] == [
         "s1", "s2", "s3"]  # fmt: skip
@@ -405,7 +401,7 @@ def test_the_shipped_study_runs_as_the_readme_says(tmp_path, capsys, monkeypatch
     assert tests["caliber"]["median_difference"] == pytest.approx(0.0, abs=1e-6)
     first = out["trials"][0]
     assert first["force_closure"]["fraction"] == 1.0 and first["pwa_ok"]["thumb"] == 1.0
-    assert (tmp_path / "t1.png").is_file()
+    assert (readme.folder / "t1.png").is_file()
 
 
 def test_tare_window_and_the_lab_frame_caliber(tmp_path):

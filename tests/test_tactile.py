@@ -355,9 +355,6 @@ def test_a_study_over_labelled_snapshots(tmp_path):
         study(snaps[:1])
 
 
-def test_the_readme_tactile_commands_run_as_written(tmp_path, monkeypatch, capsys):
-    from conftest import run_readme_block
-
-    monkeypatch.chdir(tmp_path)
-    outputs = run_readme_block("wrenchspace tactile --example --write-example", tmp_path, capsys)
-    assert "Table II" in list(outputs.values())[-1] and (tmp_path / "study.png").is_file()
+def test_the_readme_tactile_commands_run_as_written(readme):
+    study = readme.output("wrenchspace tactile labelled/*.json --study")
+    assert "Table II" in study and (readme.folder / "study.png").is_file()
