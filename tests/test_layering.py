@@ -77,3 +77,31 @@ def test_the_benchmarks_imports_resolve():
                 module = importlib.import_module(node.module)
                 for alias in node.names:
                     assert hasattr(module, alias.name), (path.name, node.module, alias.name)
+
+
+def test_the_command_line_starts_without_the_heavy_libraries():
+    """Issue 19: ``import wrenchspace`` and the command line's ``--help`` import no scipy,
+    trimesh, solver, plotting or dataset library (they cost most of a second of start-up);
+    the names are imported on first use, and still resolve."""
+    import subprocess
+    import sys
+
+    code = (
+        "import contextlib, io, sys\n"
+        "import wrenchspace as ws\n"
+        "from wrenchspace import cli\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    try:\n"
+        "        cli.main(['--help'])\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "heavy = ('scipy', 'trimesh', 'qpsolvers', 'daqp', 'matplotlib', 'sklearn', 'rich',\n"
+        "         'manifold3d', 'mujoco', 'dask', 'importlib.metadata')\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
+        "print(ws.SoftPoint.__name__, ws.YUMI.name, ws.__version__ != '',\n"
+        "      'scipy' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    first, second = done.stdout.splitlines()
+    assert first == "[]", first
+    assert second == "SoftPoint yumi True True"  # resolved on first use, scipy with them

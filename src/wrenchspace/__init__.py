@@ -10,25 +10,16 @@ every metric in :mod:`wrenchspace.quality` consumes wrench sets.
 >>> ws.force_closure(grasp).force_closure
 True
 
-Every workflow is reachable from here: the contact models and metrics above are imported
-with the package; the rest (closing the jaws, reliability, planning, suction, tactile,
-prehension, ICR, evaluation, dataset runs, simulation) and the submodules themselves
-(``ws.closing``, ``ws.suction``, ...) are imported when first used, so that ``import
-wrenchspace`` stays light.
+Every workflow is reachable from here: the contact models and metrics above, the rest
+(closing the jaws, reliability, planning, suction, tactile, prehension, ICR, evaluation,
+dataset runs, simulation) and the submodules themselves (``ws.closing``, ``ws.suction``,
+...) are imported when first used, so that ``import wrenchspace`` (and the command line's
+``--help``) imports no scipy, trimesh or solver.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+from typing import TYPE_CHECKING, Any
 
 from .constants import GRAVITY, STANDARD_GRAVITY
-from .contacts import (
-    Contact,
-    ContactModel,
-    Frictionless,
-    PointWithFriction,
-    SoftPoint,
-    WrenchSet,
-)
-from .contacts.area import FrictionCone6D, MaxForceEllipsoid, Reach, SoftPointFromPatch
 from .errors import (
     InvalidInputError,
     MissingDependencyError,
@@ -36,27 +27,67 @@ from .errors import (
     SolverError,
     WrenchSpaceError,
 )
-from .grasps import ContactGrasp, ParallelJawGrasp
-from .grippers import YUMI, ParallelJawGripper
-from .io.grippers import read_gripper
-from .jaws import jaw_contacts, resists_gravity
-from .objects import GraspableObject, load_object
-from .patch import ContactPatch, contact_patches
-from .quality import (
-    ferrari_canny,
-    force_closure,
-    grasp_caliber,
-    grasp_intensity,
-    gravity_resistance,
-    gws_volume,
-    task_scale,
-    wrench_resistance,
-)
 from .tolerances import Tolerances, tol
-from .wrench import grasp_map
+
+if TYPE_CHECKING:  # what the names below are, for type checkers (imported on first use)
+    from .contacts import (
+        Contact,
+        ContactModel,
+        Frictionless,
+        PointWithFriction,
+        SoftPoint,
+        WrenchSet,
+    )
+    from .contacts.area import FrictionCone6D, MaxForceEllipsoid, Reach, SoftPointFromPatch
+    from .grasps import ContactGrasp, ParallelJawGrasp
+    from .grippers import YUMI, ParallelJawGripper
+    from .io.grippers import read_gripper
+    from .jaws import jaw_contacts, resists_gravity
+    from .objects import GraspableObject, load_object
+    from .patch import ContactPatch, contact_patches
+    from .quality import (
+        ferrari_canny,
+        force_closure,
+        grasp_caliber,
+        grasp_intensity,
+        gravity_resistance,
+        gws_volume,
+        task_scale,
+        wrench_resistance,
+    )
+    from .wrench import grasp_map
 
 #: Names imported on first use (``ws.NAME``), and the module each comes from.
 _LAZY = {
+    # the core: contact models, grasps, grippers, patches and metrics (``import wrenchspace``
+    # imports none of them, so that the command line starts fast)
+    **dict.fromkeys(
+        ["Contact", "ContactModel", "Frictionless", "PointWithFriction", "SoftPoint", "WrenchSet"],
+        "contacts",
+    ),
+    **dict.fromkeys(
+        ["FrictionCone6D", "MaxForceEllipsoid", "Reach", "SoftPointFromPatch"], "contacts.area"
+    ),
+    **dict.fromkeys(["ContactGrasp", "ParallelJawGrasp"], "grasps"),
+    **dict.fromkeys(["YUMI", "ParallelJawGripper"], "grippers"),
+    "read_gripper": "io.grippers",
+    **dict.fromkeys(["jaw_contacts", "resists_gravity"], "jaws"),
+    **dict.fromkeys(["GraspableObject", "load_object"], "objects"),
+    **dict.fromkeys(["ContactPatch", "contact_patches"], "patch"),
+    **dict.fromkeys(
+        [
+            "ferrari_canny",
+            "force_closure",
+            "grasp_caliber",
+            "grasp_intensity",
+            "gravity_resistance",
+            "gws_volume",
+            "task_scale",
+            "wrench_resistance",
+        ],
+        "quality",
+    ),
+    "grasp_map": "wrench",
     **dict.fromkeys(["Closing", "close_jaws", "close_jaws_many"], "closing"),
     "reliability": "robust",
     "Reliability": "robust",
@@ -142,7 +173,15 @@ def __getattr__(name: str):
     """PEP 562: the lazily imported names and submodules."""
     from importlib import import_module
 
-    if name in _LAZY:
+    value: Any
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value = version("wrenchspace")
+        except PackageNotFoundError:  # pragma: no cover - running from a source tree
+            value = "0.0.0+unknown"
+    elif name in _LAZY:
         value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
     elif name in _SUBMODULES:
         value = import_module(f".{name}", __name__)
@@ -155,11 +194,6 @@ def __getattr__(name: str):
 def __dir__() -> list[str]:
     return sorted({*globals(), *_LAZY, *_SUBMODULES})
 
-
-try:
-    __version__ = version("wrenchspace")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0+unknown"
 
 __all__ = [
     "GRAVITY",

@@ -40,13 +40,15 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .errors import InvalidInputError
-from .grasps import ContactGrasp
+
+if TYPE_CHECKING:  # annotations only: the criteria are listed by --help without scipy
+    from .grasps import ContactGrasp
 
 __all__ = [
     "CRITERIA",

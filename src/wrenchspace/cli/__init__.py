@@ -18,8 +18,8 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from typing import Any
 
-from .. import __version__
 from ..errors import SolverError, WrenchSpaceError
 from . import (
     demo,
@@ -63,6 +63,17 @@ _COMMANDS = (
 )
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed version, looked up only when asked for (the package
+    metadata costs a tenth of the start-up otherwise)."""
+
+    def __call__(self, parser: Any, namespace: Any, values: Any, option: Any = None) -> None:
+        from .. import __version__
+
+        print(f"wrenchspace {__version__}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``wrenchspace`` command."""
     parser = Parser(
@@ -70,7 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Analytic grasp analysis with soft and area contacts: contact wrench "
         "sets, grasp wrench spaces and quality metrics.",
     )
-    parser.add_argument("--version", action="version", version=f"wrenchspace {__version__}")
+    parser.add_argument("--version", action=_Version, nargs=0, help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for command in _COMMANDS:
         command.add_parser(sub)

@@ -6,25 +6,19 @@ import argparse
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from .._data import example_names, example_path
 from ..constants import GRAVITY
 from ..errors import InvalidInputError
-from ..grasps import weight_wrench
-from ..io import GraspFile, example_names, example_path, read_contacts
-from ..quality import (
-    ferrari_canny,
-    force_closure,
-    grasp_caliber,
-    gws_volume,
-    task_scale,
-    wrench_resistance,
-)
 from .common import (
     add_json,
 )
+
+if TYPE_CHECKING:  # the library is imported when a metric runs, not for --help
+    from ..io import GraspFile
 
 
 @dataclass(frozen=True)
@@ -45,6 +39,8 @@ def _external_wrenches(args: argparse.Namespace, data: GraspFile) -> tuple[np.nd
         if not np.all(np.isfinite(w)):
             raise InvalidInputError(f"--wrench: must be finite, got {w.tolist()}")
     if args.gravity is not None:
+        from ..grasps import weight_wrench
+
         grasp = data.grasp
         wrenches.append(weight_wrench(args.gravity, grasp.com, grasp.com, args.g))
     return tuple(wrenches)
@@ -71,6 +67,8 @@ def _hull_text(metric: str, unit: str, value: float, d: dict[str, Any]) -> str:
 
 
 def _resistance(job: _Job) -> dict[str, Any]:
+    from ..quality import wrench_resistance
+
     wrenches = _need_wrenches(job, "resistance")
     r = wrench_resistance(job.data.grasp, np.sum(wrenches, axis=0), solver=job.solver)
     verdict = "resists" if r.resists else "does NOT resist"
@@ -83,6 +81,8 @@ def _resistance(job: _Job) -> dict[str, Any]:
 
 
 def _task_scale(job: _Job) -> dict[str, Any]:
+    from ..quality import task_scale
+
     tasks = -np.stack(_need_wrenches(job, "task-scale"))
     r = task_scale(job.data.grasp, tasks, release=job.release)
     note = "" if r.feasible else "  (the contacts cannot even balance each other)"
@@ -91,6 +91,8 @@ def _task_scale(job: _Job) -> dict[str, Any]:
 
 
 def _ferrari_canny(job: _Job) -> dict[str, Any]:
+    from ..quality import ferrari_canny
+
     r = ferrari_canny(job.data.grasp, job.norm, job.torque_scale)
     d = r.to_dict()
     return {
@@ -101,12 +103,16 @@ def _ferrari_canny(job: _Job) -> dict[str, Any]:
 
 
 def _volume(job: _Job) -> dict[str, Any]:
+    from ..quality import gws_volume
+
     r = gws_volume(job.data.grasp, job.norm, job.torque_scale)
     d = r.to_dict()
     return {"value": r.volume, "detail": d, "text": _hull_text("volume", "volume", r.volume, d)}
 
 
 def _force_closure(job: _Job) -> dict[str, Any]:
+    from ..quality import force_closure
+
     r = force_closure(job.data.grasp)
     verdict = "force closure" if r.force_closure else "NOT force closure"
     text = f"force-closure: {verdict}  (rank(G) = {r.rank}, LP margin {r.margin:.3g})"
@@ -114,6 +120,8 @@ def _force_closure(job: _Job) -> dict[str, Any]:
 
 
 def _caliber(job: _Job) -> dict[str, Any]:
+    from ..quality import grasp_caliber
+
     r = grasp_caliber(job.data.grasp)
     text = (
         f"caliber: s_6 = {r.caliber:.6g}  (singular values of G: "
@@ -134,6 +142,8 @@ METRICS: dict[str, tuple[Callable[[_Job], dict[str, Any]], str]] = {
 
 
 def _load(args: argparse.Namespace) -> GraspFile:
+    from ..io import GraspFile, read_contacts
+
     if args.contacts and args.example:
         raise InvalidInputError("CONTACTS/--example: give one, not both")
     if not args.contacts and not args.example:

@@ -26,11 +26,11 @@ from __future__ import annotations
 import dataclasses
 import json
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from .. import _validate
+from .._data import example_names, example_path
 from ..contacts import Contact, Frictionless, PointWithFriction, SoftPoint
 from ..contacts.suction import SoftSuction, SuctionRing
 from ..errors import InvalidInputError
@@ -183,15 +183,3 @@ def write_contacts(grasp: ContactGrasp, path: str | Path, mass: float | None = N
     )
 
 
-def example_names() -> list[str]:
-    """Names of the contacts files bundled with the package."""
-    folder = resources.files("wrenchspace") / "data" / "examples"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".json"))
-
-
-def example_path(name: str) -> Path:
-    """Path of a bundled contacts file by name (see :func:`example_names`)."""
-    names = example_names()
-    if name not in names:
-        raise InvalidInputError(f"example: unknown example {name!r} (one of {', '.join(names)})")
-    return Path(str(resources.files("wrenchspace") / "data" / "examples" / f"{name}.json"))
