@@ -123,6 +123,31 @@ def test_solvers_agree_on_random_problems(rng):
             assert r.residual == pytest.approx(ref, abs=1e-7 * (1 + w @ w))
 
 
+def test_qps_are_routed_by_their_size():
+    """Issue 19: a polyhedral QP goes to DAQP up to DAQP_VARIABLE_LIMIT variables and to
+    Clarabel above (REACH's QPs, whose DAQP times had a tail of seconds:
+    benchmarks/bench_qp_tails.py); both give the same verdict and residual."""
+    from wrenchspace.solvers import DAQP_VARIABLE_LIMIT
+
+    def pinch(n_contacts: int) -> ws.ContactGrasp:
+        # n frictional point contacts (SoftPoint: 4 variables each) around a ring
+        a = np.linspace(0, 2 * np.pi, n_contacts, endpoint=False)
+        p = 0.02 * np.column_stack([np.cos(a), np.sin(a), np.zeros_like(a)])
+        return ws.ContactGrasp(
+            tuple(ws.Contact.at(ws.SoftPoint(MU, GAMMA, FMAX), x, -x) for x in p)
+        )
+
+    w = np.array([0.0, 0.0, -3.0, 0.0, 0.0, 0.0])
+    small, big = pinch(DAQP_VARIABLE_LIMIT // 4), pinch(DAQP_VARIABLE_LIMIT // 4 + 1)
+    assert small.grasp_map.shape[1] <= DAQP_VARIABLE_LIMIT < big.grasp_map.shape[1]
+    assert ws.wrench_resistance(small, w).solver == "daqp"
+    routed = ws.wrench_resistance(big, w)
+    forced = ws.wrench_resistance(big, w, solver="daqp")
+    assert routed.solver == "clarabel" and forced.solver == "daqp"
+    assert routed.resists == forced.resists
+    assert routed.residual == pytest.approx(forced.residual, abs=1e-7)
+
+
 def test_solver_failure_is_an_error_not_false(monkeypatch):
     from wrenchspace import solvers
 

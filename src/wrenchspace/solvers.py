@@ -333,6 +333,15 @@ register_qp_solver(QPBackend("clarabel", _clarabel_solve, conic=True))
 #: 1,232 variables and 10,472 rows: DAQP 46 s, PIQP 5.3 s, Clarabel 1.8 s, measured).
 DENSE_QP_LIMIT = 200
 
+#: Above this many variables a polyhedral QP goes to Clarabel, not DAQP. Every QP of the
+#: patch models (point, mfe, 6dfc: at most 15 variables and 284 rows) takes DAQP a
+#: fraction of a millisecond; REACH's (20-189 variables, 170-1,606 rows) have a heavy tail
+#: under DAQP: on 1,026 captured problems median 3.8 ms but 63 over 50 ms and up to 2.5 s
+#: (its own time limit does not stop the worst), and 127 failures handed to PIQP, itself up
+#: to 1 s; Clarabel solved all, median 5.8 ms, at most 104 ms, with the same reliabilities
+#: (benchmarks/bench_qp_tails.py).
+DAQP_VARIABLE_LIMIT = 40
+
 
 def solve_qp(
     problem: QPProblem, solver: str | None = None, tolerances: Tolerances = tol
@@ -342,7 +351,7 @@ def solve_qp(
     Args:
         problem: the QP.
         solver: a name in :data:`QP_SOLVERS`; default ``"clarabel"`` when the problem
-            has cones or more than :data:`DENSE_QP_LIMIT` variables, else ``"daqp"``
+            has cones or more than :data:`DAQP_VARIABLE_LIMIT` variables, else ``"daqp"``
             (falling back to ``"piqp"``, then ``"clarabel"``, if it fails).
         tolerances: the feasibility check applied to the answer.
 
@@ -350,7 +359,7 @@ def solve_qp(
         InvalidInputError: unknown solver, or a polyhedral-only solver given cones.
         SolverError: the solver (and its fallback) failed, or returned an infeasible x.
     """
-    large = problem.P.shape[0] > DENSE_QP_LIMIT
+    large = problem.P.shape[0] > DAQP_VARIABLE_LIMIT
     name = solver or ("clarabel" if problem.cones or large else "daqp")
     if name not in QP_SOLVERS:
         raise InvalidInputError(f"solver: must be one of {', '.join(QP_SOLVERS)}; got {name!r}")

@@ -181,5 +181,3 @@ def write_contacts(grasp: ContactGrasp, path: str | Path, mass: float | None = N
     Path(path).write_text(
         json.dumps(grasp_to_dict(grasp, mass), indent=2) + "\n", encoding="utf-8"
     )
-
-
