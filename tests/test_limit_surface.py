@@ -101,6 +101,23 @@ def test_sampled_wrenches_are_support_points(rng):
     assert np.all(inside @ d.T <= fr.support(d)[None, :] + 1e-15)
 
 
+def test_support_in_blocks_is_the_same(monkeypatch, rng):
+    """Issue 19: the support function and its points are computed in blocks of directions
+    on large patches (memory bounded); forced into blocks of one to five directions, the
+    numbers are those of one block, and an empty input gives an empty answer."""
+    import wrenchspace.limit_surface.exact as exact
+
+    fr = disc("paraboloid", 300)
+    d = rng.normal(size=(23, 6))
+    h, pts = fr.support(d), fr.support_points(d)
+    for block in (3 * 300, 5 * 3 * 300 - 1):  # 1 and 4 directions a block
+        monkeypatch.setattr(exact, "SUPPORT_BLOCK", block)
+        assert len(fr._blocks(d)) == (23 if block == 900 else 6)
+        np.testing.assert_allclose(fr.support(d), h, rtol=1e-13, atol=0)
+        np.testing.assert_allclose(fr.support_points(d), pts, rtol=1e-13, atol=1e-300)
+    assert fr.support_points(np.zeros((0, 6))).shape == (0, 6)
+
+
 def _patch(mesh, grasp=None):
     o = GraspableObject.from_mesh(mesh, mass=0.1)
     return contact_patches(o, grasp or ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1]), YUMI)[0]

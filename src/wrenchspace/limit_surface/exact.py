@@ -20,6 +20,12 @@ def torque_scaling(length: float) -> NDArray:
     return np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
 
 
+#: Largest number of entries (direction x component x triangle) of the tangential
+#: directions that :class:`PatchFriction` holds at once: 2^21 doubles, 16 MB (400
+#: directions on a 33,000-triangle patch were 317 MB at once).
+SUPPORT_BLOCK = 1 << 21
+
+
 #: Smallest torque length (m) of a patch's friction (:class:`PatchFriction`): torques
 #: are divided by the patch radius, but by no less than this.
 MIN_TORQUE_LENGTH = 1e-4
@@ -85,16 +91,26 @@ class PatchFriction:
     def support(self, d: ArrayLike) -> NDArray:
         """Exact support function ``h(d)`` for directions ``d`` (``(k, 6)``)."""
         d = np.atleast_2d(np.asarray(d, dtype=float))
-        return self._tangential(d)[1] @ self.weights
+        out = [self._tangential(block)[1] @ self.weights for block in self._blocks(d)]
+        return np.concatenate(out) if out else np.zeros(0)
 
     def support_points(self, d: ArrayLike) -> NDArray:
         """``(k, 6)`` the wrenches of the exact set that maximise ``d . w``:
         ``sum_t mu f_N,t [u_t; p_t x u_t]`` with ``u_t`` the unit tangential direction."""
         d = np.atleast_2d(np.asarray(d, dtype=float))
-        u, norm = self._tangential(d)
-        norm[norm == 0.0] = np.inf  # no sliding at that triangle: no friction force
-        u /= norm[:, None, :]
-        return u.reshape(len(d), -1) @ self._maps[1]
+        out = []
+        for block in self._blocks(d):
+            u, norm = self._tangential(block)
+            norm[norm == 0.0] = np.inf  # no sliding at that triangle: no friction force
+            u /= norm[:, None, :]
+            out.append(u.reshape(len(block), -1) @ self._maps[1])
+        return np.concatenate(out) if out else np.zeros((0, 6))
+
+    def _blocks(self, d: NDArray) -> list[NDArray]:
+        """``d`` in blocks of rows whose ``(k, 3, m)`` tangential directions stay within
+        :data:`SUPPORT_BLOCK` entries (memory bounded on large patches; the same numbers)."""
+        step = max(1, SUPPORT_BLOCK // (3 * max(1, len(self.weights))))
+        return [d[i : i + step] for i in range(0, len(d), step)]
 
     def twist_wrenches(self, v: ArrayLike, omega: ArrayLike) -> NDArray:
         """The friction wrenches ``-sum_t mu f_N,t Ad_t v_hat_t`` of twists ``(v, omega)``
