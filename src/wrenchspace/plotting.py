@@ -248,20 +248,12 @@ def grasp_figure(result: Any, mesh: Any, path: str | Path, gripper: Any = None) 
     return save_figure(fig, path, 150)
 
 
-_BOX_EDGES = [
-    (0, 1),
-    (0, 2),
-    (1, 3),
-    (2, 3),
-    (4, 5),
-    (4, 6),
-    (5, 7),
-    (6, 7),
-    (0, 4),
-    (1, 5),
-    (2, 6),
-    (3, 7),
-]
+#: Corner index pairs of a box's 12 edges (corners as :func:`gripper_box_corners` orders
+#: them).
+BOX_EDGES = np.array(
+    [(0, 1), (0, 2), (1, 3), (2, 3), (4, 5), (4, 6), (5, 7), (6, 7), (0, 4), (1, 5), (2, 6),
+     (3, 7)]
+)  # fmt: skip
 
 
 def plot_grasps(
@@ -340,19 +332,24 @@ def plot_grasps(
     return ax
 
 
-def _gripper_edges(gripper: Any, grasp: Any, opening: float, offset: float = 0.0) -> NDArray:
-    """``(k, 2, 3)`` the edges of the gripper's boxes at ``opening`` (shifted ``offset``
-    along the axis) in the object frame of ``grasp``."""
-    segs: list[tuple[NDArray, NDArray]] = []
+def gripper_box_corners(gripper: Any, grasp: Any, opening: float, offset: float = 0.0) -> NDArray:
+    """``(k, 8, 3)`` the corners of the gripper's boxes (``named_boxes`` at ``opening``,
+    shifted ``offset`` along the axis) in the object frame of ``grasp``, ordered by the
+    bits of (x, y, z) (:data:`BOX_EDGES` indexes them)."""
+    corners = []
     for lo, hi in gripper.named_boxes(opening).values():
         shift = np.array([offset, 0.0, 0.0])
         lo, hi = lo + shift, hi + shift
-        c = np.array(
+        corners.append(
             [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
         )
-        segs.extend((c[a], c[b]) for a, b in _BOX_EDGES)
-    E = np.asarray(segs)
-    return E @ grasp.rotation.T + grasp.center
+    return np.asarray(corners) @ grasp.rotation.T + grasp.center
+
+
+def _gripper_edges(gripper: Any, grasp: Any, opening: float, offset: float = 0.0) -> NDArray:
+    """``(k, 2, 3)`` the edges of the gripper's boxes at ``opening`` (shifted ``offset``
+    along the axis) in the object frame of ``grasp``."""
+    return gripper_box_corners(gripper, grasp, opening, offset)[:, BOX_EDGES].reshape(-1, 2, 3)
 
 
 def plot_closing(mesh: Any, closing: Any, gripper: Any, ax: Any = None) -> Any:

@@ -152,36 +152,15 @@ def write_view(scenes: Sequence[Scene], path: str | Path, title: str) -> Path:
 
 
 def _boxes(gripper: Any, grasp: Any, opening: float, offset: float, T: NDArray) -> NDArray:
-    """``(k, 8, 3)`` the corners of the gripper's boxes (``named_boxes`` at ``opening``,
-    shifted ``offset`` along the axis), placed by the grasp's frame and then ``T``."""
-    corners = []
-    for lo, hi in gripper.named_boxes(opening).values():
-        shift = np.array([offset, 0.0, 0.0])
-        lo, hi = lo + shift, hi + shift
-        corners.append(
-            [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-        )
-    local = np.asarray(corners) @ grasp.rotation.T + grasp.center
-    return local @ T[:3, :3].T + T[:3, 3]
+    """``(k, 8, 3)`` the corners of the gripper's boxes
+    (:func:`~wrenchspace.plotting.gripper_box_corners`), placed by ``T``."""
+    from .plotting import gripper_box_corners
+
+    return gripper_box_corners(gripper, grasp, opening, offset) @ T[:3, :3].T + T[:3, 3]
 
 
-#: Corner indices of a box's 12 edges and 12 triangles (corners ordered x, y, z bits).
-_EDGES = np.array(
-    [
-        (0, 1),
-        (0, 2),
-        (1, 3),
-        (2, 3),
-        (4, 5),
-        (4, 6),
-        (5, 7),
-        (6, 7),
-        (0, 4),
-        (1, 5),
-        (2, 6),
-        (3, 7),
-    ]
-)
+#: Corner indices of a box's 12 triangles (corners as the edges' :data:`~wrenchspace.
+#: plotting.BOX_EDGES` order them).
 _FACES = np.array(
     [
         (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
@@ -208,9 +187,11 @@ def _jaw_layers(
 ) -> list[Layer]:  # fmt: skip
     """The commanded open gripper (dashed edges), the settled gripper (translucent boxes)
     and its contact patches coloured by pressure (up to ``vmax`` Pa), placed by ``T``."""
+    from .plotting import BOX_EDGES
+
     boxes = _boxes(gripper, grasp, gripper.opening_for(grasp), 0.0, T)
     layers = [
-        Layer(f"{name}: commanded (open)", lines=boxes[:, _EDGES].reshape(-1, 2, 3),
+        Layer(f"{name}: commanded (open)", lines=boxes[:, BOX_EDGES].reshape(-1, 2, 3),
               line_colour=commanded, dashed=True)
     ]  # fmt: skip
     if closing is None or closing.pads is None:
@@ -219,7 +200,7 @@ def _jaw_layers(
     settled = _boxes(gripper, closing.grasp, x1 - x0, 0.5 * (x0 + x1), T)
     layers.append(
         Layer(f"{name}: settled (closed)", settled[:, _FACES].reshape(-1, 3, 3), colour,
-              alpha=0.3, lines=settled[:, _EDGES].reshape(-1, 2, 3), line_colour=colour)
+              alpha=0.3, lines=settled[:, BOX_EDGES].reshape(-1, 2, 3), line_colour=colour)
     )  # fmt: skip
     if closing.patches:
         R, t = T[:3, :3], T[:3, 3]
