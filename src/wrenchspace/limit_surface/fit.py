@@ -79,15 +79,53 @@ class LimitSurface:
         ``A``-orthogonal, so their images are orthogonal)."""
         S = torque_scaling(self.length)
         _, V = np.linalg.eigh(self.A / np.outer(S, S))
+        # An eigenvector's sign is arbitrary (LAPACK's can flip with a change in the last
+        # digit), and the plane directions of a subspace are not symmetric under every
+        # reflection (the Fibonacci sphere of a flat patch's 3D set): fix each sign (the
+        # largest entry positive) and take the QR factors with a positive diagonal, so
+        # that the planes depend on A alone. Without it two triangulations of one patch
+        # gave A equal to 1e-6 and load margins 9 % apart.
+        V = V * np.where(V[np.argmax(np.abs(V), axis=0), np.arange(6)] < 0, -1.0, 1.0)
         X = V / S[:, None]  # the axes in SI coordinates
         half = self.sqrt[0]
-        B, _ = np.linalg.qr(half @ X[:, : self.dim])
-        Bp, _ = np.linalg.qr(half @ X[:, self.dim :])
-        return B, Bp
+        B = _qr_positive(half @ X[:, : self.dim])
+        # The eps axes share one eigenvalue by construction, so eigh's basis of them is
+        # any rotation of another: take the frame's own axes instead (each SI axis, torque
+        # scaled, in order, as it lies in the eps subspace; a flat patch's are f_z,
+        # tau_x, tau_y), completed by the eigenvectors if they do not span it.
+        Bp0 = _qr_positive(half @ X[:, self.dim :])
+        return B, _canonical_basis(Bp0, half / S[None, :], Bp0)
 
     def semi_axes(self) -> NDArray:
         """The ellipsoid's semi-axis lengths (ascending), SI units mixed."""
         return 1.0 / np.sqrt(np.linalg.eigvalsh(self.A))[::-1]
+
+
+def _canonical_basis(basis: NDArray, axes: NDArray, fallback: NDArray) -> NDArray:
+    """An orthonormal basis of the span of ``basis`` (orthonormal columns) made of the
+    columns of ``axes`` projected on it, in order, each kept if at least a tenth of it lies
+    in the span beyond the axes already kept (Gram-Schmidt); ``fallback``'s columns fill
+    in if the axes do not span it. The same subspace gives the same basis, whatever
+    ``basis`` it came as."""
+    k = basis.shape[1]
+    kept: list[NDArray] = []
+    for v in [*axes.T, *fallback.T]:
+        if len(kept) == k:
+            break
+        r = basis @ (basis.T @ v)
+        for q in kept:
+            r = r - (q @ r) * q
+        n = float(np.linalg.norm(r))
+        if n > 0.1 * float(np.linalg.norm(v)):
+            kept.append(r / n)
+    return np.column_stack(kept) if kept else basis[:, :0]
+
+
+def _qr_positive(M: NDArray) -> NDArray:
+    """The orthonormal factor ``Q`` of ``M = Q R`` with ``R``'s diagonal non-negative (the
+    Gram-Schmidt basis of ``M``'s columns, unique where they are independent)."""
+    Q, R = np.linalg.qr(M)
+    return Q * np.where(np.diag(R) < 0, -1.0, 1.0)
 
 
 def fit_ellipsoid(
