@@ -88,13 +88,15 @@ class LimitSurface:
         V = V * np.where(V[np.argmax(np.abs(V), axis=0), np.arange(6)] < 0, -1.0, 1.0)
         X = V / S[:, None]  # the axes in SI coordinates
         half = self.sqrt[0]
-        B = _qr_positive(half @ X[:, : self.dim])
-        # The eps axes share one eigenvalue by construction, so eigh's basis of them is
-        # any rotation of another: take the frame's own axes instead (each SI axis, torque
-        # scaled, in order, as it lies in the eps subspace; a flat patch's are f_z,
-        # tau_x, tau_y), completed by the eigenvectors if they do not span it.
+        # The eps axes share one eigenvalue by construction (and a symmetric pad's fitted
+        # axes can), so eigh's basis of them is any rotation of another: take the frame's
+        # own axes instead (each SI axis, torque scaled, in order, as it lies in the
+        # subspace; a flat patch's are f_x, f_y, tau_z and f_z, tau_x, tau_y), completed
+        # by the eigenvectors if they do not span it.
+        axes = half / S[None, :]
+        B0 = _qr_positive(half @ X[:, : self.dim])
         Bp0 = _qr_positive(half @ X[:, self.dim :])
-        return B, _canonical_basis(Bp0, half / S[None, :], Bp0)
+        return _canonical_basis(B0, axes, B0), _canonical_basis(Bp0, axes, Bp0)
 
     def semi_axes(self) -> NDArray:
         """The ellipsoid's semi-axis lengths (ascending), SI units mixed."""
