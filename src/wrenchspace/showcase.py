@@ -23,7 +23,7 @@ EXAMPLE_FILES = {
     "parts/": "two meshes in metres: block.stl (50 x 30 x 60 mm) and can.stl (40 mm x 80 mm)",
     "my-dataset/": "24 parallel-jaw grasps on the mug and the bracket (0.3 kg, friction 0.3), "
     "labelled by the MuJoCo simulation (wrenchspace simulate, 3 trials each)",
-    "my-suction-dataset/": "12 suction targets on an 80 x 60 x 20 mm slab (0.3 kg), labelled "
+    "my-suction-dataset/": "12 suction targets on an 80 x 60 x 20 mm slab (0.1 kg), labelled "
     "by construction: 1 where the 20 mm cup lies on the top face near the centre of mass, 0 "
     "where its ring overhangs an edge (no seal)",
 }
@@ -180,9 +180,11 @@ def write_example_files(folder: str | Path) -> list[Path]:
         shutil.copyfileobj(src, dst)
     written.append(ds)
     slab = GraspableObject.from_mesh(
-        trimesh.creation.box([0.08, 0.06, 0.02]), mass=0.3, mu=0.5, name="slab"
+        trimesh.creation.box([0.08, 0.06, 0.02]), mass=0.1, mu=0.5, name="slab"
     )
-    # the top face spans |x| <= 40 mm, |y| <= 30 mm; the cup's ring has a 10 mm radius
+    # the top face spans |x| <= 40 mm, |y| <= 30 mm; the cup's ring has a 10 mm radius. A
+    # light slab (0.1 kg: at most 0.013 N m about a target 13 mm from the centre of mass,
+    # well within the cup's 0.022 N m) so that a target on the face holds by any account.
     inside = [
         (0, 0),
         (0.008, 0),
@@ -205,7 +207,7 @@ def write_example_files(folder: str | Path) -> list[Path]:
             ParallelJawGrasp(np.array([x, y, 0.01]), np.eye(3)[0], -np.eye(3)[2]),
             label,
             np.array([0, 0, -9.81]),
-            mass=0.3,
+            mass=0.1,
         )
         for points, label in ((inside, 1.0), (over, 0.0))
         for x, y in points
