@@ -123,6 +123,16 @@ def test_solvers_agree_on_random_problems(rng):
             assert r.residual == pytest.approx(ref, abs=1e-7 * (1 + w @ w))
 
 
+def test_daqp_finds_the_exact_minimiser_of_a_singular_qp():
+    """The wrench-resistance Hessian 2 G^T G is singular; DAQP's proximal iterations
+    (solvers._daqp_settings) reach its exact minimum, 0 for a wrench the grasp resists
+    (measured: 1e-27 N^2; without them, 1.3e-13)."""
+    grasp = antipodal(ws.SoftPoint(0.5, 0.004, 10.0), 0.02)
+    w = np.array([1.0, -2.0, 0.5, 0.01, -0.02, 0.005])
+    r = ws.wrench_resistance(grasp, w, solver="daqp")
+    assert r.solver == "daqp" and r.resists and r.residual <= 1e-20
+
+
 def test_qps_are_routed_by_their_size():
     """Issue 19: a polyhedral QP goes to DAQP up to DAQP_VARIABLE_LIMIT variables and to
     Clarabel above (REACH's QPs, whose DAQP times had a tail of seconds:

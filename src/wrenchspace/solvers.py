@@ -306,7 +306,7 @@ def _daqp_settings(problem: QPProblem) -> dict:
     # Wrench-resistance Hessians 2 G^T G are singular (rank <= 6). DAQP's proximal-point
     # iterations (eps_prox > 0), run to a tight proximal tolerance (eta_prox), converge
     # to the exact minimiser of such a QP; without them its answer carries residuals of
-    # ~1e-11 N^2 where the true minimum is 0 (measured; see tests/test_solvers.py). The
+    # ~1e-13 N^2 where the true minimum is 0 (measured; tests/test_quality.py). The
     # proximal weight is scaled to the Hessian so the iterations behave alike in any units.
     scale = float(np.max(np.abs(np.diag(problem.P)))) if problem.P.size else 0.0
     if scale == 0.0:  # an LP (P = 0): the proximal iterations are what solve it
