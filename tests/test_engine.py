@@ -453,3 +453,37 @@ def test_unlabelled_grasps_are_scored_not_evaluated(tmp_path, capsys):
     assert pred[1].split(",")[2] == "" and len(pred) == 5
     assert cli.main(["evaluate", str(root), "--models", "point", "--robust", "1"]) == 2
     assert "4 of 4 grasps have no label" in capsys.readouterr().err
+
+
+def _die_once(k: int, folder: str) -> int:
+    """Task ``k``; the first run of task 3 waits until the consumer has taken a result
+    (``go``) and then kills its worker (``died`` records it)."""
+    from pathlib import Path
+
+    go, died = Path(folder) / "go", Path(folder) / "died"
+    if k == 3 and not died.exists():
+        for _ in range(1000):
+            if go.exists():
+                break
+            time.sleep(0.01)
+        died.write_text("died")
+        os.kill(os.getpid(), signal.SIGKILL)
+    return 10 * k
+
+
+def test_a_task_taken_while_the_pool_breaks_is_not_lost(tmp_path):
+    """Issue 20: when the broken pool is noticed at ``submit`` (the consumer was busy while
+    a worker died), the task just taken from the source was dropped: 'all computed' with
+    rows missing. Here task 3 kills its worker while the consumer holds its first result
+    for half a second; every task must still come back, exactly once."""
+    from wrenchspace.engine.executors import run_local
+
+    tasks = ((k, (k, str(tmp_path))) for k in range(12))
+    seen = []
+    for k, result in run_local(_die_once, tasks, 2, None, retries=2):
+        seen.append(k)
+        assert result == 10 * k
+        if not (tmp_path / "go").exists():
+            (tmp_path / "go").write_text("go")
+            time.sleep(0.5)  # a slow consumer: the pool breaks before the next submit
+    assert (tmp_path / "died").exists() and sorted(seen) == list(range(12))

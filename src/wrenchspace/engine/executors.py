@@ -36,7 +36,8 @@ def run_local(
     """``fn(*args)`` for every ``(k, args)`` of ``tasks`` (consumed lazily) on a local
     process pool, at most two per worker in flight, yielding ``(k, result)`` as they finish.
     ``shared = (key, data)`` goes to each worker process once, at its start. A pool broken by
-    a dead worker is rebuilt and its unfinished chunks resubmitted (``retries`` times each).
+    a dead worker is rebuilt and its unfinished chunks resubmitted (``retries`` times each),
+    the task being submitted when the break is noticed included.
     """
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
@@ -58,7 +59,12 @@ def run_local(
                             exhausted = task is None
                         if task is None:
                             break
-                        running[pool.submit(fn, *task[1])] = task
+                        try:
+                            future = pool.submit(fn, *task[1])
+                        except BrokenProcessPool:  # noticed here: the task is not lost
+                            retry.insert(0, task)
+                            raise
+                        running[future] = task
                     if not running:
                         return
                     finished, _ = wait(running, return_when=FIRST_COMPLETED)
