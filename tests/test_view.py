@@ -174,3 +174,25 @@ def test_cli_view_options(tmp_path, capsys):
     assert "--view: shows one plan; not with --out FILE.json|.csv" in capsys.readouterr().err
     assert cli.main([*argv, "--view", str(tmp_path / "g.png")]) == 2
     assert "view: expected an .html file" in capsys.readouterr().err
+
+
+def test_a_fine_mesh_is_shown_decimated(tmp_path, monkeypatch):
+    """A page draws at most VIEW_MAX_TRIANGLES object triangles (display only): a finer
+    mesh is decimated by vertex clustering, keeping its shape (a sphere stays a sphere of
+    the same radius and area) and saying so in the legend."""
+    import wrenchspace.view as view
+
+    mesh = trimesh.creation.icosphere(6, radius=0.02)  # 81,920 faces
+    tri = view.display_triangles(mesh.vertices, mesh.faces, 20_000)
+    assert 5_000 < len(tri) <= 20_000
+    r = np.linalg.norm(tri.reshape(-1, 3), axis=1)
+    assert np.all(np.abs(r - 0.02) < 0.02 * 0.01)
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    assert area.sum() == pytest.approx(4 * np.pi * 0.02**2, rel=0.02)
+    small = view.display_triangles(mesh.vertices, mesh.faces, 10**6)
+    np.testing.assert_array_equal(small, mesh.triangles)  # below the limit: as it is
+    obj = ws.GraspableObject.from_mesh(mesh, mass=0.1)
+    monkeypatch.setattr(view, "VIEW_MAX_TRIANGLES", 20_000)
+    page = grasp_view(obj, ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0]), ws.YUMI, tmp_path / "v.html")
+    name = _data(page)["scenes"][0]["layers"][0]["name"]
+    assert name.startswith("object (shown with ") and "of its 81,920 triangles" in name

@@ -169,9 +169,41 @@ _FACES = np.array(
 )  # fmt: skip
 
 
+#: The most object triangles a page draws; a finer mesh is shown decimated (display only:
+#: the analysis uses every face), so that the page stays small and turns smoothly.
+VIEW_MAX_TRIANGLES = 60_000
+
+
+def display_triangles(vertices: NDArray, faces: NDArray, limit: int) -> NDArray:
+    """``(m, 3, 3)`` the mesh's triangles, or, past ``limit`` faces, those of the mesh
+    decimated by vertex clustering: vertices merged within cubic cells (each cell's mean),
+    faces that collapse dropped, the cell size grown until at most ``limit`` remain."""
+    v, f = np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64)
+    if len(f) <= limit:
+        return v[f]
+    lo, span = v.min(axis=0), float(np.ptp(v, axis=0).max())
+    cells = max(2, int(np.sqrt(limit / 2.0)))  # a closed surface of n^2 cells: ~2 n^2 faces
+    while True:
+        key = np.floor((v - lo) / (span / cells) - 1e-12).astype(np.int64)
+        _, cell, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        cell = cell.reshape(-1)
+        centre = np.zeros((len(counts), 3))
+        np.add.at(centre, cell, v)
+        centre /= counts[:, None]
+        g = cell[f]
+        keep = (g[:, 0] != g[:, 1]) & (g[:, 1] != g[:, 2]) & (g[:, 0] != g[:, 2])
+        g = np.unique(np.sort(g[keep], axis=1), axis=0, return_index=True)[1]
+        kept = cell[f][keep][np.sort(g)]
+        if len(kept) <= limit or cells <= 2:
+            return centre[kept]
+        cells = int(cells * np.sqrt(limit / len(kept)) * 0.95)
+
+
 def _object_layer(mesh: Any, T: NDArray, name: str = "object") -> Layer:
-    tri = np.asarray(mesh.triangles) @ T[:3, :3].T + T[:3, 3]
-    return Layer(name, tri, OBJECT_COLOUR)
+    tri = display_triangles(mesh.vertices, mesh.faces, VIEW_MAX_TRIANGLES)
+    if len(tri) < len(mesh.faces):
+        name = f"{name} (shown with {len(tri):,} of its {len(mesh.faces):,} triangles)"
+    return Layer(name, tri @ T[:3, :3].T + T[:3, 3], OBJECT_COLOUR)
 
 
 def _pressure_colours(patches: Sequence[Any], vmax: float) -> list[NDArray]:
