@@ -369,3 +369,24 @@ def test_ring_friction_limit_closed_form():
     e = ws.ContactGrasp((ws.Contact.at(ring.exact(), [0, 0, 0], [0, 0, 1], [1, 0, 0]),))
     assert wrench_resistance(e, [0.99 * np.sqrt(3) * limit, 0, 0, 0, 0, 0]).resists
     assert not wrench_resistance(e, [1.01 * np.sqrt(3) * limit, 0, 0, 0, 0, 0]).resists
+
+
+def test_suction_plans_as_data(tmp_path, capsys):
+    """plan --gripper suction --out FILE.json: the text names suction targets (their point
+    and approach, not a jaw axis) and the rows carry the cup's 4x4 poses."""
+    import json
+
+    from wrenchspace import cli
+
+    out = tmp_path / "s.json"
+    argv = ["plan", "--object", "vase", "--gripper", "suction", "--candidates", "12",
+            "--robust", "2", "--poses", "1", "--out", str(out)]  # fmt: skip
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "vase: 12 suction targets, 2 samples each" in text and "axis" not in text
+    rows = json.loads(out.read_text())
+    assert rows  # the vase's side holds (2 targets with these seeds)
+    for row in rows:
+        T = np.asarray(row["T_object"])
+        assert T.shape == (4, 4) and np.allclose(T[:3, 3], row["point"])
+        assert np.allclose(T[:3, 2], row["approach"])  # the cup's z axis is its approach

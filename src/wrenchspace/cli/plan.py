@@ -29,10 +29,15 @@ from .common import (
 
 
 def _plan_text(plan: Any) -> str:
-    """A parallel-jaw :class:`~wrenchspace.planning.Plan` as text."""
+    """A :class:`~wrenchspace.planning.Plan` as text (parallel-jaw grasps or suction
+    targets)."""
+    from ..grasps import SuctionGrasp
+
     total = sum(p.candidates for p in plan.poses)
     robust = plan.settings["robust"]
-    lines = [f"{plan.object}: {total} antipodal candidates, {robust} samples each"]
+    suction = plan.settings.get("gripper") == "suction"
+    kind = "suction targets" if suction else "antipodal candidates"
+    lines = [f"{plan.object}: {total} {kind}, {robust} samples each"]
     for pose in plan.poses:
         lines.append(
             f"  pose {pose.index} (probability {pose.probability:.3f}, "
@@ -44,10 +49,15 @@ def _plan_text(plan: Any) -> str:
             for rank, x in enumerate(grasps, 1):
                 g = x.grasp
                 c = np.round(1e3 * g.center, 1).tolist()
-                a, ap = np.round(g.axis, 3).tolist(), np.round(g.approach, 3).tolist()
+                ap = np.round(g.approach, 3).tolist()
+                where = (
+                    f"point {c} mm  approach {ap}"
+                    if isinstance(g, SuctionGrasp)
+                    else f"centre {c} mm  axis {np.round(g.axis, 3).tolist()}  approach {ap}"
+                )
                 lines.append(
                     f"    {model} #{rank}: Q = {x.q:.2f} [{x.low:.2f}, {x.high:.2f}]  "
-                    f"centre {c} mm  axis {a}  approach {ap} (object frame)"
+                    f"{where} (object frame)"
                 )
     return "\n".join(lines)
 
