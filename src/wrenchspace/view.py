@@ -190,10 +190,12 @@ def display_triangles(vertices: NDArray, faces: NDArray, limit: int) -> NDArray:
         centre = np.zeros((len(counts), 3))
         np.add.at(centre, cell, v)
         centre /= counts[:, None]
-        g = cell[f]
-        keep = (g[:, 0] != g[:, 1]) & (g[:, 1] != g[:, 2]) & (g[:, 0] != g[:, 2])
-        g = np.unique(np.sort(g[keep], axis=1), axis=0, return_index=True)[1]
-        kept = cell[f][keep][np.sort(g)]
+        merged = cell[f]  # each face's corners as cells
+        keep = (merged[:, 0] != merged[:, 1]) & (merged[:, 1] != merged[:, 2])
+        keep &= merged[:, 0] != merged[:, 2]
+        merged = merged[keep]
+        first = np.unique(np.sort(merged, axis=1), axis=0, return_index=True)[1]
+        kept = merged[np.sort(first)]  # one face per triple of cells, in mesh order
         if len(kept) <= limit or cells <= 2:
             return centre[kept]
         cells = int(cells * np.sqrt(limit / len(kept)) * 0.95)
