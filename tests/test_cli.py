@@ -345,6 +345,27 @@ def test_a_closed_pipe_ends_quietly(tmp_path):
     assert b"Traceback" not in err
 
 
+def test_ctrl_c_ends_with_one_line(tmp_path):
+    # Issue 20: Ctrl-C (SIGINT) during a long command prints one line and exits 130, the
+    # shell's status for it, without a KeyboardInterrupt traceback.
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = "import sys; from wrenchspace.cli import main; sys.exit(main(sys.argv[1:]))"
+    args = ["plan", "--object", "vase", "--candidates", "300", "--quiet"]
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    time.sleep(6)  # past the imports, into the planning (about a minute in all)
+    assert proc.poll() is None
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert err.decode().strip() == "wrenchspace: interrupted"
+
+
 def test_library_errors_name_fields_and_the_cli_names_its_flags(tmp_path, capsys):
     # The library names its own fields (a Python caller has no MESH or --out); the command
     # line says which of its arguments was wrong.

@@ -134,3 +134,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # so that the exit's flush does not fail
         return 141
+    except KeyboardInterrupt:  # Ctrl-C: one line (a run's store keeps its finished chunks)
+        print("wrenchspace: interrupted", file=sys.stderr)
+        return 130
