@@ -235,15 +235,21 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
     return 0
 
 
+def _cup(args: argparse.Namespace) -> Any:
+    """The suction cup of ``--cup`` (default a 20 mm bellows cup)."""
+    from ..grippers import BELLOWS_20MM
+    from ..io.grippers import read_cup
+
+    return read_cup(args.cup) if args.cup else BELLOWS_20MM
+
+
 def _suction_plan(args: argparse.Namespace, obj: Any) -> tuple[Any, dict[str, Any]]:
     """One object's suction plan (the cup's grasp model, ranked by one of the supplement's
     metrics: :func:`~wrenchspace.suction.metric_options`) and the metric's options."""
-    from ..grippers import BELLOWS_20MM
-    from ..io.grippers import read_cup
     from ..planning import object_seed, plan_grasps
     from ..suction import metric_options
 
-    cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
+    cup = _cup(args)
     options = metric_options(args.metric, args.robust)
     bar, task = progress_bar(
         f"planning suction on {obj.name}", args.candidates, args.json or args.quiet
@@ -276,12 +282,9 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
     metric = args.metric
     out = {**plan.to_dict(), "metric": metric}
     if args.view:
-        from ..grippers import BELLOWS_20MM
-        from ..io.grippers import read_cup
         from ..view import plan_view
 
-        cup = read_cup(args.cup) if args.cup else BELLOWS_20MM
-        out["view"] = str(plan_view(plan, obj, cup, args.view))
+        out["view"] = str(plan_view(plan, obj, _cup(args), args.view))
     if args.json:
         print(json.dumps(out))
         return 0
