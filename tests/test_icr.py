@@ -3,14 +3,18 @@ and the baselines (Krug et al., prioritized ICR)."""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 
 import wrenchspace as ws
 from wrenchspace.icr import (
     ContactGraph,
     brute_force_valid,
     ews_approximation,
+    exact_ews,
     grow_regions,
     grow_regions_brute_force,
     parallel_shift_regions,
@@ -117,6 +121,38 @@ def test_restrictive_points_are_removed(graph, prototype):
     assert res.valid
     assert all(int(v) in set(r.tolist()) for v, r in zip(idx, kept, strict=True))
     assert _sample_grasps_hold(graph, kept, rho, np.random.default_rng(2))
+
+
+def test_exact_ews_is_the_intersection_of_every_combinations_gws(graph, prototype):
+    # Independent value: each combination's hull by Qhull, and a wrench is in the EWS when
+    # it is inside all of them (eq. 4). exact_ews uses the regions' extreme wrenches only;
+    # regions grown to depth 2 on the faces have interior points, so the pruning is reached.
+    idx, rho = prototype
+    fixed = {k: [int(idx[k])] for k in range(3, 7)}
+    regions, _, _ = grow_regions(graph, idx, rho, fixed=fixed, depth=2)
+    A, b = exact_ews(graph, regions)
+    assert len(A) < sum(
+        np.prod([len(r) for j, r in enumerate(regions) if j != i]) for i in range(7)
+    )  # interior region points were dropped
+    rng = np.random.default_rng(5)
+    X = rng.dirichlet(np.ones(7), 4000) @ graph.wrenches[idx]  # inside the prototype's GWS
+    inside, bmin = np.ones(len(X), bool), np.inf
+    for combo in itertools.product(*regions):
+        hull = ConvexHull(graph.wrenches[list(combo)])
+        inside &= np.all(X @ hull.equations[:, :6].T + hull.equations[:, 6] <= 1e-12, axis=1)
+        bmin = min(bmin, float(np.min(-hull.equations[:, 6])))
+    assert 0.05 < inside.mean() < 0.95  # both verdicts reached
+    in_exact = np.all(X @ A.T - b <= 1e-12, axis=1)
+    assert np.array_equal(in_exact, inside)
+    assert np.min(b) == pytest.approx(bmin, rel=1e-9)  # the inscribed ball (Table I's b_min)
+
+
+def test_exact_ews_refuses_regions_without_form_closure(graph, prototype):
+    idx, _ = prototype
+    regions = [[int(v)] for v in idx]
+    regions[1] = [int(idx[1]), int(idx[0])]  # a grasp with contact 0 twice: no closure
+    with pytest.raises(ws.InvalidInputError, match="regions"):
+        exact_ews(graph, regions)
 
 
 def test_icr_cli(capsys, tmp_path):

@@ -26,13 +26,15 @@ exertable wrench space EWS, the intersection of all those grasps' GWS (eq. 4).
 - Baselines: :func:`parallel_shift_regions` (the facets of the prototype GWS shifted to touch
   the TWS, search zones, BFS; Fig. 2) and :func:`brute_force_valid` (every combination's
   GWS checked directly; small problems only).
+- :func:`exact_ews`: the EWS of eq. 4 itself, as half-spaces, from the extreme wrenches of
+  each region only (the reference of Table I, at any number of combinations).
 """
 
 from __future__ import annotations
 
 import itertools
 from collections import deque
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -44,7 +46,11 @@ from . import _validate
 from ._validate import RNG
 from .errors import InvalidInputError
 from .objects import GraspableObject
-from .solvers import QPProblem, solve_qp_or_infeasible
+from .solvers import QPProblem, solve_lp, solve_qp_or_infeasible
+
+#: Most half-spaces :func:`exact_ews` forms (each a 6 x 6 solve; 7 doubles kept).
+EXACT_EWS_LIMIT = 5_000_000
+_BLOCK = 100_000  # combinations per batched solve
 
 __all__ = [
     "ContactGraph",
@@ -52,6 +58,7 @@ __all__ = [
     "brute_force_valid",
     "default_tws",
     "ews_approximation",
+    "exact_ews",
     "grow_regions",
     "grow_regions_brute_force",
     "parallel_shift_regions",
@@ -441,3 +448,76 @@ def brute_force_valid(
         if np.any(T @ a.T + c + rho > 1e-12):
             return False
     return True
+
+
+def _extreme_rows(W: NDArray) -> NDArray:
+    """Indices of the rows of ``W`` that are not convex combinations of the other rows
+    (one feasibility LP each): the vertices of their hull, at any affine dimension."""
+    keep = []
+    for a in range(len(W)):
+        others = np.delete(W, a, axis=0)
+        if len(others):
+            A_eq = np.vstack([others.T, np.ones(len(others))])
+            lp = solve_lp(np.zeros(len(others)), A_eq=A_eq, b_eq=np.append(W[a], 1.0))
+            if lp.status == "optimal":
+                continue
+        keep.append(a)
+    return np.array(keep, dtype=np.int64)
+
+
+def _combinations(sets: Sequence[NDArray]) -> Iterator[NDArray]:
+    """Every choice of one index per set, as ``(k, len(sets))`` blocks of at most _BLOCK."""
+    sizes = [len(s) for s in sets]
+    total = int(np.prod(sizes))
+    for start in range(0, total, _BLOCK):
+        flat = np.arange(start, min(total, start + _BLOCK))
+        yield np.stack([s[i] for s, i in zip(sets, np.unravel_index(flat, sizes), strict=True)], 1)
+
+
+def exact_ews(
+    graph: ContactGraph, regions: Sequence[ArrayLike], limit: int = EXACT_EWS_LIMIT
+) -> tuple[NDArray, NDArray]:
+    """The exact EWS of eq. 4, the intersection of the GWS of every grasp with one point
+    per region, as ``{w : normals w <= offsets}`` (unit normals; redundant rows kept).
+
+    With frictionless contacts each grasp's GWS is the 6-simplex of its seven wrenches, and
+    ``x`` lies in it when its barycentric coordinates ``D_j(x) / D`` are non-negative: ``D``
+    the determinant of the homogeneous wrenches ``(w_k, 1)``, ``D_j(x)`` the same with column
+    ``j`` replaced by ``(x, 1)``. Both are affine in each other column, so where ``D`` keeps
+    its sign and the origin is strictly inside at every combination of the regions' extreme
+    wrenches (checked), the conditions hold over the product of the regions' hulls as soon
+    as they hold at those combinations. The EWS is therefore the intersection of the
+    half-spaces through every six extreme wrenches of six regions, on the origin's side:
+    ``sum_i prod_{j != i} |V_j|`` of them (``V_j`` the extreme wrenches of region ``j``)
+    instead of a hull per combination.
+    """
+    W = graph.wrenches
+    regs = [np.asarray(r, dtype=np.int64) for r in regions]
+    if len(regs) != W.shape[1] + 1 or any(r.size == 0 for r in regs):
+        raise InvalidInputError(f"regions: give {W.shape[1] + 1} non-empty regions")
+    V = [r[_extreme_rows(W[r])] for r in regs]
+    sizes = np.array([len(v) for v in V], dtype=float)
+    count = float(np.sum(np.prod(sizes) / sizes))
+    if count > limit:
+        raise InvalidInputError(f"regions: {count:.3g} half-spaces exceed the limit {limit}")
+    sign = None
+    for combo in _combinations(V):  # D's sign and the origin's barycentric coordinates
+        H = np.concatenate([W[combo], np.ones((*combo.shape, 1))], axis=2)
+        D = np.linalg.det(H)
+        s = np.sign(D)
+        if sign is None:
+            sign = s[0]
+        if np.any(s != sign) or np.any(np.abs(D) < 1e-14):
+            raise InvalidInputError("regions: some grasps' wrenches do not span R^6 alike")
+        e7 = np.zeros((len(combo), 7, 1))
+        e7[:, 6] = 1.0
+        lam = np.linalg.solve(np.swapaxes(H, 1, 2), e7)[..., 0]
+        if np.any(lam <= 1e-12):
+            raise InvalidInputError("regions: the origin is not inside every grasp's GWS")
+    rows = []
+    for i in range(len(V)):
+        for combo in _combinations(V[:i] + V[i + 1 :]):
+            rows.append(np.linalg.solve(W[combo], np.ones((len(combo), 6, 1)))[..., 0])
+    n = np.unique(np.vstack(rows), axis=0)  # n.w = 1 through the six wrenches
+    norm = np.linalg.norm(n, axis=1)
+    return n / norm[:, None], 1.0 / norm
