@@ -487,3 +487,65 @@ def test_a_task_taken_while_the_pool_breaks_is_not_lost(tmp_path):
             (tmp_path / "go").write_text("go")
             time.sleep(0.5)  # a slow consumer: the pool breaks before the next submit
     assert (tmp_path / "died").exists() and sorted(seen) == list(range(12))
+
+
+_LOCKED_SCRIPT = """
+import threading
+from wrenchspace.engine.executors import run_local
+
+LOCK = threading.Lock()
+
+
+def needs_lock(k):
+    with LOCK:
+        return 2 * k
+
+
+if __name__ == "__main__":
+    with LOCK:  # held while the pool starts, as a library's worker thread may hold one
+        results = dict(run_local(needs_lock, ((k, (k,)) for k in range(4)), 2, None, 0))
+    print(sorted(results.values()))
+"""
+
+
+def _run_script(path):
+    """Run a script in a process group of its own; on a hang, kill the group (its workers
+    included) and fail."""
+    proc = subprocess.Popen(
+        [sys.executable, str(path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        stdout, stderr = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail(f"{path.name} hung")
+    return proc.returncode, stdout, stderr
+
+
+def test_local_workers_do_not_inherit_the_callers_locks(tmp_path):
+    """A worker forked from the caller inherits every lock another thread holds at that
+    moment and waits for it for ever: a plan's worker hung in manifold3d (TBB's pool) after
+    the parent had run Booleans. Here the lock is Python's own, held by the caller, so a
+    forked worker hangs every time; workers from a clean server process do not."""
+    script = tmp_path / "locked.py"
+    script.write_text(_LOCKED_SCRIPT)
+    rc, stdout, stderr = _run_script(script)
+    assert rc == 0, stderr
+    assert stdout.strip() == "[0, 2, 4, 6]"
+
+
+def test_a_script_without_the_main_guard_gets_one_clear_error(tmp_path):
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "from wrenchspace.engine.executors import run_local\n"
+        "print(list(run_local(abs, [(0, (-1,))], 2, None, 2)))\n"
+    )
+    rc, _, stderr = _run_script(script)
+    assert rc != 0
+    assert 'if __name__ == "__main__":' in stderr.splitlines()[-1]
+    assert "every worker process died while starting" in stderr

@@ -20,9 +20,114 @@ def limit_threads() -> None:
         pass
 
 
-def _init_worker(key: str, shared: Any) -> None:
-    """Keep a run's shared data (gripper and objects) in the worker process."""
-    WORKER_CACHE[key] = shared
+def extensions() -> dict[str, dict[str, Any]]:
+    """The entries of the extensible registries (criteria, area models, grasp models, QP
+    back ends) defined outside this package: a worker process started fresh imports the
+    package's own entries and is given these (they must be picklable: module-level)."""
+    from ..contacts.area import AREA_MODELS
+    from ..criteria import CRITERIA
+    from ..grasp_models import GRASP_MODELS
+    from ..solvers import QP_SOLVERS
+
+    def foreign(value: Any, attribute: str | None) -> bool:
+        defining = getattr(value, attribute) if attribute else value
+        return not str(getattr(defining, "__module__", "")).startswith("wrenchspace")
+
+    registries = (
+        ("criteria", CRITERIA, "judge"),
+        ("area models", AREA_MODELS, None),
+        ("grasp models", GRASP_MODELS, None),
+        ("QP solvers", QP_SOLVERS, "solve"),
+    )
+    return {
+        name: {k: v for k, v in registry.items() if foreign(v, attribute)}
+        for name, registry, attribute in registries
+    }
+
+
+def _install(found: dict[str, dict[str, Any]]) -> None:
+    from ..contacts.area import AREA_MODELS
+    from ..criteria import CRITERIA
+    from ..grasp_models import GRASP_MODELS
+    from ..solvers import QP_SOLVERS
+
+    targets = {
+        "criteria": CRITERIA,
+        "area models": AREA_MODELS,
+        "grasp models": GRASP_MODELS,
+        "QP solvers": QP_SOLVERS,
+    }
+    for name, entries in found.items():
+        targets[name].update(entries)
+
+
+def _init_worker(
+    key: str | None, shared: Any, found: dict[str, dict[str, Any]], started: Any
+) -> None:
+    """Keep a run's shared data (gripper and objects) in the worker process, register the
+    parent's own extensions there, and say that a worker came up."""
+    _install(found)
+    if key is not None:
+        WORKER_CACHE[key] = shared
+    started.set()
+
+
+#: Why every worker of a pool can die before it starts.
+NEVER_STARTED = (
+    "local workers: every worker process died while starting; a script that starts a run "
+    'must do so under `if __name__ == "__main__":` (worker processes import the main '
+    "script; the error it met there is printed above)"
+)
+
+
+#: What a worker needs, imported once by the fork server (about 2 s of CPU saved per worker).
+_PRELOAD = (
+    "wrenchspace.engine.label",
+    "wrenchspace.engine.plan",
+    "wrenchspace.planning",
+    "wrenchspace.evaluation",
+    "wrenchspace.closing",
+    "wrenchspace.patch",
+    "wrenchspace.contacts.area",
+    "scipy.optimize",
+    "scipy.spatial",
+    "trimesh",
+    "manifold3d",
+    "qpsolvers",
+)
+
+
+def _pool_context() -> Any:  # a multiprocessing context
+    """Worker processes forked from a clean server process, never from the caller: a fork of
+    a process with threads (manifold3d's task pool, a Dask client's event loop, a notebook)
+    can copy a held lock into the child, which then waits for ever (it did: a plan's worker
+    hung in manifold3d after the parent had run Booleans). Windows has only ``spawn``."""
+    import multiprocessing
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")  # pragma: no cover - Windows
+    ctx = multiprocessing.get_context("forkserver")
+    # Imported once in the server, so that each worker starts in milliseconds (not the main
+    # script, which each worker imports by itself as Python's spawn rules say).
+    ctx.set_forkserver_preload(list(_PRELOAD))
+    return ctx
+
+
+def _worker_arguments(shared: tuple[str, Any] | None, started: Any) -> tuple:
+    import pickle
+
+    found = extensions()
+    for name, entries in found.items():
+        for k, v in entries.items():
+            try:
+                pickle.dumps(v)
+            except Exception as exc:  # pickle raises several types; all mean the same here
+                raise InvalidInputError(
+                    f"{name}: {k!r} is registered in this process but cannot be sent to "
+                    f"worker processes ({exc}); define it at module level in a module"
+                ) from None
+    key, data = shared if shared else (None, None)
+    return key, data, found, started
 
 
 def run_local(
@@ -37,7 +142,9 @@ def run_local(
     process pool, at most two per worker in flight, yielding ``(k, result)`` as they finish.
     ``shared = (key, data)`` goes to each worker process once, at its start. A pool broken by
     a dead worker is rebuilt and its unfinished chunks resubmitted (``retries`` times each),
-    the task being submitted when the break is noticed included.
+    the task being submitted when the break is noticed included. Workers start from a
+    clean server process (:func:`_pool_context`), with this process's registered
+    extensions (:func:`extensions`).
     """
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
@@ -45,10 +152,12 @@ def run_local(
     source = iter(tasks)
     retry: list[tuple[int, tuple]] = []
     attempts: dict[int, int] = {}
-    init: dict[str, Any] = {"initializer": _init_worker, "initargs": shared} if shared else {}
+    context = _pool_context()
+    started = context.Event()
+    init = {"initializer": _init_worker, "initargs": _worker_arguments(shared, started)}
     exhausted = False
     while True:
-        with ProcessPoolExecutor(max_workers=workers, **init) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context, **init) as pool:
             running: dict[Any, tuple[int, tuple]] = {}
             try:
                 while True:
@@ -72,6 +181,8 @@ def run_local(
                         result = fut.result()  # may raise BrokenProcessPool
                         yield running.pop(fut)[0], result
             except BrokenProcessPool:
+                if not started.is_set():
+                    raise WrenchSpaceError(NEVER_STARTED) from None
                 lost = sorted(running.values(), key=lambda t: t[0])
                 for k, _ in lost:
                     attempts[k] = attempts.get(k, 0) + 1

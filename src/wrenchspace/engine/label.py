@@ -201,8 +201,9 @@ def label_dataset(
         score: as for :func:`~wrenchspace.evaluation.predict` (parallel jaws): what the
             store holds per grasp and model.
         criterion: the success criterion by name (:mod:`wrenchspace.criteria`; parallel
-            jaws); registered in the workers too (a local pool's workers fork from this
-            process; Dask workers must import the module that registers it).
+            jaws); registered in the workers too (a local pool's workers are given
+            this process's registrations; Dask workers must import the module that
+            registers it).
         sigma_rot: the grasp's rotation-vector deviation per axis, radians, apart from
             ``sigma_r`` (default ``10 rad/m * sigma_r``; parallel jaws).
         mass: the mass (kg) every grasp holds, in place of the rows' and the objects'
