@@ -51,7 +51,7 @@ def _install(found: dict[str, dict[str, Any]]) -> None:
     from ..grasp_models import GRASP_MODELS
     from ..solvers import QP_SOLVERS
 
-    targets = {
+    targets: dict[str, dict[str, Any]] = {
         "criteria": CRITERIA,
         "area models": AREA_MODELS,
         "grasp models": GRASP_MODELS,
@@ -154,10 +154,12 @@ def run_local(
     attempts: dict[int, int] = {}
     context = _pool_context()
     started = context.Event()
-    init = {"initializer": _init_worker, "initargs": _worker_arguments(shared, started)}
+    initargs = _worker_arguments(shared, started)
     exhausted = False
     while True:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context, **init) as pool:
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=context, initializer=_init_worker, initargs=initargs
+        ) as pool:
             running: dict[Any, tuple[int, tuple]] = {}
             try:
                 while True:
