@@ -223,8 +223,14 @@ def test_every_json_reader_gives_one_line_for_a_bad_file(tmp_path):
     (tmp_path / "binary.json").write_bytes(b"\xff\xfe\x00\x81")
     (tmp_path / "broken.json").write_text('{"a": ', encoding="utf-8")
     (tmp_path / "bomb.json").write_text("[" * 100_000 + "]" * 100_000, encoding="utf-8")
-    cases = {tmp_path: "cannot read", tmp_path / "binary.json": "cannot read",
+    (tmp_path / "latin1.json").write_bytes('{"name": "été"}'.encode("latin-1"))
+    (tmp_path / "bom.json").write_bytes(b"\xef\xbb\xbf[1, 2")  # a BOM is fine: the JSON is not
+    cases = {tmp_path: "is not a file",
+             tmp_path / "binary.json": r"not UTF-8 text \(0xff at byte 0\)",
+             tmp_path / "latin1.json": r"not UTF-8 text \(0xe9 at byte 10\)",
              tmp_path / "broken.json": "invalid JSON at line 1",
+             tmp_path / "bom.json": "invalid JSON at line 1 column 6",
+             tmp_path / "nothing.json": "no such file",
              tmp_path / "bomb.json": "nests too deeply"}  # fmt: skip
     readers = {"contacts": io.read_contacts, "gripper": read_gripper, "cup": read_cup,
                "layout": read_layout, "snapshot": read_snapshot}  # fmt: skip

@@ -368,7 +368,7 @@ def test_layout_file_fields(tmp_path):
         with pytest.raises(InvalidInputError, match=message):
             read_layout(layout(data))
     (tmp_path / "sub").mkdir()
-    with pytest.raises(InvalidInputError, match="cannot read"):
+    with pytest.raises(InvalidInputError, match="is not a file"):
         read_layout(tmp_path / "sub")
     # A mesh surface, its file relative to the layout and scaled from millimetres.
     trimesh.creation.icosphere(2, radius=15.0).export(tmp_path / "dome.stl")

@@ -412,4 +412,7 @@ def add_parser(sub: Any) -> None:
     add_seed(ev)
     add_criterion(ev)
     add_json(ev)
-    ev.set_defaults(func=_cmd_evaluate, fields={"results": "--results", "mass": "--load-mass"})
+    ev.set_defaults(
+        func=_cmd_evaluate,
+        fields={"results": "--results", "mass": "--load-mass", "gripper": "DATASET"},
+    )

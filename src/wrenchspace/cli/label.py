@@ -136,5 +136,10 @@ def add_parser(sub: Any) -> None:
     add_json(lb)
     lb.set_defaults(
         func=_cmd_label,
-        fields={"results": "--out", "predictions": "--out", "mass": "--load-mass"},
+        fields={
+            "results": "--out",
+            "predictions": "--out",
+            "mass": "--load-mass",
+            "gripper": "DATASET",
+        },
     )

@@ -45,6 +45,7 @@ from ..grasps import ParallelJawGrasp
 from ..grippers import YUMI, ParallelJawGripper
 from ..io.grippers import read_gripper
 from ..objects import DEFAULT_MU, GraspableObject, load_object
+from .files import csv_records
 
 __all__ = [
     "Dataset",
@@ -165,6 +166,11 @@ def _find_mesh(root: Path, name: str) -> Path:
         for suffix in MESH_SUFFIXES:
             path = folder / f"{name}{suffix}"
             if path.is_file():
+                if not path.resolve().is_relative_to(root.resolve()):
+                    raise InvalidInputError(
+                        f"{root / 'grasps.csv'}: object {name!r}: {path} leads outside the "
+                        "dataset folder (a link); copy the mesh in"
+                    )
                 return path
     raise InvalidInputError(
         f"{root / 'grasps.csv'}: object {name!r}: no mesh {name}.stl/.obj/.ply/.off/.glb in "
@@ -175,13 +181,11 @@ def _find_mesh(root: Path, name: str) -> Path:
 @contextmanager
 def _csv_rows(root: Path) -> Iterator[tuple[Path, Iterator[tuple[int, dict[str, str]]]]]:
     """The CSV's path and its rows ``(number, row)``, numbered from 1, after the column
-    checks; read as they are consumed."""
+    checks; read as they are consumed (:func:`~wrenchspace.io.files.csv_records`)."""
     csv_path = root / "grasps.csv"
     if not csv_path.is_file():
         raise InvalidInputError(f"dataset: no grasps.csv in {str(root)!r}")
-    with csv_path.open(newline="") as f:
-        reader = csv.DictReader(f)
-        columns = [c.strip() for c in (reader.fieldnames or [])]
+    with csv_records(csv_path, "dataset") as (columns, records):
         missing = [c for c in REQUIRED if c not in columns]
         if missing:
             raise InvalidInputError(f"{csv_path}: missing column(s) {', '.join(missing)}")
@@ -191,13 +195,7 @@ def _csv_rows(root: Path) -> Iterator[tuple[Path, Iterator[tuple[int, dict[str, 
                 f"{csv_path}: unknown column(s) {', '.join(unknown)}; known: "
                 f"{', '.join(REQUIRED + OPTIONAL)}"
             )
-        yield (
-            csv_path,
-            (
-                (i, {k.strip(): v for k, v in r.items() if k is not None})
-                for i, r in enumerate(reader, 1)
-            ),
-        )
+        yield csv_path, ((i, dict(zip(columns, values, strict=True))) for i, values in records)
 
 
 def _row_scale(r: dict[str, str], where: str, scales: dict[str, float]) -> str:
@@ -205,6 +203,11 @@ def _row_scale(r: dict[str, str], where: str, scales: dict[str, float]) -> str:
     name = (r.get("object") or "").strip()
     if not name:
         raise InvalidInputError(f"{where}: object: missing value")
+    if "/" in name or "\\" in name or name in (".", "..") or ":" in name:
+        raise InvalidInputError(
+            f"{where}: object: must be a plain name (the mesh file's stem in the dataset "
+            f"folder or its meshes/), got {name!r}"
+        )
     s = _number(r, "scale", where, 1.0)
     if scales.setdefault(name, s) != s:
         raise InvalidInputError(
@@ -260,7 +263,8 @@ def _load_objects(root: Path, scales: dict[str, float]) -> dict[str, GraspableOb
 
 
 def _gripper(root: Path) -> ParallelJawGripper:
-    return read_gripper(root / "gripper.json") if (root / "gripper.json").is_file() else YUMI
+    path = root / "gripper.json"
+    return read_gripper(path) if path.exists() or path.is_symlink() else YUMI
 
 
 def read_dataset(path: str | Path) -> Dataset:

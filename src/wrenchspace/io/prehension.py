@@ -4,7 +4,6 @@ formats in the README and :mod:`wrenchspace.prehension`."""
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +21,7 @@ from ..prehension import (
     Trial,
 )
 from ..prehension.trials import POSE_COLUMNS, reading_columns
-from .files import read_json
+from .files import csv_records, read_json
 
 __all__ = ["read_layout", "read_trial"]
 
@@ -132,12 +131,8 @@ def read_trial(path: str | Path, layout: Layout) -> Trial:
     ``subject`` and ``condition`` (text, the same on every row), which pair trials for
     :func:`~wrenchspace.prehension.compare_by_subject`."""
     path = Path(path)
-    if not path.is_file():
-        raise InvalidInputError(f"trials: no such file: {str(path)!r}")
-    with path.open(newline="") as f:
-        reader = csv.reader(f)
-        header = [h.strip() for h in next(reader, [])]
-        rows = list(reader)
+    with csv_records(path, "trials") as (header, records):
+        rows = [values for _, values in records]
     need = ["time", *POSE_COLUMNS, *reading_columns([d.name for d in layout.digits])]
     missing = [c for c in need if c not in header]
     if missing:

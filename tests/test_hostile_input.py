@@ -1,0 +1,138 @@
+"""Hostile input through the command line (issue 20): every case must end with exit code 2
+and one line on stderr that names the option, field or file, never a traceback; valid input
+in an unusual form (a CSV with a byte-order mark) must be accepted."""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+from wrenchspace import cli
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    root = tmp_path_factory.mktemp("hostile")
+    assert cli.main(["examples", "--write-files", str(root)]) == 0
+    (root / "folder").mkdir()
+    (root / "binary.dat").write_bytes(b"\x00\x01\xff\xfe" * 8)
+    (root / "latin1.json").write_bytes('{"name": "été"}'.encode("latin-1"))
+    (root / "bomb.json").write_text("[" * 100_000 + "]" * 100_000)
+    return root
+
+
+def _dataset(files, name, edit):
+    """A copy of the example dataset with ``edit(folder)`` applied."""
+    folder = files / "cases" / name
+    shutil.copytree(files / "my-dataset", folder)
+    edit(folder)
+    return folder
+
+
+def _rewrite(folder, change):
+    csv = folder / "grasps.csv"
+    lines = csv.read_text().splitlines()
+    csv.write_text("\n".join(change(lines)) + "\n")
+
+
+def _one_line(capsys, argv, *needles):
+    code = cli.main([str(a) for a in argv])
+    err = capsys.readouterr().err.strip()
+    assert code == 2, (argv, err)
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    for needle in needles:
+        assert needle in err, (needle, err)
+
+
+GRASP = ["--center", "0", "0", "0.04", "--axis", "1", "0", "0"]
+
+
+@pytest.mark.parametrize(
+    ("name", "needle"),
+    [("folder", "is not a file"), ("binary.dat", "not UTF-8 text (0xff at byte 2)"),
+     ("latin1.json", "not UTF-8 text (0xe9 at byte 10)"), ("bomb.json", "nests too deeply"),
+     ("missing.json", "no such file")],
+)  # fmt: skip
+def test_bad_files_for_every_reader(files, capsys, name, needle):
+    bad = files / name
+    part = files / "part.stl"
+    trial = next((files / "my-dataset").glob("*.stl"))
+    _one_line(
+        capsys, ["grasp", part, "--scale", "0.001", *GRASP, "--gripper", bad], "--gripper", needle
+    )
+    _one_line(capsys, ["suction", trial, "--point", "0", "0", "0", "--cup", bad], "--cup", needle)
+    _one_line(capsys, ["tactile", bad], "SNAPSHOT.json", needle)
+    _one_line(capsys, ["quality", bad, "--metric", "volume"], needle)
+    if name != "missing.json":
+        _one_line(capsys, ["prehension", "--layout", bad, bad], "--layout", needle)
+
+
+def test_bad_trial_files(files, capsys, tmp_path):
+    assert cli.main(["prehension", "--write-example", str(tmp_path / "study")]) == 0
+    capsys.readouterr()
+    layout = tmp_path / "study" / "handle.json"
+    _one_line(
+        capsys, ["prehension", "--layout", layout, files / "binary.dat"], "TRIALS.csv", "UTF-8"
+    )
+    _one_line(
+        capsys, ["prehension", "--layout", layout, files / "folder"], "TRIALS.csv", "not a file"
+    )
+
+
+def _extra_value(d):
+    _rewrite(d, lambda L: [L[0], L[1] + ",5", *L[2:]])
+
+
+def _column_twice(d):
+    _rewrite(d, lambda L: [L[0] + ",mu"] + [x + ",0.5" for x in L[1:]])
+
+
+def _object_named(name):
+    return lambda d: _rewrite(d, lambda L: [L[0], L[1].replace("mug", name, 1)])
+
+
+def _gripper_folder(d):
+    (d / "gripper.json").unlink()
+    (d / "gripper.json").mkdir()
+
+
+def _binary_csv(d):
+    (d / "grasps.csv").write_bytes(b"\xff\xfe\x00" * 50)
+
+
+def _latin1_csv(d):
+    csv = d / "grasps.csv"
+    csv.write_bytes(csv.read_bytes().replace(b"mug,", b"m\xe9g,", 1))
+
+
+def test_bad_dataset_files(files, capsys):
+    cases = {
+        "extra-value": (_extra_value, "row 1: 22 values for 21 columns"),
+        "column-twice": (_column_twice, "column(s) given twice: mu"),
+        "huge-field": (_object_named("m" * 200_000), "row 1: field larger than field limit"),
+        "outside": (_object_named("../../x/mug"), "object: must be a plain name"),
+        "absolute": (_object_named("/etc/mug"), "object: must be a plain name"),
+        "gripper-folder": (_gripper_folder, "gripper.json' is not a file"),
+        "binary-csv": (_binary_csv, "not UTF-8 text"),
+        "latin1-csv": (_latin1_csv, "not UTF-8 text (0xe9 at byte"),
+    }
+    for name, (edit, needle) in cases.items():
+        folder = _dataset(files, name, edit)
+        _one_line(capsys, ["evaluate", folder, "--models", "point", "--robust", "1"], needle)
+
+
+def test_a_dataset_linking_a_mesh_from_outside_is_refused(files, capsys):
+    def link(d):
+        (d / "mug.stl").unlink()
+        (d / "mug.stl").symlink_to(files / "part.stl")
+
+    folder = _dataset(files, "link", link)
+    _one_line(capsys, ["evaluate", folder, "--models", "point"], "leads outside the dataset")
+
+
+def test_a_csv_saved_with_a_byte_order_mark_is_read(files, capsys):
+    folder = _dataset(files, "bom", lambda d: (d / "grasps.csv").write_bytes(
+        b"\xef\xbb\xbf" + (d / "grasps.csv").read_bytes()))  # fmt: skip
+    _rewrite(folder, lambda L: L[:3])
+    assert cli.main(["evaluate", str(folder), "--models", "point", "--robust", "1", "--json"]) == 0
