@@ -549,3 +549,48 @@ def test_a_script_without_the_main_guard_gets_one_clear_error(tmp_path):
     assert rc != 0
     assert 'if __name__ == "__main__":' in stderr.splitlines()[-1]
     assert "every worker process died while starting" in stderr
+
+
+class _Refusing:
+    """An area model that refuses every patch inside the workers (a refusal met only
+    once the run has started)."""
+
+    name = "refusing"
+
+    def contacts(self, patch, mu, max_force, rng=0):
+        raise ws.InvalidInputError("refusing: no patch is good enough")
+
+
+def test_a_run_refused_before_any_result_leaves_the_folder_usable(dataset, tmp_path):
+    """Issue 20: a run refused after its parameters were stored (here inside the workers)
+    kept them, and the next valid run on that folder was refused as 'other parameters'."""
+    from wrenchspace.contacts.area import AREA_MODELS, register_model
+
+    out = tmp_path / "out"
+    with pytest.raises(ws.InvalidInputError, match="sigma_r"):
+        label_dataset(dataset, out, models=["point"], robust=1, sigma_r=-1)
+    register_model(_Refusing)
+    try:
+        with pytest.raises(ws.InvalidInputError, match="refusing"):
+            label_dataset(dataset, out, models=["refusing"], robust=1, workers=1)
+    finally:
+        AREA_MODELS.pop("refusing")
+    run = label_dataset(dataset, out, models=["point"], robust=1, workers=1)
+    assert run.computed == 24
+
+
+def test_a_second_run_on_a_folder_in_use_is_refused(dataset, tmp_path):
+    from wrenchspace.engine.store import ResultsStore
+
+    out = tmp_path / "out"
+    label_dataset(dataset, out, models=["point"], robust=1, workers=1, chunk_size=12)
+    holder = ResultsStore(out)
+    holder.lock()  # as a run in progress holds it
+    try:
+        with pytest.raises(ws.InvalidInputError, match="in use by another run"):
+            label_dataset(dataset, out, models=["point"], robust=1, workers=1)
+    finally:
+        holder.close()
+    _, results = read_results(out)  # the refused run changed nothing
+    assert len(results["point"]) == 24
+    assert label_dataset(dataset, out, models=["point"], robust=1, workers=1).skipped == 24

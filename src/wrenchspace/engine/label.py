@@ -236,6 +236,7 @@ def label_dataset(
     store = ResultsStore(out)
     start = time.perf_counter()
     try:
+        store.lock()
         store.check_parameters(params)
         done = store.done_mask(n)
         skipped = int(done.sum())
@@ -268,6 +269,9 @@ def label_dataset(
             engine,
             workers,
         )
+    except BaseException:
+        store.forget_unused_parameters()
+        raise
     finally:
         store.close()
 
@@ -316,6 +320,10 @@ def _label_parameters(
         "seed": int(seed),
     }
     params["checksum"] = _dataset_checksum(index)
+    seed = _validate.integer("seed", seed, minimum=0)
+    sigma_r = _validate.real("sigma_r", sigma_r, minimum=0.0)
+    if reach_k is not None:
+        reach_k = _validate.integer("reach_k", reach_k, minimum=1)
     if mass is not None:  # only when given, so that runs stored without it still resume
         params["mass"] = _validate.real("mass", mass, minimum=0.0, strict=True)
     if sigma_rot is not None:

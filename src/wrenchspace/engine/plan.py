@@ -141,8 +141,8 @@ def plan_objects(
         "top": int(top),
         "candidates": int(candidates),
         "robust": robust,
-        "sigma_r": float(sigma_r),
-        "seed": int(seed),
+        "sigma_r": _validate.real("sigma_r", sigma_r, minimum=0.0),
+        "seed": _validate.integer("seed", seed, minimum=0),
         "patch": patch,
         "settle": _validate.choice("settle", settle, ("quasi-static", "none")),
         "criterion": get_criterion(criterion).name,
@@ -153,6 +153,7 @@ def plan_objects(
     store = ResultsStore(out)
     start = time.perf_counter()
     try:
+        store.lock()
         store.check_parameters(params)
         done = store.done_mask(len(objects))
         first = store.next_chunk()
@@ -179,6 +180,9 @@ def plan_objects(
             engine,
             workers,
         )
+    except BaseException:
+        store.forget_unused_parameters()
+        raise
     finally:
         store.close()
 

@@ -27,6 +27,8 @@ class ResultsStore:
     """The SQLite results store of a run (see the module docstring)."""
 
     def __init__(self, folder: str | Path) -> None:
+        self._lock: Any = None  # the open store file while :meth:`lock` holds it
+        self._held = False
         self.folder = Path(folder)
         self.path = self.folder / _STORE
         existed = self.path.exists()
@@ -197,8 +199,42 @@ class ResultsStore:
                 out[k] = out.get(k, 0.0) + v
         return out
 
+    def lock(self) -> None:
+        """Hold the store for this process's run until :meth:`close`: a second run on the
+        same folder is refused with a clear message (an advisory ``flock`` on the store
+        file, apart from SQLite's own locks; where ``fcntl`` is missing, no lock)."""
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - Windows
+            self._held = True
+            return
+        self._lock = self.path.open("rb")
+        try:
+            fcntl.flock(self._lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock.close()
+            self._lock = None
+            raise InvalidInputError(
+                f"results: {str(self.folder)!r} is in use by another run; wait for it to "
+                "finish (it resumes from there) or use another folder"
+            ) from None
+        self._held = True
+
+    def forget_unused_parameters(self) -> None:
+        """Remove the stored parameters of a run that finished no chunk (one refused or
+        stopped before any result), so that the folder takes any run again; only by the
+        run that holds the store (:meth:`lock`)."""
+        if not self._held:
+            return
+        if self.db.execute("SELECT COUNT(*) FROM chunks").fetchone()[0] == 0:
+            with self.db:
+                self.db.execute("DELETE FROM run WHERE key IN ('params', 'version')")
+
     def close(self) -> None:
         self.db.close()
+        if self._lock is not None:
+            self._lock.close()  # releases the flock
+            self._lock = None
 
 
 def read_results(folder: str | Path) -> tuple[dict[str, Any], dict[str, dict[int, float]]]:
