@@ -594,3 +594,73 @@ def test_a_second_run_on_a_folder_in_use_is_refused(dataset, tmp_path):
     _, results = read_results(out)  # the refused run changed nothing
     assert len(results["point"]) == 24
     assert label_dataset(dataset, out, models=["point"], robust=1, workers=1).skipped == 24
+
+
+_SLEEPY_SCRIPT = """
+import os, sys, time
+from pathlib import Path
+from wrenchspace.engine.executors import run_local
+
+
+def sleepy(k, folder):
+    (Path(folder) / f"{os.getpid()}.pid").write_text("")
+    time.sleep(60)
+    return k
+
+
+if __name__ == "__main__":
+    for _ in run_local(sleepy, ((k, (k, sys.argv[1])) for k in range(4)), 2, None, 0):
+        pass
+"""
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] not in "ZX"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads process states from /proc")
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_no_worker_outlives_a_killed_run(tmp_path, sig):
+    """Issue 20: after SIGKILL or SIGTERM of the main process its workers stayed alive,
+    holding the pipes of ``label | tee`` open; now each exits within seconds."""
+    script = tmp_path / "sleepy.py"
+    script.write_text(_SLEEPY_SCRIPT)
+    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path)], start_new_session=True)
+    try:
+        deadline = time.time() + 60
+        while len(list(tmp_path.glob("*.pid"))) < 2 and time.time() < deadline:
+            time.sleep(0.1)
+        pids = [int(p.stem) for p in tmp_path.glob("*.pid")]
+        assert len(pids) == 2 and all(_alive(p) for p in pids)
+        proc.send_signal(sig)
+        proc.wait(timeout=30)
+        deadline = time.time() + 10
+        while any(_alive(p) for p in pids) and time.time() < deadline:
+            time.sleep(0.2)
+        assert not any(_alive(p) for p in pids)
+    finally:
+        for p in tmp_path.glob("*.pid"):
+            if _alive(int(p.stem)):
+                os.kill(int(p.stem), signal.SIGKILL)
+        if proc.poll() is None:
+            proc.kill()
+
+
+def test_a_run_that_ends_with_grasps_missing_is_an_error(dataset, tmp_path, monkeypatch):
+    """Issue 20: a run that lost rows reported 'all computed' and exited 0; whatever loses
+    a chunk, the run must end with an error that names the missing rows."""
+    from wrenchspace.engine.store import ResultsStore
+
+    commit = ResultsStore.commit
+
+    def losing(self, k, first_row, *args, **kwargs):
+        if first_row != 6:  # the chunk of rows 7-12 never reaches the store
+            commit(self, k, first_row, *args, **kwargs)
+
+    monkeypatch.setattr(ResultsStore, "commit", losing)
+    with pytest.raises(ws.WrenchSpaceError, match=r"6 grasps missing .*rows 7, 8, 9, 10, 11"):
+        label_dataset(dataset, tmp_path / "out", models=["point"], robust=1, chunk_size=6)

@@ -3,6 +3,7 @@ to each worker once (see :mod:`wrenchspace.engine`)."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
@@ -61,14 +62,37 @@ def _install(found: dict[str, dict[str, Any]]) -> None:
         targets[name].update(entries)
 
 
+#: Seconds between a worker's checks that the process that started the run is alive.
+CALLER_POLL = 1.0
+
+
+def _exit_with(caller: int) -> None:
+    """End this worker soon after the process ``caller`` is gone (killed by SIGKILL or
+    SIGTERM, it cannot stop its pool): an orphan would hold the pipes of ``label | tee``
+    open and its memory for nothing."""
+    import time
+
+    while True:
+        time.sleep(CALLER_POLL)
+        try:
+            os.kill(caller, 0)
+        except ProcessLookupError:
+            os._exit(1)
+        except PermissionError:  # pragma: no cover - the pid was reused by another user
+            os._exit(1)
+
+
 def _init_worker(
-    key: str | None, shared: Any, found: dict[str, dict[str, Any]], started: Any
+    key: str | None, shared: Any, found: dict[str, dict[str, Any]], started: Any, caller: int
 ) -> None:
     """Keep a run's shared data (gripper and objects) in the worker process, register the
-    parent's own extensions there, and say that a worker came up."""
+    parent's own extensions there, watch the caller, and say that a worker came up."""
+    import threading
+
     _install(found)
     if key is not None:
         WORKER_CACHE[key] = shared
+    threading.Thread(target=_exit_with, args=(caller,), daemon=True).start()
     started.set()
 
 
@@ -127,7 +151,7 @@ def _worker_arguments(shared: tuple[str, Any] | None, started: Any) -> tuple:
                     f"worker processes ({exc}); define it at module level in a module"
                 ) from None
     key, data = shared if shared else (None, None)
-    return key, data, found, started
+    return key, data, found, started, os.getpid()
 
 
 def run_local(

@@ -257,6 +257,7 @@ def label_dataset(
             finished += len(q)
             if progress is not None:
                 progress(finished, n)
+        store.check_complete(n, "grasps", "rows")
         rows = prediction_rows(store, index, models)
         write_predictions(Path(out) / "predictions.csv", rows, models)
         return LabelResult(

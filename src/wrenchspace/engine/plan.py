@@ -170,6 +170,7 @@ def plan_objects(
             finished += 1
             if progress is not None:
                 progress(finished, len(objects))
+        store.check_complete(len(objects), "objects", "objects")
         plans = {name: Plan.from_dict(d) for name, d in store.plans().items()}
         return PlansResult(
             Path(out),

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, WrenchSpaceError
 
 __all__ = ["ResultsStore", "StoredRun", "export_results", "read_results", "read_run"]
 
@@ -198,6 +198,18 @@ class ResultsStore:
             for k, v in json.loads(text or "{}").items():
                 out[k] = out.get(k, 0.0) + v
         return out
+
+    def check_complete(self, n: int, what: str, unit: str) -> None:
+        """At the end of a run every item must be in the store: a lost chunk is an error
+        (a ``WrenchSpaceError``, a non-zero exit), not a gap shown later as NaN."""
+        missing = np.flatnonzero(~self.done_mask(n)) + 1
+        if len(missing):
+            listed = ", ".join(str(int(i)) for i in missing[:5])
+            raise WrenchSpaceError(
+                f"results: {len(missing)} {what} missing from the store ({unit} {listed}"
+                f"{', ...' if len(missing) > 5 else ''}); run again on the same folder to "
+                "compute them"
+            )
 
     def lock(self) -> None:
         """Hold the store for this process's run until :meth:`close`: a second run on the
