@@ -4,6 +4,7 @@ in an unusual form (a CSV with a byte-order mark) must be accepted."""
 
 from __future__ import annotations
 
+import itertools
 import shutil
 
 import pytest
@@ -136,3 +137,91 @@ def test_a_csv_saved_with_a_byte_order_mark_is_read(files, capsys):
         b"\xef\xbb\xbf" + (d / "grasps.csv").read_bytes()))  # fmt: skip
     _rewrite(folder, lambda L: L[:3])
     assert cli.main(["evaluate", str(folder), "--models", "point", "--robust", "1", "--json"]) == 0
+
+
+def test_numbers_and_sizes_out_of_range(files, capsys, tmp_path):
+    ds = files / "my-dataset"
+    (tmp_path / "nan.json").write_text("[[NaN, 0, 0, 0, 0, 0]]")
+    cases = [
+        (["tactile", "--example", "--ellipsoid-samples", "1000000"],
+         "--ellipsoid-samples: at most 1,000"),
+        (["simulate", "--object", "mug", "--grasps", "2", "--force", "0", "--out",
+          tmp_path / "sim"], "--force: must be > 0"),
+        (["icr", "--object", "bracket", "--random", "0", "--tws", tmp_path / "nan.json"],
+         "--tws: every wrench component must be a finite number"),
+        (["label", ds, "--out", tmp_path / "l1", "--scheduler", "tcp://127.0.0.1:8786"],
+         "--scheduler: an existing scheduler is for the dask engine"),
+        (["label", ds, "--out", tmp_path / "l2", "--engine", "dask", "--scheduler",
+          "file:///etc/passwd"], "--scheduler: 'file:///etc/passwd': the scheme must be one of"),
+        (["label", ds, "--out", tmp_path / "l3", "--engine", "dask", "--scheduler", "host"],
+         "expected tcp://HOST:PORT"),
+    ]  # fmt: skip
+    for argv, needle in cases:
+        _one_line(capsys, argv, needle)
+    assert not any((tmp_path / name).exists() for name in ("sim", "l1", "l2", "l3"))
+
+
+def test_simulate_does_not_overwrite_a_dataset(files, capsys):
+    ds = files / "my-dataset"
+    before = (ds / "grasps.csv").read_bytes()
+    _one_line(capsys, ["simulate", ds, "--out", ds, "--trials", "1"], "already holds a dataset")
+    assert (ds / "grasps.csv").read_bytes() == before
+
+
+def test_report_threshold_must_fit_the_score(files, capsys, tmp_path):
+    out = tmp_path / "run"
+    argv = ["label", files / "my-dataset", "--out", out, "--models", "point", "--robust", "1"]
+    assert cli.main([str(a) for a in argv]) == 0
+    capsys.readouterr()
+    _one_line(capsys, ["report", out, "--threshold", "2"], "--threshold: a reliability lies in")
+    _one_line(capsys, ["report", out, "--out", files / "binary.dat" / "r.html"], "--out:")
+
+
+def test_json_output_is_strict(files, capsys, tmp_path):
+    """A dataset of one class has no ROC AUC: the JSON says null, never a bare NaN."""
+    import json
+
+    folder = _dataset(files, "one-class", lambda d: _rewrite(d, lambda L: L[:4]))
+    _rewrite(folder, lambda L: [L[0]] + [x.replace(",0.0,", ",1.0,") for x in L[1:]])
+    assert cli.main(["evaluate", str(folder), "--models", "point", "--robust", "1", "--json"]) == 0
+    text = capsys.readouterr().out
+    assert "NaN" not in text
+    json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard JSON constant {c}"))
+
+
+def test_physical_ranges_of_friction_edges_and_force(files, capsys, tmp_path):
+    import json
+
+    from wrenchspace._data import example_path
+
+    can = json.loads(example_path("can_tripod").read_text())
+    for key, value, needle in (("mu", 1e308, "contacts[0].mu: must be <= 10"),
+                               ("edges", 10**6, "contacts[0].edges: at most 1,024")):  # fmt: skip
+        bad = json.loads(json.dumps(can))
+        bad["contacts"][0][key] = value
+        (tmp_path / f"{key}.json").write_text(json.dumps(bad))
+        for metric in ("ferrari-canny", "force-closure"):
+            _one_line(capsys, ["quality", tmp_path / f"{key}.json", "--metric", metric], needle)
+    mesh = files / "part.stl"
+    grasp = ["grasp", mesh, "--scale", "0.001", *GRASP]
+    _one_line(capsys, [*grasp, "--mu", "1e308"], "--mu: must be <= 10")
+    _one_line(capsys, [*grasp, "--force", "1e308"], "--force: must be <= 100000 N")
+
+
+def test_more_closing_force_never_holds_less(files, capsys):
+    """Issue 20: --force 1e308 answered 'does NOT resist' where 20 N resists. Within the
+    physical range, a larger force must hold at least as much (the bracket, its 5 mm
+    flange pinched across: 20 N does not hold 0.5 kg, 1000 N does)."""
+    import json
+
+    margins = []
+    for force in ("20", "1000", "100000"):
+        argv = ["grasp", str(files / "part.stl"), "--scale", "0.001", "--center", "32.6",
+                "10.3", "3", "--axis", "0", "0", "1", "--approach", "-1", "0", "0", "--mass",
+                "0.5", "--force", force, "--json"]  # fmt: skip
+        assert cli.main(argv) == 0
+        out = json.loads(capsys.readouterr().out)
+        margins.append((out["resists"], out["margin"]))
+    values = [m for _, m in margins]
+    assert all(b >= a - 1e-9 for a, b in itertools.pairwise(values))
+    assert not margins[0][0] and margins[1][0] and margins[2][0]

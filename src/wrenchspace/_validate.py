@@ -37,8 +37,9 @@ def real(name: str, value: object, *, minimum: float | None = None, strict: bool
     return x
 
 
-def integer(name: str, value: object, *, minimum: int) -> int:
-    """An integer ``>= minimum`` (floats with an integral value are accepted)."""
+def integer(name: str, value: object, *, minimum: int, maximum: int | None = None) -> int:
+    """An integer ``>= minimum`` (and ``<= maximum``: a size bounded before anything is
+    allocated); floats with an integral value are accepted."""
     if isinstance(value, bool):
         raise InvalidInputError(f"{name}: expected an integer, got {value!r}")
     if isinstance(value, (float, np.floating)) and float(value).is_integer():
@@ -47,6 +48,8 @@ def integer(name: str, value: object, *, minimum: int) -> int:
         raise InvalidInputError(f"{name}: expected an integer, got {value!r}")
     if value < minimum:
         raise InvalidInputError(f"{name}: must be >= {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise InvalidInputError(f"{name}: at most {maximum:,} is supported, got {value!r}")
     return int(value)
 
 
@@ -70,3 +73,40 @@ def choice(name: str, value: object, options: tuple[str, ...]) -> str:
     if value not in options:
         raise InvalidInputError(f"{name}: must be one of {', '.join(options)}; got {value!r}")
     return str(value)
+
+
+#: The largest friction coefficient taken (Coulomb's ``mu``; rubber on dry surfaces is about
+#: 1-2): beyond it the cones' arithmetic overflows (``mu = 1e308`` gave a Ferrari-Canny
+#: epsilon of 0 and a linprog crash) without describing any real contact.
+MU_MAX = 10.0
+
+#: The most edges of a linearised friction cone (4-16 in practice; 10^6 made an LP hang).
+EDGES_MAX = 1024
+
+
+def friction(name: str, value: object) -> float:
+    """A friction coefficient in ``(0, MU_MAX]``."""
+    mu = real(name, value, minimum=0.0, strict=True)
+    if mu > MU_MAX:
+        raise InvalidInputError(
+            f"{name}: must be <= {MU_MAX:g} (a friction coefficient), got {mu:g}"
+        )
+    return mu
+
+
+def edges(name: str, value: object) -> int:
+    """The edge count of a linearised friction cone, in ``[3, EDGES_MAX]``."""
+    return integer(name, value, minimum=3, maximum=EDGES_MAX)
+
+
+#: The largest closing force taken, N (industrial grippers reach a few kN; 1e308 N
+#: overflowed the pad pressure into a failed least-squares solve).
+FORCE_MAX = 1e5
+
+
+def force(name: str, value: object) -> float:
+    """A closing force in ``(0, FORCE_MAX]`` N."""
+    f = real(name, value, minimum=0.0, strict=True)
+    if f > FORCE_MAX:
+        raise InvalidInputError(f"{name}: must be <= {FORCE_MAX:g} N, got {f:g}")
+    return f

@@ -64,16 +64,25 @@ AR_THRESHOLDS = np.round(np.arange(0.05, 0.951, 0.05), 2)
 SCORES = ("reliability", "margin")
 
 
-def score_thresholds(score: str) -> tuple[float, NDArray]:
+def score_thresholds(score: str, threshold: float | None = None) -> tuple[float, NDArray]:
     """The decision threshold and the AR thresholds of a :data:`SCORES` kind: a
     reliability holds at ``>= 0.5`` (AR over 0.05, ..., 0.95), a load margin at ``>= 1``
-    (AR over the same fractions of :data:`~wrenchspace.quality.LOAD_MARGIN_CAP`)."""
+    (AR over the same fractions of :data:`~wrenchspace.quality.LOAD_MARGIN_CAP`). A given
+    ``threshold`` replaces the default once checked to lie in the score's range (``[0,
+    1]`` for reliabilities, ``[0, LOAD_MARGIN_CAP]`` for margins)."""
     from .quality import LOAD_MARGIN_CAP
 
     _validate.choice("score", score, SCORES)
+    top = LOAD_MARGIN_CAP if score == "margin" else 1.0
+    if threshold is not None:
+        threshold = _validate.real("threshold", threshold, minimum=0.0)
+        if threshold > top:
+            raise InvalidInputError(
+                f"threshold: a {score} lies in [0, {top:g}], got {threshold:g}"
+            )
     if score == "margin":
-        return 1.0, LOAD_MARGIN_CAP * AR_THRESHOLDS
-    return 0.5, AR_THRESHOLDS
+        return 1.0 if threshold is None else threshold, LOAD_MARGIN_CAP * AR_THRESHOLDS
+    return 0.5 if threshold is None else threshold, AR_THRESHOLDS
 
 
 def reliabilities(

@@ -104,7 +104,6 @@ class ParallelJawGripper:
             "modulus",
             "max_depth",
             "max_opening",
-            "max_force",
             "finger_thickness",
             "finger_length",
             "palm_depth",
@@ -112,6 +111,7 @@ class ParallelJawGripper:
             object.__setattr__(
                 self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
             )
+        object.__setattr__(self, "max_force", _validate.force("max_force", self.max_force))
         object.__setattr__(
             self, "finger_tip", _validate.real("finger_tip", self.finger_tip, minimum=0)
         )

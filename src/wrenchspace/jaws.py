@@ -193,12 +193,8 @@ def jaw_contacts(
     """
     (model,) = area_models(model)
     rng = np.random.default_rng(rng)
-    mu = obj.mu if mu is None else _validate.real("mu", mu, minimum=0.0, strict=True)
-    F = (
-        gripper.max_force
-        if force is None
-        else _validate.real("force", force, minimum=0, strict=True)
-    )
+    mu = obj.mu if mu is None else _validate.friction("mu", mu)
+    F = gripper.max_force if force is None else _validate.force("force", force)
     t0 = time.perf_counter()
     closing = settled_patches(
         obj,

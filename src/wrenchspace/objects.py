@@ -143,7 +143,7 @@ class GraspableObject:
         set_ = object.__setattr__
         set_(self, "mass", _validate.real("mass", self.mass, minimum=0.0, strict=True))
         set_(self, "com", _validate.vector("com", self.com, 3))
-        set_(self, "mu", _validate.real("mu", self.mu, minimum=0.0, strict=True))
+        set_(self, "mu", _validate.friction("mu", self.mu))
 
     @classmethod
     def from_mesh(

@@ -78,8 +78,7 @@ def write_report(
         raise InvalidInputError(f"results: {str(results)!r} is not complete; run 'label' again")
     scores = np.array([[stored[m][i + 1] for m in names] for i in range(n)])
     score = params.get("score", "reliability")
-    default, ar_thresholds = score_thresholds(score)
-    threshold = default if threshold is None else threshold
+    threshold, ar_thresholds = score_thresholds(score, threshold)
     metrics = evaluate(
         ds.labels, scores, ds.object_names, names, threshold, ar_thresholds=ar_thresholds
     )

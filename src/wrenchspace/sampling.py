@@ -116,7 +116,7 @@ def antipodal_grasps(
     rng = np.random.default_rng(rng)
     n = _validate.integer("n", n, minimum=1)
     approaches = _validate.integer("approaches", approaches, minimum=1)
-    mu = obj.mu if mu is None else _validate.real("mu", mu, minimum=0.0, strict=True)
+    mu = obj.mu if mu is None else _validate.friction("mu", mu)
     alpha = float(np.arctan(mu))
     mesh = obj.mesh
     out: list[ParallelJawGrasp] = []

@@ -212,5 +212,7 @@ def write_example_files(folder: str | Path) -> list[Path]:
         for points, label in ((inside, 1.0), (over, 0.0))
         for x, y in points
     ]
-    written.append(write_dataset(root / "my-suction-dataset", {"slab": slab}, rows))
+    written.append(
+        write_dataset(root / "my-suction-dataset", {"slab": slab}, rows, overwrite=True)
+    )
     return written

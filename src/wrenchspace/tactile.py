@@ -351,7 +351,7 @@ def predict_tactile(
             each pad's largest reading (:func:`estimate_contact`; default any reading > 0).
     """
     t0 = time.perf_counter()
-    mu = snapshot.mu if mu is None else _validate.real("mu", mu, minimum=0, strict=True)
+    mu = snapshot.mu if mu is None else _validate.friction("mu", mu)
     mass = snapshot.mass if mass is None else _validate.real("mass", mass, minimum=0)
     found = (
         estimate_contact(r, mu, threshold=threshold, fraction=fraction) for r in snapshot.pads

@@ -297,3 +297,33 @@ def add_criterion(parser: argparse.ArgumentParser) -> None:
         + "; ".join(f"{k}: {v.description}" for k, v in CRITERIA.items())
         + " (default resists)",
     )
+
+
+def _strict(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays as Python numbers and lists, and every
+    non-finite float as ``None`` (JSON ``null``)."""
+    import math
+
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {str(k): _strict(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _strict(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def print_json(value: Any) -> None:
+    """Print ``value`` as strict JSON (RFC 8259: no bare NaN or Infinity; an undefined
+    number, such as the AUC of a single-class dataset, is ``null``)."""
+    import json
+
+    print(json.dumps(_strict(value), allow_nan=False))

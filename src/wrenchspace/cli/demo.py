@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 from .common import (
     add_json,
     add_seed,
     check_counts,
+    print_json,
     progress_bar,
 )
 
@@ -28,7 +28,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
             progress=lambda done, total: bar.update(task, completed=done, total=total),
         )
     if args.json:
-        print(json.dumps(rows))
+        print_json(rows)
         return 0
     from rich.console import Console
     from rich.table import Table

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import json
 from typing import Any
 
 import numpy as np
@@ -24,6 +23,7 @@ from .common import (
     check_counts,
     parse_floats,
     parse_models,
+    print_json,
     progress_bar,
     uncertainty_of,
 )
@@ -71,9 +71,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         raise InvalidInputError(
             f"--cv: leave-one-object-out needs two objects or more, got {sorted(dataset.objects)}"
         )
-    threshold, ar_t = score_thresholds(args.score)
-    if args.threshold is not None:
-        threshold = args.threshold
+    threshold, ar_t = score_thresholds(args.score, args.threshold)
     bar, task = progress_bar(f"evaluating {n} grasps", n, args.json)
     with bar:
         scores = predict(
@@ -97,7 +95,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     out = _summary(args, dataset, metrics, cv, grid, threshold)
     _write_outputs(args, dataset, scores, names, metrics, out)
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
     else:
         _print_evaluation(args, out, metrics, cv, threshold)
     return 0
@@ -238,8 +236,7 @@ def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
             "(run 'wrenchspace label' to completion first)"
         )
     scores = np.array([[results[m][i] for m in names] for i in range(1, n + 1)])
-    threshold, ar_t = score_thresholds(params.get("score", "reliability"))
-    threshold = threshold if args.threshold is None else args.threshold
+    threshold, ar_t = score_thresholds(params.get("score", "reliability"), args.threshold)
     metrics = evaluate(
         dataset.labels, scores, dataset.object_names, names, threshold, ar_thresholds=ar_t
     )
@@ -251,7 +248,7 @@ def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
         "metrics": metrics,
     }
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
         return 0
     print(f"{len(scores)} grasps, stored predictions from {args.results}")
     for name, m in metrics.items():
@@ -326,7 +323,7 @@ def _evaluate_suction(args: argparse.Namespace) -> int:
     }
     _write_outputs(args, dataset, scores, names, metrics, out)
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
         return 0
     print(f"{n} suction grasps on {len(dataset.objects)} objects")
     print(f"{'metric':<8} {'mAP':>6} {'mAR':>6} {'acc':>6} {'ROC AUC':>8} {'Spearman':>9}")

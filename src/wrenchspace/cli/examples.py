@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 from .common import (
     add_json,
+    print_json,
 )
 
 
@@ -17,7 +17,7 @@ def _cmd_examples(args: argparse.Namespace) -> int:
     if args.write_files:
         paths = write_example_files(args.write_files)
         if args.json:
-            print(json.dumps({"written": [str(p) for p in paths]}))
+            print_json({"written": [str(p) for p in paths]})
         else:
             print(f"example files written to {args.write_files}:")
             for name, what in EXAMPLE_FILES.items():
@@ -26,7 +26,7 @@ def _cmd_examples(args: argparse.Namespace) -> int:
 
     rows = example_rows()
     if args.json:
-        print(json.dumps(rows))
+        print_json(rows)
         return 0
     from rich.console import Console
     from rich.table import Table

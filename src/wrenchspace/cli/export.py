@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
-from .common import add_json
+from .common import add_json, print_json
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
@@ -14,7 +13,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
     path = export_results(args.results, args.file)
     if args.json:
-        print(json.dumps({"export": str(path)}))
+        print_json({"export": str(path)})
     else:
         print(f"predictions written to {path}")
     return 0

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from typing import Any
 
@@ -17,6 +16,7 @@ from .common import (
     add_plot,
     add_seed,
     add_view,
+    print_json,
     warn_sizes,
 )
 
@@ -169,7 +169,7 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
             "seed": args.seed,
             **out,
         }
-        print(json.dumps(payload))
+        print_json(payload)
     else:
         print(_grasp_text(out, obj, args.model))
         if args.plot:

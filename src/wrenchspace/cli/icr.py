@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from typing import Any
 
@@ -14,6 +13,7 @@ from .common import (
     add_json,
     add_plot,
     load_mesh_object,
+    print_json,
     seed_arg,
 )
 
@@ -63,7 +63,7 @@ def _cmd_icr(args: argparse.Namespace) -> int:
         icr_figure(graph.points, regions, proto, args.plot, title, obj.mesh, obj.com)
         out["plot"] = args.plot
     if args.json:
-        print(json.dumps(out, default=float))
+        print_json(out)
         return 0
     _print_icr(out, check.valid)
     return 0
@@ -204,6 +204,8 @@ def _prototype_and_tws(args: argparse.Namespace, graph: Any) -> tuple[Any, dict,
             raise InvalidInputError(f"--tws: expected a JSON list of 6-vectors ({exc})") from None
         if tws.ndim != 2 or tws.shape[1] != 6:
             raise InvalidInputError(f"--tws: expected a JSON list of 6-vectors, got {tws.shape}")
+        if not np.all(np.isfinite(tws)):
+            raise InvalidInputError("--tws: every wrench component must be a finite number")
     else:
         prototype_gws(graph, proto)  # refuses a prototype that is not form closure
         tws = default_tws(graph, proto) if args.tws_radius is None else args.tws_radius

@@ -5,7 +5,6 @@ predict every grasp of a dataset in parallel, resumably (local pool or Dask).
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 from .common import (
@@ -19,6 +18,7 @@ from .common import (
     add_seed,
     add_sigma_rot,
     check_counts,
+    print_json,
 )
 
 
@@ -65,7 +65,7 @@ def _cmd_label(args: argparse.Namespace) -> int:
         "grasps_per_second": result.grasps_per_second,
     }
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
     elif not args.quiet:
         print(
             f"labelled {result.grasps} grasps ({result.computed} computed in {result.chunks} "

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
-from .common import add_json
+from .common import add_json, print_json
 
 
 def _cmd_objects(args: argparse.Namespace) -> int:
@@ -37,7 +36,7 @@ def _cmd_objects(args: argparse.Namespace) -> int:
             row["file"] = str(path / f"{name}.stl")
         rows.append(row)
     if args.json:
-        print(json.dumps(rows))
+        print_json(rows)
     else:
         for r in rows:
             size = " x ".join(f"{1e3 * v:.0f}" for v in r["size"])

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +21,7 @@ from .common import (
     add_view,
     check_counts,
     parse_models,
+    print_json,
     progress_bar,
     uncertainty_of,
     warn_sizes,
@@ -114,7 +114,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
         out["view"] = str(plan_view(plan, obj, gripper, args.view))
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
     else:
         print(_plan_text(plan))
         if args.plot:
@@ -169,7 +169,7 @@ def _plan_export(args: argparse.Namespace, objects: list[Any], gripper: Any) -> 
             print(_plan_text(plan))
     path = write_plans(args.out, rows)
     if args.json:
-        print(json.dumps({"out": str(path), "grasps": len(rows), "objects": len(objects)}))
+        print_json({"out": str(path), "grasps": len(rows), "objects": len(objects)})
     elif not args.quiet:
         print(f"{len(rows)} planned grasps of {len(objects)} objects, with their poses, in {path}")
     return 0
@@ -211,18 +211,16 @@ def _plan_batch(args: argparse.Namespace, objects: list[Any]) -> int:
             progress=bar.update,
         )
     if args.json:
-        print(
-            json.dumps(
-                {
-                    "out": str(run.folder),
-                    "computed": run.computed,
-                    "skipped": run.skipped,
-                    "seconds": run.seconds,
-                    "engine": run.engine,
-                    "workers": run.workers,
-                    "plans": {k: p.to_dict() for k, p in run.plans.items()},
-                }
-            )
+        print_json(
+            {
+                "out": str(run.folder),
+                "computed": run.computed,
+                "skipped": run.skipped,
+                "seconds": run.seconds,
+                "engine": run.engine,
+                "workers": run.workers,
+                "plans": {k: p.to_dict() for k, p in run.plans.items()},
+            }
         )
     elif not args.quiet:
         for plan in run.plans.values():
@@ -286,7 +284,7 @@ def _plan_suction(args: argparse.Namespace, obj: Any) -> int:
 
         out["view"] = str(plan_view(plan, obj, _cup(args), args.view))
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
         return 0
     key = "q" if options["score"] == "reliability" else "margin"
     total = sum(p.candidates for p in plan.poses)

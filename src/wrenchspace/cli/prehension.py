@@ -5,11 +5,10 @@ grasp caliber and intensity from six-axis digit sensors (Singh & Ambike).
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 from ..errors import InvalidInputError
-from .common import add_json, add_plot
+from .common import add_json, add_plot, print_json
 
 
 def _cmd_prehension(args: argparse.Namespace) -> int:
@@ -20,9 +19,13 @@ def _cmd_prehension(args: argparse.Namespace) -> int:
         from ..prehension import write_example
 
         files = write_example(args.write_example)
-        print(json.dumps({"written": [str(f) for f in files]}) if args.json else
-              f"wrote {len(files)} files to {args.write_example} (handle.json, trial01.csv, "
-              "trial02.csv, control*.csv, fatigue*.csv)")  # fmt: skip
+        if args.json:
+            print_json({"written": [str(f) for f in files]})
+        else:
+            print(
+                f"wrote {len(files)} files to {args.write_example} (handle.json, trial01.csv, "
+                "trial02.csv, control*.csv, fatigue*.csv)"
+            )
         return 0
     if not args.trials or not args.layout:
         raise InvalidInputError("TRIALS/--layout: give trial files and --layout LAYOUT.json")
@@ -46,7 +49,7 @@ def _cmd_prehension(args: argparse.Namespace) -> int:
         prehension_figure(results[0], args.plot)
         out["plot"] = args.plot
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
         return 0
     for s in summaries:
         cones = ", ".join(f"{k} {100 * v:.0f} %" for k, v in s["in_cone"].items())

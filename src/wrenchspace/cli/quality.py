@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
@@ -15,6 +14,7 @@ from ..constants import GRAVITY
 from ..errors import InvalidInputError
 from .common import (
     add_json,
+    print_json,
 )
 
 if TYPE_CHECKING:  # the library is imported when a metric runs, not for --help
@@ -181,7 +181,7 @@ def _cmd_quality(args: argparse.Namespace) -> int:
             },
             "result": out["detail"],
         }
-        print(json.dumps(payload))
+        print_json(payload)
     else:
         print(out["text"])
     return 0

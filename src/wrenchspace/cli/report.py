@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
-from .common import add_json
+from .common import add_json, print_json
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -14,7 +13,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     path = write_report(args.results, args.out, args.threshold, args.worst, args.view)
     if args.json:
-        print(json.dumps({"report": str(path), **({"view": args.view} if args.view else {})}))
+        print_json({"report": str(path), **({"view": args.view} if args.view else {})})
     else:
         print(f"report written to {path}")
         if args.view:
@@ -47,4 +46,4 @@ def add_parser(sub: Any) -> None:
         "linked from the report",
     )
     add_json(rp)
-    rp.set_defaults(func=_cmd_report)
+    rp.set_defaults(func=_cmd_report, fields={"figure": "--out"})

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -18,6 +17,7 @@ from .common import (
     add_seed,
     add_sigma_rot,
     check_counts,
+    print_json,
     progress_bar,
     uncertainty_of,
     warn_sizes,
@@ -26,6 +26,7 @@ from .common import (
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
 
+    from .. import _validate
     from ..bundled import bundled
     from ..grippers import YUMI
     from ..io.dataset import LabelledGrasp, read_dataset, write_dataset
@@ -35,6 +36,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..sim import SimSettings, simulate_labels
 
     check_counts(args, "trials", "grasps")
+    if (Path(args.out) / "grasps.csv").exists() and not args.overwrite:
+        raise InvalidInputError(
+            f"--out: {args.out!r} already holds a dataset (grasps.csv); choose another folder "
+            "or give --overwrite"
+        )
+    if args.force is not None:
+        _validate.force("--force", args.force)
     source = Path(args.source) if args.source else None
     if bool(source) == bool(args.object):
         raise InvalidInputError("SOURCE/--object: give a mesh, a dataset or --object NAME")
@@ -80,7 +88,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         )
     seconds = time.perf_counter() - start
     try:
-        out = write_dataset(args.out, objects, rows, gripper)
+        out = write_dataset(args.out, objects, rows, gripper, overwrite=args.overwrite)
     except OSError as exc:
         raise InvalidInputError(f"--out: cannot write {args.out!r} ({exc})") from None
     summary = {
@@ -91,7 +99,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         "seconds_per_grasp": seconds / max(len(rows), 1),
     }
     if args.json:
-        print(json.dumps(summary))
+        print_json(summary)
     else:
         print(
             f"simulated {summary['grasps']} grasps x {args.trials} trials: mean success "
@@ -118,6 +126,11 @@ def add_parser(sub: Any) -> None:
     si.add_argument("source", nargs="?", metavar="SOURCE", help="mesh file or dataset folder")
     si.add_argument("--object", choices=bundled_names(), metavar="NAME", help="a bundled object")
     si.add_argument("--out", required=True, metavar="DATASET", help="dataset folder to write")
+    si.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the dataset already in --out (refused otherwise; --out may be SOURCE)",
+    )
     si.add_argument("--grasps", type=int, default=50, help="antipodal grasps to sample (50)")
     si.add_argument("--trials", type=int, default=5, help="perturbed trials per grasp (5)")
     si.add_argument(

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 import numpy as np
@@ -14,6 +13,7 @@ from .common import (
     add_seed,
     check_counts,
     load_mesh_object,
+    print_json,
     unit_vector,
     warn_sizes,
 )
@@ -52,7 +52,7 @@ def _cmd_suction(args: argparse.Namespace) -> int:
     )
     out = {"grasp": grasp.to_dict(), "cup": cup.to_dict(), "mass": mass, **out}
     if args.json:
-        print(json.dumps(out, default=float))
+        print_json(out)
         return 0
     seal = out["seal"]
     verdict = "seals" if seal["formed"] else f"does NOT seal ({seal['reason']})"

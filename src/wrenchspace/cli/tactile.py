@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 import numpy as np
@@ -12,15 +11,19 @@ from ..errors import InvalidInputError
 from .common import (
     add_json,
     add_plot,
-    check_counts,
+    print_json,
 )
 
 
 def _cmd_tactile(args: argparse.Namespace) -> int:
+    from .. import _validate
+    from ..contacts.tactile import MAX_ELLIPSOID_SAMPLES
     from ..io.tactile import read_snapshot, write_snapshot
     from ..tactile import evaluate_predictions, example_snapshot, plot_snapshot, predict_tactile
 
-    check_counts(args, "ellipsoid_samples")
+    _validate.integer(
+        "--ellipsoid-samples", args.ellipsoid_samples, minimum=5, maximum=MAX_ELLIPSOID_SAMPLES
+    )
     if args.task_wrenches < 0:
         raise InvalidInputError(f"--task-wrenches: must be >= 0, got {args.task_wrenches}")
     if args.sigma < 0:
@@ -35,8 +38,10 @@ def _cmd_tactile(args: argparse.Namespace) -> int:
         from ..tactile_study import write_examples
 
         files = write_examples(args.write_examples)
-        print(json.dumps({"written": [str(f) for f in files]}) if args.json else
-              f"wrote {len(files)} labelled snapshots to {args.write_examples}")  # fmt: skip
+        if args.json:
+            print_json({"written": [str(f) for f in files]})
+        else:
+            print(f"wrote {len(files)} labelled snapshots to {args.write_examples}")
         return 0
     if bool(args.snapshots) == bool(args.example):
         raise InvalidInputError("SNAPSHOT/--example: give snapshot files or --example")
@@ -97,7 +102,7 @@ def _cmd_tactile(args: argparse.Namespace) -> int:
 
         out["sensitivity"] = sensitivity(snapshots[0])
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
     else:
         _print_tactile(out, snapshots, results)
     return 0

@@ -368,12 +368,8 @@ def _closing(
     """:func:`close_jaws`' steps: yields each pressed state it needs as a
     :class:`Request`, is sent the :class:`State` (or thrown the
     :class:`~wrenchspace.errors.NoContactError` it met) and returns the :class:`Closing`."""
-    F = (
-        gripper.max_force
-        if force is None
-        else _validate.real("force", force, minimum=0, strict=True)
-    )
-    mu = obj.mu if mu is None else _validate.real("mu", mu, minimum=0.0, strict=True)
+    F = gripper.max_force if force is None else _validate.force("force", force)
+    mu = obj.mu if mu is None else _validate.friction("mu", mu)
     settle = _validate.choice("settle", settle, SETTLE_MODES)
     max_iterations = _validate.integer("max_iterations", max_iterations, minimum=0)
     com = obj.com

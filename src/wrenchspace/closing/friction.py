@@ -52,7 +52,7 @@ def friction_holds(
     Raises:
         SolverError: the cone program failed.
     """
-    mu = _validate.real("mu", mu, minimum=0.0, strict=True)
+    mu = _validate.friction("mu", mu)
     ref = np.asarray(reference, dtype=float)
     patches = list(patches)
     points = np.concatenate([pt.points for pt in patches]) - ref

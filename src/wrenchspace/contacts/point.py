@@ -99,13 +99,13 @@ class PointWithFriction:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "mu", _validate.real("mu", self.mu, minimum=0.0, strict=True))
+        set_(self, "mu", _validate.friction("mu", self.mu))
         set_(
             self,
             "max_force",
             _validate.real("max_force", self.max_force, minimum=0.0, strict=True),
         )
-        set_(self, "edges", _validate.integer("edges", self.edges, minimum=3))
+        set_(self, "edges", _validate.edges("edges", self.edges))
         _validate.choice("linearisation", self.linearisation, _POINT_LINEARISATIONS)
 
     def _section(self, kind: str) -> Section:

@@ -86,14 +86,14 @@ class SoftPoint:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "mu", _validate.real("mu", self.mu, minimum=0.0, strict=True))
+        set_(self, "mu", _validate.friction("mu", self.mu))
         set_(self, "gamma", _validate.real("gamma", self.gamma, minimum=0.0, strict=True))
         set_(
             self,
             "max_force",
             _validate.real("max_force", self.max_force, minimum=0.0, strict=True),
         )
-        set_(self, "edges", _validate.integer("edges", self.edges, minimum=3))
+        set_(self, "edges", _validate.edges("edges", self.edges))
         set_(self, "planes", _validate.integer("planes", self.planes, minimum=6))
         lin = _ALIASES.get(self.linearisation, self.linearisation)
         set_(self, "linearisation", _validate.choice("linearisation", lin, _SOFT_LINEARISATIONS))

@@ -170,7 +170,7 @@ class SoftSuction:
                 self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
             )
         object.__setattr__(self, "vacuum", _validate.real("vacuum", self.vacuum, minimum=0))
-        object.__setattr__(self, "edges", _validate.integer("edges", self.edges, minimum=3))
+        object.__setattr__(self, "edges", _validate.edges("edges", self.edges))
         _validate.choice("linearisation", self.linearisation, ("inner", "exact"))
 
     def wrench_set(self) -> WrenchSet:

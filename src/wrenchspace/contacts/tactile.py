@@ -71,6 +71,12 @@ def hull_taxels(points: NDArray) -> NDArray:
         return np.unique([int(np.argmin(t)), int(np.argmax(t))])
 
 
+#: The most vertices a friction ellipsoid may have: the task-scale LP grows with the square
+#: of the vertices (1,000 on the three-finger example: 0.5 GB peak, 9 s; 10^6 asked for 116
+#: TiB). The paper uses 14, its Fig. 8 at most 98.
+MAX_ELLIPSOID_SAMPLES = 1000
+
+
 @dataclass(frozen=True, eq=False)
 class TactileContact:
     """A tactile soft area contact in its frame (see the module docstring).
@@ -91,7 +97,7 @@ class TactileContact:
     kept: NDArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "mu", _validate.real("mu", self.mu, minimum=0, strict=True))
+        object.__setattr__(self, "mu", _validate.friction("mu", self.mu))
         object.__setattr__(
             self, "g_star", _validate.real("g_star", self.g_star, minimum=0, strict=True)
         )
@@ -101,7 +107,7 @@ class TactileContact:
             raise InvalidInputError("taxels: need at least one finite active taxel centre")
         object.__setattr__(self, "taxels", c)
         object.__setattr__(self, "kept", hull_taxels(c))
-        _validate.integer("samples", self.samples, minimum=5)
+        _validate.integer("samples", self.samples, minimum=5, maximum=MAX_ELLIPSOID_SAMPLES)
 
     @property
     def max_force(self) -> float:

@@ -154,6 +154,30 @@ def _worker_arguments(shared: tuple[str, Any] | None, started: Any) -> tuple:
     return key, data, found, started, os.getpid()
 
 
+#: The address schemes Dask's communication layer documents (``distributed.comm``).
+DASK_SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+
+
+def check_scheduler(address: str) -> str:
+    """A Dask scheduler address, ``[SCHEME://]HOST:PORT`` with one of
+    :data:`DASK_SCHEMES` (none: tcp), checked before connecting."""
+    if not isinstance(address, str) or not address.strip():
+        raise InvalidInputError(f"scheduler: expected an address, got {address!r}")
+    scheme, sep, rest = address.partition("://")
+    if not sep:
+        scheme, rest = "tcp", address
+    if scheme not in DASK_SCHEMES:
+        raise InvalidInputError(
+            f"scheduler: {address!r}: the scheme must be one of {', '.join(DASK_SCHEMES)}"
+        )
+    host, colon, port = rest.rpartition(":")
+    if scheme != "inproc" and not (colon and host and port.isdigit() and 0 < int(port) < 65536):
+        raise InvalidInputError(
+            f"scheduler: {address!r}: expected {scheme}://HOST:PORT, e.g. tcp://10.0.0.5:8786"
+        )
+    return address
+
+
 def run_local(
     fn: Callable[..., Any],
     tasks: Iterable[tuple[int, tuple]],
@@ -284,7 +308,7 @@ def run_dask(
     cluster = None
     try:
         if scheduler:
-            client = Client(scheduler, timeout=30)
+            client = Client(check_scheduler(scheduler), timeout=30)
         else:
             import dask
 

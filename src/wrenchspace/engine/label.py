@@ -18,7 +18,7 @@ from ..contacts.area import AREA_MODELS
 from ..criteria import get_criterion
 from ..errors import InvalidInputError, WrenchSpaceError
 from ..io.dataset import write_predictions
-from .executors import WORKER_CACHE, limit_threads, run_dask, run_local
+from .executors import WORKER_CACHE, check_scheduler, limit_threads, run_dask, run_local
 from .store import ResultsStore, mesh_digest, prediction_rows
 
 __all__ = ["CHUNK_SIZE", "JAW_MODELS", "LabelResult", "label_dataset", "run_predictions"]
@@ -222,6 +222,12 @@ def label_dataset(
         WrenchSpaceError: a chunk failed ``retries`` times.
     """
     _validate.choice("engine", engine, ("local", "dask"))
+    if scheduler is not None:
+        if engine != "dask":
+            raise InvalidInputError(
+                "scheduler: an existing scheduler is for the dask engine (--engine dask)"
+            )
+        check_scheduler(scheduler)
     if chunk_size is not None:
         chunk_size = _validate.integer("chunk_size", chunk_size, minimum=1)
     retries = _validate.integer("retries", retries, minimum=0)

@@ -61,7 +61,7 @@ class ParallelJaws:
         _validate.choice("patch_method", self.patch_method, ("clip", "csg"))
         _validate.choice("patch_depth", self.patch_depth, PATCH_DEPTHS)
         if self.force is not None:
-            value = _validate.real("force", self.force, minimum=0, strict=True)
+            value = _validate.force("force", self.force)
             object.__setattr__(self, "force", value)
 
     @property

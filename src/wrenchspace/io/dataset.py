@@ -230,6 +230,9 @@ def _parse_row(r: dict[str, str], i: int, where: str, scale: float) -> LabelledG
         elif not 0.0 <= label <= 1.0:
             raise InvalidInputError(f"{where}: label: must be in [0, 1], got {label}")
         approach = _vector(r, "approach", where)
+        force = _number(r, "force", where, None)
+        if force is not None and not force > 0:
+            raise InvalidInputError(f"{where}: force: must be > 0, got {force}")
         opening = _number(r, "opening", where, None)
         if opening is not None and not opening > 0:
             raise InvalidInputError(f"{where}: opening: must be > 0, got {opening}")
@@ -239,7 +242,7 @@ def _parse_row(r: dict[str, str], i: int, where: str, scale: float) -> LabelledG
             grasp=grasp,
             label=label,
             gravity=STANDARD_GRAVITY * g / np.linalg.norm(g),
-            force=_number(r, "force", where, None),
+            force=force,
             mu=_number(r, "mu", where, None),
             mass=_number(r, "mass", where, None),
             com=_vector(r, "com", where),
@@ -360,13 +363,21 @@ def write_dataset(
     objects: dict[str, GraspableObject],
     grasps: Sequence[LabelledGrasp],
     gripper: ParallelJawGripper = YUMI,
+    *,
+    overwrite: bool = False,
 ) -> Path:
     """Write a dataset directory: ``NAME.stl`` per object (metres, so ``scale`` is 1),
     ``gripper.json`` and ``grasps.csv`` (each row's overrides, the centre of mass included,
-    where it has them)."""
+    where it has them). A folder that already holds a ``grasps.csv`` is refused unless
+    ``overwrite``."""
     import json
 
     root = Path(path)
+    if (root / "grasps.csv").exists() and not overwrite:
+        raise InvalidInputError(
+            f"dataset: {str(root)!r} already holds a dataset (grasps.csv); choose another "
+            "folder or overwrite it explicitly"
+        )
     root.mkdir(parents=True, exist_ok=True)
     for name, obj in objects.items():
         obj.mesh.export(root / f"{name}.stl")

@@ -105,7 +105,7 @@ def parse_snapshot(data: Any, name: str = "snapshot") -> TactileSnapshot:
             pads=[_pad_from_json(i, d) for i, d in enumerate(data["pads"])],
             mass=_validate.real("mass", data["mass"], minimum=0, strict=True),
             com=_validate.vector("com", data["com"], 3),
-            mu=_validate.real("mu", data["mu"], minimum=0, strict=True),
+            mu=_validate.friction("mu", data["mu"]),
             gravity=_validate.vector(
                 "gravity", data.get("gravity", list(GRAVITY)), 3, nonzero=True
             ),

@@ -51,7 +51,7 @@ class PatchFriction:
     def from_patch(cls, patch: ContactPatch, mu: float, refine: bool = True) -> PatchFriction:
         """The friction of ``patch`` with coefficient ``mu``, its triangles subdivided
         (:func:`refined_patch`) unless ``refine`` is false."""
-        mu = _validate.real("mu", mu, minimum=0.0, strict=True)
+        mu = _validate.friction("mu", mu)
         if refine:
             patch = refined_patch(patch)
         return cls(

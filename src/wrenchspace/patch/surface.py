@@ -308,11 +308,7 @@ def contact_patches(
         NoContactError: a pad misses the object or touches no surface facing it.
         JawCollisionError: an open jaw already overlaps the object.
     """
-    F = (
-        gripper.max_force
-        if force is None
-        else _validate.real("force", force, minimum=0, strict=True)
-    )
+    F = gripper.max_force if force is None else _validate.force("force", force)
     method = _validate.choice("method", method, PATCH_METHODS)
     local, src, s0, s1 = pad_surface(obj, grasp, gripper)
     if method == "csg":

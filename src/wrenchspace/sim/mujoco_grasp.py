@@ -260,8 +260,8 @@ def simulate_grasp(
         settings: time steps, phases and success thresholds.
     """
     mujoco = _mujoco()
-    F = gripper.max_force if force is None else _validate.real("force", force, minimum=0)
-    mu = obj.mu if mu is None else _validate.real("mu", mu, minimum=0, strict=True)
+    F = gripper.max_force if force is None else _validate.force("force", force)
+    mu = obj.mu if mu is None else _validate.friction("mu", mu)
     g = _validate.vector("gravity", gravity, 3)
     start = time.perf_counter()
     try:
