@@ -225,3 +225,29 @@ def test_more_closing_force_never_holds_less(files, capsys):
     values = [m for _, m in margins]
     assert all(b >= a - 1e-9 for a, b in itertools.pairwise(values))
     assert not margins[0][0] and margins[1][0] and margins[2][0]
+
+
+def test_garbage_in_snapshots_trials_and_suction_targets(files, capsys, tmp_path):
+    import csv
+    import json
+
+    assert cli.main(["tactile", "--example", "--write-example", str(tmp_path / "s.json")]) == 0
+    assert cli.main(["prehension", "--write-example", str(tmp_path / "study")]) == 0
+    capsys.readouterr()
+    snap = json.loads((tmp_path / "s.json").read_text())
+    snap["label"] = 2
+    (tmp_path / "label2.json").write_text(json.dumps(snap))
+    _one_line(capsys, ["tactile", tmp_path / "label2.json"], "label: must be in [0, 1]")
+    rows = list(csv.reader((tmp_path / "study" / "control01.csv").open()))
+    for k in ("handle_qw", "handle_qx", "handle_qy", "handle_qz"):
+        rows[3][rows[0].index(k)] = "0"
+    with (tmp_path / "zero.csv").open("w", newline="") as f:
+        csv.writer(f).writerows(rows)
+    layout = tmp_path / "study" / "handle.json"
+    argv = ["prehension", "--layout", layout, tmp_path / "zero.csv"]
+    _one_line(capsys, argv, "row 3: handle_qw/qx/qy/qz: a zero quaternion")
+    # the mug's inner wall at x = 19 mm, approached along +x: the line meets the far outer
+    # wall 41 mm before it (the cup cannot reach the target; it sealed there before)
+    mug = next((files / "my-dataset").glob("mug.stl"))
+    _one_line(capsys, ["suction", mug, "--point", "0.019", "0", "0.027", "--approach", "1",
+                       "0", "0"], "before the target")  # fmt: skip

@@ -269,11 +269,14 @@ def test_metrics(slab):
     edge = suction_metrics(slab, SuctionGrasp([0.05, 0, 0.02], DOWN), CUP, n=5)
     assert edge["ss"] == 0.0 and edge["wr"] == 0.0 and edge["rwr"] == 0.0
     assert edge["pc3d"] == 0.0  # no seal: the target scores 0 under every metric
-    # the mug's side (radius 19 mm) seals with an RMS of 0.70 mm from a plane under the
-    # cup: not planar at the default 0.5 mm, planar at 1 mm, then scored 1 / |p - com|
+    # the mug's outer side (radius 22 mm), reached along the normal of the inner wall at
+    # x = 19 mm (the line crosses the outer wall between two facet columns), seals with an
+    # RMS of 0.70 mm from a plane under the cup: not planar at the default 0.5 mm, planar at
+    # 1 mm, then scored 1 / |p - com|
     mug = ws.bundled.bundled("mug")
-    p, n = ws.suction.nearest_surface_normal(mug, [0.02, 0.0, 0.027])
-    side = SuctionGrasp(p, n)
+    inner, n = ws.suction.nearest_surface_normal(mug, [0.02, 0.0, 0.027])
+    hits, _, _ = mug.first_hits((inner - 0.1 * n)[None], n)
+    side = SuctionGrasp(hits[0], n)
     seal = seal_formation(mug, side, CUP)  # p is the target where the line meets the mug
     assert seal.formed and 5e-4 < seal.planarity < 1e-3
     assert suction_metrics(mug, side, CUP, metrics=("pc3d",))["pc3d"] == 0.0

@@ -153,7 +153,9 @@ def seal_formation(
         interior: rings of rays inside the cup checked for holes.
 
     Raises:
-        NoContactError: the line of approach misses the object.
+        NoContactError: the line of approach misses the object, or meets it more than the
+            cup's radius before the target (the target faces away from the approach or is
+            hidden behind another part: the cup cannot reach it).
     """
     v = grasp.approach
     n, r, h = cup.vertices, cup.radius, cup.height
@@ -167,6 +169,13 @@ def seal_formation(
             f"{v.tolist()} misses the object"
         )
     p = pts[0]
+    before = float(np.dot(grasp.point - p, v))
+    if before > r:
+        raise NoContactError(
+            f"suction: the line of approach along {v.tolist()} meets the object at "
+            f"{p.tolist()}, {1e3 * before:.3g} mm before the target {grasp.point.tolist()}: "
+            "the target faces away from the approach or lies behind another surface"
+        )
     ring = np.vstack([pts[1 : 1 + n], pts[1 + n : 1 + n + n * samples]])
     perimeter = pts[1 : 1 + n]
     side_pts = pts[1 + n : 1 + n + n * samples].reshape(n, samples, 3)

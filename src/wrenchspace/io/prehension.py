@@ -164,7 +164,13 @@ def read_trial(path: str | Path, layout: Layout) -> Trial:
         raise InvalidInputError(f"{path.name} row {r + 1}: {header[c]}: not a finite number")
     col = {h: A[:, i] for i, h in enumerate(header)}
     q = np.column_stack([col["handle_qx"], col["handle_qy"], col["handle_qz"], col["handle_qw"]])
-    R = Rotation.from_quat(q).as_matrix()
+    norm = np.linalg.norm(q, axis=1)
+    if not np.all(norm > 1e-6):
+        r = int(np.argmax(~(norm > 1e-6)))
+        raise InvalidInputError(
+            f"{path.name} row {r + 1}: handle_qw/qx/qy/qz: a zero quaternion is no rotation"
+        )
+    R = Rotation.from_quat(q / norm[:, None]).as_matrix()
     p = np.column_stack([col["handle_x"], col["handle_y"], col["handle_z"]])
     # The object frame sits at the COM: move the tracked point to it.
     p = p + np.einsum("nij,j->ni", R, layout.com)

@@ -86,6 +86,14 @@ def _joints_from_json(value: Any) -> np.ndarray:
     return np.asarray(rows, dtype=float)
 
 
+def _label(value: Any) -> float:
+    """A snapshot's outcome: 1 held, 0 dropped (or a success rate in ``[0, 1]``)."""
+    label = _validate.real("label", value, minimum=0)
+    if label > 1:
+        raise InvalidInputError(f"label: must be in [0, 1] (1 held, 0 dropped), got {label:g}")
+    return label
+
+
 def parse_snapshot(data: Any, name: str = "snapshot") -> TactileSnapshot:
     """A snapshot from its JSON object (format in the README)."""
     if not isinstance(data, dict):
@@ -109,7 +117,7 @@ def parse_snapshot(data: Any, name: str = "snapshot") -> TactileSnapshot:
             gravity=_validate.vector(
                 "gravity", data.get("gravity", list(GRAVITY)), 3, nonzero=True
             ),
-            label=None if label is None else _validate.real("label", label, minimum=0),
+            label=None if label is None else _label(label),
             name=str(data.get("name", name)),
             object=None if data.get("object") is None else str(data["object"]),
         )
