@@ -251,3 +251,16 @@ def test_garbage_in_snapshots_trials_and_suction_targets(files, capsys, tmp_path
     mug = next((files / "my-dataset").glob("mug.stl"))
     _one_line(capsys, ["suction", mug, "--point", "0.019", "0", "0.027", "--approach", "1",
                        "0", "0"], "before the target")  # fmt: skip
+
+
+def test_a_run_is_not_read_against_an_edited_dataset(files, capsys, tmp_path):
+    folder = _dataset(files, "edited", lambda d: None)
+    out = tmp_path / "run"
+    argv = ["label", folder, "--out", out, "--models", "point", "--robust", "1", "--quiet"]
+    assert cli.main([str(a) for a in argv]) == 0
+    capsys.readouterr()
+    _rewrite(folder, lambda L: [L[0], L[1].replace(",1.0,", ",0.0,", 1), *L[2:]])
+    needle = "was edited after"
+    _one_line(capsys, ["evaluate", folder, "--results", out], "--results:", needle)
+    _one_line(capsys, ["export", out, tmp_path / "p.csv"], needle)
+    _one_line(capsys, ["report", out, "--out", tmp_path / "r.html"], needle)

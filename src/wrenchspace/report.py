@@ -57,6 +57,7 @@ def write_report(
     interactive 3D page (:func:`~wrenchspace.view.cases_view`), linked from the report."""
     from .engine import read_run
     from .engine.label import run_predictions
+    from .engine.store import check_unchanged
     from .evaluation import evaluate, score_thresholds
     from .io.dataset import read_dataset
     from .plotting import evaluation_figure
@@ -72,6 +73,7 @@ def write_report(
     if not params or "dataset" not in params:
         raise InvalidInputError(f"results: {str(results)!r} holds no finished labelling run")
     ds = read_dataset(params["dataset"])
+    check_unchanged(params, ds, results)
     names = [m for m in params["models"] if m in stored]
     n = len(ds.grasps)
     if not names or any(len(stored[m]) < n for m in names):

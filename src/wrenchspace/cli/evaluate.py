@@ -224,9 +224,11 @@ def _print_evaluation(
 
 def _evaluate_stored(args: argparse.Namespace, dataset: Any) -> int:
     from ..engine import read_results
+    from ..engine.store import check_unchanged
     from ..evaluation import evaluate, score_thresholds
 
     params, results = read_results(args.results)
+    check_unchanged(params, dataset, args.results)
     names = [m for m in params.get("models", []) if m in results]
     n = len(dataset.grasps)
     missing = [r for m in names for r in range(1, n + 1) if r not in results[m]]

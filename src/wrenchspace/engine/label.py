@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import itertools
-import json
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -19,7 +18,7 @@ from ..criteria import get_criterion
 from ..errors import InvalidInputError, WrenchSpaceError
 from ..io.dataset import write_predictions
 from .executors import WORKER_CACHE, check_scheduler, limit_threads, run_dask, run_local
-from .store import ResultsStore, mesh_digest, prediction_rows
+from .store import ResultsStore, dataset_checksum, prediction_rows
 
 __all__ = ["CHUNK_SIZE", "JAW_MODELS", "LabelResult", "label_dataset", "run_predictions"]
 
@@ -120,21 +119,6 @@ class LabelResult:
     @property
     def grasps_per_second(self) -> float:
         return self.computed / max(self.seconds, 1e-9)
-
-
-def _dataset_checksum(index: Any) -> str:
-    """SHA-1 of the dataset's contents (grasps.csv, the gripper and the loaded objects), so
-    that a run is not resumed on a dataset that was edited in between."""
-    import hashlib
-
-    h = hashlib.sha1()
-    with (Path(index.root) / "grasps.csv").open("rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    h.update(json.dumps(index.gripper.to_dict(), sort_keys=True).encode())
-    for name in sorted(index.objects):
-        h.update(f"{name}:{mesh_digest(index.objects[name])}".encode())
-    return h.hexdigest()
 
 
 def _ranges(runs: Sequence[tuple[str, int, int]], done: np.ndarray, size: int):
@@ -326,7 +310,7 @@ def _label_parameters(
         "robust": robust,
         "seed": int(seed),
     }
-    params["checksum"] = _dataset_checksum(index)
+    params["checksum"] = dataset_checksum(index)
     seed = _validate.integer("seed", seed, minimum=0)
     sigma_r = _validate.real("sigma_r", sigma_r, minimum=0.0)
     if reach_k is not None:

@@ -371,6 +371,7 @@ def export_results(folder: str | Path, path: str | Path) -> Path:
             raise InvalidInputError(f"results: {str(folder)!r} holds no labelling run")
         names = params["models"]
         index = scan_dataset(params["dataset"])
+        check_unchanged(params, index, folder)
         rows = prediction_rows(store, index, names)
         if fmt == ".csv":
             write_predictions(path, rows, names)
@@ -382,6 +383,32 @@ def export_results(folder: str | Path, path: str | Path) -> Path:
     finally:
         store.close()
     return path
+
+
+def dataset_checksum(dataset: Any) -> str:
+    """SHA-1 of a dataset's contents (grasps.csv, the gripper and the loaded objects; a
+    :class:`~wrenchspace.io.dataset.Dataset` or its index), stored with a labelling run so
+    that a run is not resumed, evaluated or exported on a dataset edited in between."""
+    import hashlib
+
+    h = hashlib.sha1()
+    with (Path(dataset.root) / "grasps.csv").open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    h.update(json.dumps(dataset.gripper.to_dict(), sort_keys=True).encode())
+    for name in sorted(dataset.objects):
+        h.update(f"{name}:{mesh_digest(dataset.objects[name])}".encode())
+    return h.hexdigest()
+
+
+def check_unchanged(params: dict[str, Any], dataset: Any, folder: str | Path) -> None:
+    """Refuse a stored labelling run whose dataset was edited after it was labelled."""
+    stored = params.get("checksum")
+    if stored is not None and stored != dataset_checksum(dataset):
+        raise InvalidInputError(
+            f"results: the dataset {params.get('dataset')!r} was edited after {str(folder)!r} "
+            "was labelled (its checksum differs); label it again into a new folder"
+        )
 
 
 def mesh_digest(obj: Any) -> str:
