@@ -174,6 +174,47 @@ def test_solver_failure_is_an_error_not_false(monkeypatch):
         ws.wrench_resistance(grasp.exact(), np.ones(6), solver="daqp")
 
 
+def test_a_fallback_is_recorded_and_a_defect_is_not_hidden(monkeypatch):
+    """Issue 20: every exception of a back end moved on to the next one, so a misspelt
+    option read as 'solver piqp'. Now only the solver's own failure (qpsolvers'
+    SolverError, numerical errors) hands over, and the answer names what failed."""
+    import qpsolvers
+
+    from wrenchspace import solvers
+
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
+    for name, error in (("fails", qpsolvers.SolverError("no convergence")),
+                        ("misspelt", qpsolvers.ParamError("unknown option 'eps_prx'")),
+                        ("defect", TypeError("solve() got an unexpected keyword"))):  # fmt: skip
+
+        def raising(problem, tolerances, error=error):
+            raise error
+
+        def wrapped(problem, tolerances, raising=raising):
+            import qpsolvers as q
+
+            orig = q.solve_problem
+            try:
+                q.solve_problem = lambda *a, **k: raising(problem, tolerances)
+                return solvers._qpsolvers_backend("daqp")(problem, tolerances)
+            finally:
+                q.solve_problem = orig
+
+        monkeypatch.setitem(
+            solvers.QP_SOLVERS, name, solvers.QPBackend(name, wrapped, False, "clarabel")
+        )
+    r = ws.wrench_resistance(grasp, np.ones(6), solver="fails")
+    assert r.solver == "clarabel"
+    with pytest.raises(qpsolvers.ParamError):
+        ws.wrench_resistance(grasp, np.ones(6), solver="misspelt")
+    with pytest.raises(TypeError):
+        ws.wrench_resistance(grasp, np.ones(6), solver="defect")
+    problem = solvers.QPProblem(np.eye(2), np.ones(2), -np.eye(2), np.zeros(2),
+                                np.zeros((0, 2)), np.zeros(0), ())  # fmt: skip
+    sol = solvers.solve_qp(problem, solver="fails")
+    assert sol.solver == "clarabel" and sol.failures == ("fails: SolverError: no convergence",)
+
+
 # ----------------------------------------------------------------------- task scale
 
 

@@ -213,7 +213,8 @@ class QPProblem:
 class QPSolution:
     """A QP answer and how it was obtained; ``dual_bound``, where the back end gives one
     (Clarabel: its dual objective), is a lower bound on the optimal objective, so that
-    ``[dual_bound, objective at x]`` brackets the optimum."""
+    ``[dual_bound, objective at x]`` brackets the optimum; ``failures`` names each back end
+    that failed before ``solver`` answered (a fallback is recorded, never hidden)."""
 
     x: NDArray
     solver: str
@@ -221,6 +222,7 @@ class QPSolution:
     solve_time: float
     violation: float
     dual_bound: float | None = None
+    failures: tuple[str, ...] = ()  # the back ends that failed before this one, and why
 
 
 @dataclass(frozen=True)
@@ -241,6 +243,12 @@ def register_qp_solver(backend: QPBackend) -> None:
     QP_SOLVERS[backend.name] = backend
 
 
+def _numerical_failures() -> tuple[type[BaseException], ...]:
+    import qpsolvers
+
+    return (qpsolvers.SolverError, ArithmeticError, np.linalg.LinAlgError)
+
+
 def _qpsolvers_backend(
     name: str, settings: Callable[[QPProblem], dict] | None = None
 ) -> Callable[[QPProblem, Tolerances], tuple]:
@@ -253,8 +261,10 @@ def _qpsolvers_backend(
         kwargs = settings(problem) if settings else {}
         try:
             sol = qpsolvers.solve_problem(qp, solver=name, **kwargs)
-        except Exception as exc:  # a back end's own failure is reported, not hidden
+        except _numerical_failures() as exc:  # the solver's own failure: the next one's turn
             return None, f"{type(exc).__name__}: {exc}"
+        # anything else (a misspelt option is a qpsolvers ParamError, a malformed problem
+        # a ProblemError, a TypeError ...) is a defect, raised rather than handed on
         if not sol.found or sol.x is None:
             return None, "not found"
         return np.asarray(sol.x, dtype=float), "optimal"
@@ -367,7 +377,7 @@ def solve_qp(
     if problem.cones and not QP_SOLVERS[name].conic:
         raise InvalidInputError(f"solver: {name!r} cannot solve second-order cone constraints")
     scale = max(1.0, float(np.max(np.abs(problem.h)))) if problem.h.size else 1.0
-    failures = []
+    failures: list[str] = []
     while backend is not None:
         start = time.perf_counter()
         x, status, *dual = backend.solve(problem, tolerances)
@@ -376,7 +386,9 @@ def solve_qp(
             violation = problem.violation(x)
             if violation <= tolerances.feasibility * scale:
                 bound = dual[0] if dual else None
-                return QPSolution(x, backend.name, status, elapsed, violation, bound)
+                return QPSolution(
+                    x, backend.name, status, elapsed, violation, bound, tuple(failures)
+                )
             status = f"infeasible answer (violation {violation:.3g})"
         failures.append(f"{backend.name}: {status}")
         backend = QP_SOLVERS.get(backend.fallback) if backend.fallback else None
