@@ -264,3 +264,16 @@ def test_a_run_is_not_read_against_an_edited_dataset(files, capsys, tmp_path):
     _one_line(capsys, ["evaluate", folder, "--results", out], "--results:", needle)
     _one_line(capsys, ["export", out, tmp_path / "p.csv"], needle)
     _one_line(capsys, ["report", out, "--out", tmp_path / "r.html"], needle)
+
+
+def test_a_finely_meshed_round_object_has_stable_poses():
+    """Issue 20: a mesh whose hull has 5,120 faces failed in plan with
+    ModuleNotFoundError: fast_simplification (trimesh's decimation, now a dependency)."""
+    import trimesh
+
+    import wrenchspace as ws
+
+    ball = ws.GraspableObject(trimesh.creation.icosphere(4, 0.03), 0.1)
+    assert len(ball.mesh.convex_hull.faces) > 2000
+    T, p = ball.stable_poses()
+    assert len(T) >= 1 and p.sum() == pytest.approx(1.0)
