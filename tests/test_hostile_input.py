@@ -277,3 +277,15 @@ def test_a_finely_meshed_round_object_has_stable_poses():
     assert len(ball.mesh.convex_hull.faces) > 2000
     T, p = ball.stable_poses()
     assert len(T) >= 1 and p.sum() == pytest.approx(1.0)
+
+
+def test_a_cup_of_ten_million_vertices_is_refused_before_allocating(files, capsys, tmp_path):
+    import json
+
+    from wrenchspace.grippers import BELLOWS_20MM
+
+    cup = BELLOWS_20MM.to_dict() | {"vertices": 10**7}
+    (tmp_path / "cup.json").write_text(json.dumps(cup))
+    mug = files / "my-dataset" / "mug.stl"
+    argv = ["suction", mug, "--point", "-0.03", "0", "0.03", "--approach", "1", "0", "0"]
+    _one_line(capsys, [*argv, "--cup", tmp_path / "cup.json"], "cup.json: vertices: at most 256")

@@ -202,6 +202,11 @@ class ParallelJawGripper:
 YUMI = ParallelJawGripper()
 
 
+#: The most perimeter vertices of a cup's spring model (the Dex-Net 3.0 model uses 8, the
+#: default 16): each adds a ray fan and springs; 10^7 allocated 1.56 GiB and died.
+CUP_VERTICES_MAX = 256
+
+
 @dataclass(frozen=True)
 class SuctionCup:
     """A compliant suction cup (Dex-Net 3.0 supplement, sec. III and IV-B; SI units).
@@ -258,7 +263,9 @@ class SuctionCup:
                 self, f, _validate.real(f, getattr(self, f), minimum=0, strict=True)
             )
         object.__setattr__(
-            self, "vertices", _validate.integer("vertices", self.vertices, minimum=3)
+            self,
+            "vertices",
+            _validate.integer("vertices", self.vertices, minimum=3, maximum=CUP_VERTICES_MAX),
         )
 
     def to_dict(self) -> dict[str, Any]:
