@@ -173,11 +173,11 @@ def test_damaged_edited_and_foreign_folders_are_refused(dataset, tmp_path):
         label_dataset(dataset, other, models=["point"], robust=1)
 
 
-def _kill_one_child_after_first_chunk(killed):
+def _kill_one_child_after(killed, after):
     import multiprocessing
 
     def progress(done, total):
-        if done > 0 and not killed:
+        if done > after and not killed:
             children = multiprocessing.active_children()
             assert children
             os.kill(children[0].pid, signal.SIGKILL)
@@ -186,7 +186,16 @@ def _kill_one_child_after_first_chunk(killed):
     return progress
 
 
-def test_local_worker_killed_mid_run_is_retried(dataset, tmp_path):
+def _rows_stored(folder):
+    """(rows, distinct rows) per model in the store: each grasp must be there exactly once."""
+    with sqlite3.connect(folder / "results.sqlite") as db:
+        return db.execute(
+            "SELECT model, COUNT(*), COUNT(DISTINCT row) FROM results GROUP BY model"
+        ).fetchall()
+
+
+@pytest.mark.parametrize("after", [0, 10, 20])  # early, mid-run, with the last chunks
+def test_local_worker_killed_mid_run_is_retried(dataset, tmp_path, after):
     ref = label_dataset(dataset, tmp_path / "ref", workers=1, chunk_size=24, **KW)
     killed: list[int] = []
     res = label_dataset(
@@ -194,11 +203,12 @@ def test_local_worker_killed_mid_run_is_retried(dataset, tmp_path):
         tmp_path / "k",
         workers=2,
         chunk_size=2,
-        progress=_kill_one_child_after_first_chunk(killed),
+        progress=_kill_one_child_after(killed, after),
         **KW,
     )
     assert killed and res.computed == 24
     assert _q(tmp_path / "k") == _q(ref.folder)
+    assert sorted(_rows_stored(tmp_path / "k")) == [("6dfc", 24, 24), ("point", 24, 24)]
 
 
 def test_dask_worker_killed_mid_run_completes(dataset, tmp_path):
