@@ -241,6 +241,7 @@ def test_dask_worker_killed_mid_run_completes(dataset, tmp_path):
         )
     assert killed and res.computed == 24
     assert _q(tmp_path / "d") == _q(ref.folder)
+    assert sorted(_rows_stored(tmp_path / "d")) == [("6dfc", 24, 24), ("point", 24, 24)]
 
 
 def test_export_csv_and_parquet(dataset, tmp_path):

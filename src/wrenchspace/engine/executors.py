@@ -21,43 +21,39 @@ def limit_threads() -> None:
         pass
 
 
-def extensions() -> dict[str, dict[str, Any]]:
-    """The entries of the extensible registries (criteria, area models, grasp models, QP
-    back ends) defined outside this package: a worker process started fresh imports the
-    package's own entries and is given these (they must be picklable: module-level)."""
+def _registries() -> tuple[tuple[str, dict[str, Any], str | None], ...]:
+    """The extensible registries: name, the registry, and the attribute of an entry that
+    says where it was defined (the entry itself where ``None``)."""
     from ..contacts.area import AREA_MODELS
     from ..criteria import CRITERIA
     from ..grasp_models import GRASP_MODELS
     from ..solvers import QP_SOLVERS
 
-    def foreign(value: Any, attribute: str | None) -> bool:
-        defining = getattr(value, attribute) if attribute else value
-        return not str(getattr(defining, "__module__", "")).startswith("wrenchspace")
-
-    registries = (
+    return (
         ("criteria", CRITERIA, "judge"),
         ("area models", AREA_MODELS, None),
         ("grasp models", GRASP_MODELS, None),
         ("QP solvers", QP_SOLVERS, "solve"),
     )
+
+
+def extensions() -> dict[str, dict[str, Any]]:
+    """The entries of the extensible registries (criteria, area models, grasp models, QP
+    back ends) defined outside this package: a worker process started fresh imports the
+    package's own entries and is given these (they must be picklable: module-level)."""
+
+    def foreign(value: Any, attribute: str | None) -> bool:
+        defining = getattr(value, attribute) if attribute else value
+        return not str(getattr(defining, "__module__", "")).startswith("wrenchspace")
+
     return {
         name: {k: v for k, v in registry.items() if foreign(v, attribute)}
-        for name, registry, attribute in registries
+        for name, registry, attribute in _registries()
     }
 
 
 def _install(found: dict[str, dict[str, Any]]) -> None:
-    from ..contacts.area import AREA_MODELS
-    from ..criteria import CRITERIA
-    from ..grasp_models import GRASP_MODELS
-    from ..solvers import QP_SOLVERS
-
-    targets: dict[str, dict[str, Any]] = {
-        "criteria": CRITERIA,
-        "area models": AREA_MODELS,
-        "grasp models": GRASP_MODELS,
-        "QP solvers": QP_SOLVERS,
-    }
+    targets = {name: registry for name, registry, _ in _registries()}
     for name, entries in found.items():
         targets[name].update(entries)
 
