@@ -289,3 +289,20 @@ def test_a_cup_of_ten_million_vertices_is_refused_before_allocating(files, capsy
     mug = files / "my-dataset" / "mug.stl"
     argv = ["suction", mug, "--point", "-0.03", "0", "0.03", "--approach", "1", "0", "0"]
     _one_line(capsys, [*argv, "--cup", tmp_path / "cup.json"], "cup.json: vertices: at most 256")
+
+
+def test_an_output_under_a_file_is_refused_before_any_work(files, capsys):
+    under = files / "binary.dat"
+    ds = files / "my-dataset"
+    cases = [
+        (["tactile", "--example", "--write-example", under / "s.json"], "--write-example"),
+        (["prehension", "--write-example", under / "study"], "--write-example"),
+        (["evaluate", ds, "--models", "point", "--predictions", under / "p.csv"], "--predictions"),
+        (["evaluate", ds, "--models", "point", "--plot", under / "p.png"], "--plot"),
+        (["demo", "--out", under / "demo"], "--out"),
+        (["label", ds, "--out", under / "run"], "--out"),
+        (["plan", "--object", "mug", "--out", under / "plans.json"], "--out"),
+        (["objects", "--export", under / "meshes"], "--export"),
+    ]
+    for argv, flag in cases:
+        _one_line(capsys, argv, f"{flag}: cannot write", "is not a folder")

@@ -18,6 +18,7 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from ..errors import SolverError, WrenchSpaceError
@@ -121,6 +122,42 @@ def _in_cli_terms(message: str, fields: dict[str, str]) -> str:
     return f"{names[field]}: {rest}" if sep and field in names else message
 
 
+#: Each command's output options (argparse names), checked before any work starts.
+_OUTPUTS = {
+    "out": "--out",
+    "plot": "--plot",
+    "view": "--view",
+    "predictions": "--predictions",
+    "write_example": "--write-example",
+    "write_examples": "--write-examples",
+    "write_files": "--write-files",
+    "export": "--export",
+    "ply": "--ply",
+}
+
+
+def _check_outputs(args: Any) -> None:
+    """Every output path must be writable where it would go: its first existing ancestor a
+    folder that may be written (not a file), so that a run does not fail at its end."""
+    from ..errors import InvalidInputError
+
+    for name, flag in _OUTPUTS.items():
+        value = getattr(args, name, None)
+        if not isinstance(value, str) or not value:
+            continue
+        ancestor = Path(value).parent
+        while not ancestor.exists() and ancestor != ancestor.parent:
+            ancestor = ancestor.parent
+        if not ancestor.is_dir():
+            raise InvalidInputError(
+                f"{flag}: cannot write {value!r}: {str(ancestor)!r} is not a folder"
+            )
+        if not os.access(ancestor, os.W_OK | os.X_OK):
+            raise InvalidInputError(
+                f"{flag}: cannot write {value!r}: {str(ancestor)!r} is not writable"
+            )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``wrenchspace`` console script."""
     parser = build_parser()
@@ -130,6 +167,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     fields = getattr(args, "fields", {})
     try:
+        _check_outputs(args)
         return args.func(args)
     except SolverError as exc:
         print(f"wrenchspace: solver error: {_in_cli_terms(str(exc), fields)}", file=sys.stderr)
