@@ -211,7 +211,8 @@ def test_local_worker_killed_mid_run_is_retried(dataset, tmp_path, after):
     assert sorted(_rows_stored(tmp_path / "k")) == [("6dfc", 24, 24), ("point", 24, 24)]
 
 
-def test_dask_worker_killed_mid_run_completes(dataset, tmp_path):
+@pytest.mark.parametrize("after", [0, 12])  # after the first chunk, and mid-run
+def test_dask_worker_killed_mid_run_completes(dataset, tmp_path, after):
     distributed = pytest.importorskip("distributed")
     ref = label_dataset(dataset, tmp_path / "ref", workers=1, chunk_size=24, **KW)
     with (
@@ -223,7 +224,7 @@ def test_dask_worker_killed_mid_run_completes(dataset, tmp_path):
         killed: list[int] = []
 
         def progress(done, total):
-            if done > 0 and not killed:
+            if done > after and not killed:
                 busy = [w for w, keys in client.processing().items() if keys]
                 pids = client.run(os.getpid)
                 victim = pids[busy[0]] if busy else next(iter(pids.values()))
