@@ -183,36 +183,26 @@ def test_a_fallback_is_recorded_and_a_defect_is_not_hidden(monkeypatch):
     from wrenchspace import solvers
 
     grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R)
-    for name, error in (("fails", qpsolvers.SolverError("no convergence")),
-                        ("misspelt", qpsolvers.ParamError("unknown option 'eps_prx'")),
-                        ("defect", TypeError("solve() got an unexpected keyword"))):  # fmt: skip
-
-        def raising(problem, tolerances, error=error):
-            raise error
-
-        def wrapped(problem, tolerances, raising=raising):
-            import qpsolvers as q
-
-            orig = q.solve_problem
-            try:
-                q.solve_problem = lambda *a, **k: raising(problem, tolerances)
-                return solvers._qpsolvers_backend("daqp")(problem, tolerances)
-            finally:
-                q.solve_problem = orig
-
-        monkeypatch.setitem(
-            solvers.QP_SOLVERS, name, solvers.QPBackend(name, wrapped, False, "clarabel")
-        )
-    r = ws.wrench_resistance(grasp, np.ones(6), solver="fails")
-    assert r.solver == "clarabel"
-    with pytest.raises(qpsolvers.ParamError):
-        ws.wrench_resistance(grasp, np.ones(6), solver="misspelt")
-    with pytest.raises(TypeError):
-        ws.wrench_resistance(grasp, np.ones(6), solver="defect")
     problem = solvers.QPProblem(np.eye(2), np.ones(2), -np.eye(2), np.zeros(2),
                                 np.zeros((0, 2)), np.zeros(0), ())  # fmt: skip
-    sol = solvers.solve_qp(problem, solver="fails")
-    assert sol.solver == "clarabel" and sol.failures == ("fails: SolverError: no convergence",)
+    backend = solvers.QPBackend("daqp", solvers._qpsolvers_backend("daqp"), False, "clarabel")
+    monkeypatch.setitem(solvers.QP_SOLVERS, "daqp", backend)
+    for error in (qpsolvers.ParamError("unknown option 'eps_prx'"), TypeError("bad keyword")):
+
+        def raising(*args, error=error, **kwargs):
+            raise error
+
+        monkeypatch.setattr(qpsolvers, "solve_problem", raising)
+        with pytest.raises(type(error)):  # a defect: raised, not handed to Clarabel
+            ws.wrench_resistance(grasp, np.ones(6), solver="daqp")
+
+    def failing(*args, **kwargs):
+        raise qpsolvers.SolverError("no convergence")
+
+    monkeypatch.setattr(qpsolvers, "solve_problem", failing)
+    assert ws.wrench_resistance(grasp, np.ones(6), solver="daqp").solver == "clarabel"
+    sol = solvers.solve_qp(problem, solver="daqp")
+    assert sol.solver == "clarabel" and sol.failures == ("daqp: SolverError: no convergence",)
 
 
 # ----------------------------------------------------------------------- task scale

@@ -154,6 +154,20 @@ def _worker_arguments(shared: tuple[str, Any] | None, started: Any) -> tuple:
 DASK_SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
 
 
+def check_engine(engine: str, scheduler: str | None) -> None:
+    """A run's engine (``local`` or ``dask``) and, with ``dask`` only, an existing
+    scheduler's address (:func:`check_scheduler`), checked before any work."""
+    from .. import _validate
+
+    _validate.choice("engine", engine, ("local", "dask"))
+    if scheduler is not None:
+        if engine != "dask":
+            raise InvalidInputError(
+                "scheduler: an existing scheduler is for the dask engine (--engine dask)"
+            )
+        check_scheduler(scheduler)
+
+
 def check_scheduler(address: str) -> str:
     """A Dask scheduler address, ``[SCHEME://]HOST:PORT`` with one of
     :data:`DASK_SCHEMES` (none: tcp), checked before connecting."""

@@ -17,7 +17,7 @@ from ..contacts.area import AREA_MODELS
 from ..criteria import get_criterion
 from ..errors import InvalidInputError, WrenchSpaceError
 from ..io.dataset import write_predictions
-from .executors import WORKER_CACHE, check_scheduler, limit_threads, run_dask, run_local
+from .executors import WORKER_CACHE, check_engine, limit_threads, run_dask, run_local
 from .store import ResultsStore, dataset_checksum, prediction_rows
 
 __all__ = ["CHUNK_SIZE", "JAW_MODELS", "LabelResult", "label_dataset", "run_predictions"]
@@ -205,13 +205,7 @@ def label_dataset(
             run, or a results folder that is not a wrenchspace store.
         WrenchSpaceError: a chunk failed ``retries`` times.
     """
-    _validate.choice("engine", engine, ("local", "dask"))
-    if scheduler is not None:
-        if engine != "dask":
-            raise InvalidInputError(
-                "scheduler: an existing scheduler is for the dask engine (--engine dask)"
-            )
-        check_scheduler(scheduler)
+    check_engine(engine, scheduler)
     if chunk_size is not None:
         chunk_size = _validate.integer("chunk_size", chunk_size, minimum=1)
     retries = _validate.integer("retries", retries, minimum=0)
@@ -299,6 +293,10 @@ def _label_parameters(
             f"models: expected distinct names from {', '.join(jaw_models)} (parallel jaws) "
             f"or from {', '.join(METRICS)} (suction), got {models}"
         )
+    seed = _validate.integer("seed", seed, minimum=0)
+    sigma_r = _validate.real("sigma_r", sigma_r, minimum=0.0)
+    if reach_k is not None:
+        reach_k = _validate.integer("reach_k", reach_k, minimum=1)
     root = str(Path(dataset).resolve())
     index = scan_dataset(root)  # checks every row before any work, keeping none
     params: dict[str, Any] = {
@@ -308,13 +306,9 @@ def _label_parameters(
         "gripper": "suction" if suction else "jaws",
         "models": models,
         "robust": robust,
-        "seed": int(seed),
+        "seed": seed,
     }
     params["checksum"] = dataset_checksum(index)
-    seed = _validate.integer("seed", seed, minimum=0)
-    sigma_r = _validate.real("sigma_r", sigma_r, minimum=0.0)
-    if reach_k is not None:
-        reach_k = _validate.integer("reach_k", reach_k, minimum=1)
     if mass is not None:  # only when given, so that runs stored without it still resume
         params["mass"] = _validate.real("mass", mass, minimum=0.0, strict=True)
     if sigma_rot is not None:

@@ -14,7 +14,7 @@ from ..contacts.area import AREA_MODELS
 from ..criteria import get_criterion
 from ..errors import InvalidInputError
 from ..planning import Plan
-from .executors import check_scheduler, limit_threads, run_dask, run_local
+from .executors import check_engine, limit_threads, run_dask, run_local
 from .store import ResultsStore, mesh_digest, open_existing
 
 __all__ = ["PlansResult", "plan_objects", "read_plans"]
@@ -110,13 +110,7 @@ def plan_objects(
     from ..grippers import YUMI
     from ..objects import GraspableObject
 
-    _validate.choice("engine", engine, ("local", "dask"))
-    if scheduler is not None:
-        if engine != "dask":
-            raise InvalidInputError(
-                "scheduler: an existing scheduler is for the dask engine (--engine dask)"
-            )
-        check_scheduler(scheduler)
+    check_engine(engine, scheduler)
     _validate.choice("patch", patch, ("csg", "clip"))
     for name, value in (("poses", poses), ("top", top), ("candidates", candidates)):
         _validate.integer(name, value, minimum=1)
