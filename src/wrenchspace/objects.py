@@ -15,13 +15,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from .errors import InvalidInputError
+
+if TYPE_CHECKING:
+    from .face_grid import FaceGrid
 
 __all__ = [
     "DEFAULT_DENSITY",
@@ -58,28 +61,73 @@ def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
     if len(mesh.faces) == 0:
         raise InvalidInputError(f"{name}: the mesh has no faces")
     m = mesh.copy()
-    if not m.is_watertight:
+    closed = _closed_and_consistent(m.faces)  # the common case, in a fraction of the memory
+    if not closed and not m.is_watertight:
         m.merge_vertices()
         if not m.is_watertight:  # e.g. parts glued at a pinch vertex by the merge
             m = _manifold_merge(mesh) or m
-    if not m.is_watertight:
+    if not closed and not m.is_watertight:
         # Degenerate and repeated faces only matter to an open mesh (dropping a sliver
         # from a closed one would open it): remove them, then try to close the holes.
         m.update_faces(m.nondegenerate_faces())
         m.update_faces(m.unique_faces())
         m.remove_unreferenced_vertices()
         trimesh.repair.fill_holes(m)
-    if not m.is_watertight:
+    if not closed and not m.is_watertight:
         raise InvalidInputError(
             f"{name}: the mesh is not watertight ({len(m.faces)} faces) and trimesh could "
             "not repair it; close its holes first"
         )
-    trimesh.repair.fix_normals(m)
-    if m.volume < 0:
+    if not closed and not m.is_winding_consistent:
+        trimesh.repair.fix_winding(m)
+    # A fresh mesh: the checks' caches (edges, their groups, ...) cost more than the mesh.
+    m = trimesh.Trimesh(m.vertices, m.faces, process=False)
+    volume, _ = solid_properties(m.vertices, m.faces)
+    if volume < 0:
         m.invert()
-    if not m.volume > 0:
+    if not abs(volume) > 0:
         raise InvalidInputError(f"{name}: the mesh encloses no volume")
     return m
+
+
+def _closed_and_consistent(faces: NDArray) -> bool:
+    """Whether every edge of ``faces`` is shared by exactly two faces that run along it in
+    opposite directions (watertight with consistent winding, by vertex index): each
+    directed edge ``(a, b)``, ``a != b``, occurs once and so does ``(b, a)``."""
+    f = np.asarray(faces, dtype=np.int64)
+    if not len(f):
+        return False
+    a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
+    if np.any(a == b):
+        return False
+    n = int(f.max()) + 1
+    key = np.sort(a * n + b)
+    if np.any(key[1:] == key[:-1]):
+        return False
+    return bool(np.array_equal(key, np.sort(b * n + a)))
+
+
+#: Faces per block in :func:`solid_properties` (bounds its temporary arrays).
+_BLOCK = 1 << 18
+
+
+def solid_properties(vertices: ArrayLike, faces: ArrayLike) -> tuple[float, NDArray]:
+    """The signed volume and the centre of mass (uniform density) of a closed mesh: the
+    sum over faces of the tetrahedra they span with a reference point ``o`` (the
+    vertices' mean, for accuracy), ``v_t = (a - o) . ((b - o) x (c - o)) / 6`` with
+    centroids ``(o + a + b + c) / 4``, in blocks of faces. Positive for outward normals."""
+    V = np.asarray(vertices, dtype=float)
+    F = np.asarray(faces, dtype=np.int64)
+    o = V.mean(axis=0) if len(V) else np.zeros(3)
+    vol, moment = 0.0, np.zeros(3)
+    for i in range(0, len(F), _BLOCK):
+        t = V[F[i : i + _BLOCK]] - o
+        a, b, c = t[:, 0], t[:, 1], t[:, 2]
+        v = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+        vol += float(v.sum())
+        moment += v @ (a + b + c) / 4.0
+    com = o + moment / vol if vol != 0 else o
+    return vol, com
 
 
 def _manifold_errors(manifold3d: Any) -> tuple[type[Exception], ...]:
@@ -116,8 +164,25 @@ def _manifold_merge(mesh: Any) -> Any | None:
     return merged if merged.is_watertight else None
 
 
+def _read_only(a: ArrayLike, dtype: Any) -> NDArray:
+    """``a`` as a plain numpy array of ``dtype`` (a view where it already is one), not
+    writable."""
+    out = np.asarray(a, dtype=dtype).view(np.ndarray)
+    out.flags.writeable = False
+    return out
+
+
 #: The cached properties that depend on the mesh alone (shared by :meth:`replaced`).
-_MESH_CACHES = ("manifold", "face_normals", "max_edge", "extent", "vertices", "faces", "triangles")
+_MESH_CACHES = (
+    "manifold",
+    "face_normals",
+    "max_edge",
+    "extent",
+    "vertices",
+    "faces",
+    "triangles",
+    "face_grid",
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,15 +224,17 @@ class GraspableObject:
         """An object from a mesh, cleaned; mass from ``density`` and COM from the solid
         (uniform density) unless given."""
         m = clean_mesh(mesh, name)
+        volume, centre = solid_properties(m.vertices, m.faces)
         if mass is None:
-            mass = _validate.real("density", density, minimum=0.0, strict=True) * m.volume
-        centre = m.center_mass if com is None else _validate.vector("com", com, 3)
+            mass = _validate.real("density", density, minimum=0.0, strict=True) * volume
+        if com is not None:
+            centre = _validate.vector("com", com, 3)
         return cls(m, mass, centre, mu, name)
 
     def __getstate__(self) -> dict[str, Any]:
         # The manifold3d solid does not pickle; it is rebuilt on first use (worker processes).
         state = dict(self.__dict__)
-        for derived in ("manifold", "vertices", "faces", "triangles"):
+        for derived in ("manifold", "vertices", "faces", "triangles", "face_grid"):
             state.pop(derived, None)
         return state
 
@@ -177,8 +244,8 @@ class GraspableObject:
         import manifold3d
 
         mesh = manifold3d.Mesh64(
-            vert_properties=np.ascontiguousarray(self.vertices, dtype=np.float64),
-            tri_verts=np.ascontiguousarray(self.faces, dtype=np.uint64),
+            vert_properties=np.array(self.vertices, dtype=np.float64),  # writable copies
+            tri_verts=np.array(self.faces, dtype=np.uint64),
             # Source face ids survive Booleans: patch triangles keep their face's normal.
             face_id=np.arange(len(self.mesh.faces), dtype=np.uint64),
         )
@@ -196,18 +263,28 @@ class GraspableObject:
 
     @cached_property
     def face_normals(self) -> NDArray:
-        """``(F, 3)`` outward unit face normals (double precision)."""
-        return np.asarray(self.mesh.face_normals, dtype=float)
+        """``(F, 3)`` outward unit face normals (double precision; zero for a face of no
+        area), as trimesh computes them but from :attr:`triangles`, without trimesh's
+        cached copies of the corners and cross products."""
+        from trimesh.triangles import normals as unit_normals
+
+        normals, valid = unit_normals(triangles=self.triangles)
+        if valid.all():
+            return _read_only(normals, float)
+        padded = np.zeros((len(valid), 3))
+        padded[valid] = normals
+        return _read_only(padded, float)
 
     @cached_property
     def vertices(self) -> NDArray:
-        """``(V, 3)`` the mesh vertices as a plain array, metres."""
-        return np.array(self.mesh.vertices, dtype=float)
+        """``(V, 3)`` the mesh vertices as a plain, read-only array (the mesh's own
+        memory), metres."""
+        return _read_only(self.mesh.vertices, float)
 
     @cached_property
     def faces(self) -> NDArray:
-        """``(F, 3)`` the mesh faces (vertex indices) as a plain array."""
-        return np.array(self.mesh.faces, dtype=np.int64)
+        """``(F, 3)`` the mesh faces (vertex indices) as a plain, read-only array."""
+        return _read_only(self.mesh.faces, np.int64)
 
     @cached_property
     def triangles(self) -> NDArray:
@@ -215,9 +292,28 @@ class GraspableObject:
         return self.vertices[self.faces]
 
     @cached_property
+    def face_grid(self) -> FaceGrid:
+        """The faces binned in a grid (built once): which faces may meet a box of the
+        hand (:class:`~wrenchspace.face_grid.FaceGrid`)."""
+        from .face_grid import FaceGrid
+
+        return FaceGrid(self.triangles)
+
+    def faces_near_box(self, R: NDArray, c: NDArray, lo: ArrayLike, hi: ArrayLike) -> NDArray:
+        """The faces (increasing indices) that may meet the box ``lo <= (x - c) @ R <= hi``
+        of the frame with rotation ``R`` and origin ``c`` (infinite bounds allowed): a
+        superset of those that do, found through :attr:`face_grid`."""
+        return self.face_grid.near_box(R, c, lo, hi)
+
+    @cached_property
     def max_edge(self) -> float:
         """Longest mesh edge, metres (bounds how far a face reaches from its corners)."""
-        return float(self.mesh.edges_unique_length.max())
+        tris, longest = self.triangles, 0.0
+        for i in range(0, len(tris), _BLOCK):  # every face's edges: each edge twice
+            t = tris[i : i + _BLOCK]
+            d = t - t[:, [1, 2, 0]]
+            longest = max(longest, float(np.sqrt(np.einsum("fvi,fvi->fv", d, d).max())))
+        return longest
 
     @cached_property
     def extent(self) -> float:

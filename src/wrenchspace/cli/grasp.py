@@ -126,7 +126,9 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
         options["conservative"] = True
     setup = time.perf_counter()
     warm_up()
-    _ = obj.manifold  # the mesh's solid, built once per object
+    _ = obj.face_grid  # the index of the mesh's faces, built once per object
+    if args.patch == "csg":
+        _ = obj.manifold  # and its solid, for the Booleans
     setup = time.perf_counter() - setup
     g = np.asarray(args.gravity_dir, dtype=float)
     if not np.all(np.isfinite(g)) or not np.linalg.norm(g) > 0:

@@ -87,7 +87,7 @@ from ..objects import GraspableObject
 from ..patch import (
     ContactPatch,
     JawCollisionError,
-    footprint_of_vertices,
+    footprint_surface,
 )
 from .descent import (
     descend,
@@ -230,10 +230,13 @@ class Closing:
         }
 
 
-def _hits(obj: GraspableObject, local_v: NDArray, lo: NDArray, hi: NDArray) -> bool:
-    """Whether the object's surface (its vertices ``local_v`` in the grasp frame) enters
-    the box ``[lo, hi]`` of the grasp frame."""
-    local, _ = footprint_of_vertices(obj, local_v, (lo[1], hi[1]), (lo[2], hi[2]))
+def _hits(obj: GraspableObject, grasp: ParallelJawGrasp, lo: NDArray, hi: NDArray) -> bool:
+    """Whether the object's surface enters the box ``[lo, hi]`` of the grasp frame (open
+    along the closing axis: touching its end faces is not entering)."""
+    faces = obj.faces_near_box(grasp.rotation, grasp.center, lo, hi)
+    if not len(faces):
+        return False
+    local, _ = footprint_surface(obj, grasp, (lo[1], hi[1]), (lo[2], hi[2]), faces)
     if not len(local):
         return False
     s_lo, s_hi = corner_bounds(local[:, :, 0])
@@ -256,13 +259,9 @@ def _body_collision(
     if faces is not None:  # the fingers have moved in with their pads
         hi0 = np.array([faces[0] - t, hi0[1], hi0[2]])
         lo1 = np.array([faces[1] + t, lo1[1], lo1[2]])
-    local_v = (obj.vertices - grasp.center) @ grasp.rotation  # one transform for all boxes
-    local, _ = footprint_of_vertices(obj, local_v, (lo0[1], hi0[1]), (lo0[2], hi0[2]))
-    if len(local):
-        lo, hi = corner_bounds(local[:, :, 0])
-        if np.any((hi > lo0[0]) & (lo < hi0[0])) or np.any((hi > lo1[0]) & (lo < hi1[0])):
-            return "finger_collision"
-    if _hits(obj, local_v, *boxes["palm"]):
+    if _hits(obj, grasp, lo0, hi0) or _hits(obj, grasp, lo1, hi1):
+        return "finger_collision"
+    if _hits(obj, grasp, *boxes["palm"]):
         return "palm_collision"
     return None
 

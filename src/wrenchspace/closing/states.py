@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import NoContactError
+from ..face_grid import bounds_in_frame
 from ..geometry import corner_bounds, cross, skew, so3_exp
 from ..grasps import ParallelJawGrasp
 from ..grippers import ParallelJawGripper
@@ -96,30 +97,30 @@ class Surface:
     def _choose(self, grasp: ParallelJawGrasp, touches: tuple[float, float] | None) -> None:
         gripper, margin = self.gripper, self.margin
         w, h = 0.5 * gripper.pad_width + margin, 0.5 * gripper.pad_height + margin
-        local_v = (self.obj.vertices - grasp.center) @ grasp.rotation
-        yv, zv = local_v[:, 1], local_v[:, 2]
-        out = np.stack([yv < -w, yv > w, zv < -h, zv > h], axis=1)  # beside the pads
-        faces = np.flatnonzero(~out[self.obj.faces].all(axis=1).any(axis=1))
+        R, c = grasp.rotation, grasp.center
+        faces = self.obj.faces_near_box(R, c, (-np.inf, -w, -h), (np.inf, w, h))
+        lo, hi = bounds_in_frame(self.obj.triangles, faces, R, c)
+        beside = (hi[:, 1] < -w) | (lo[:, 1] > w) | (hi[:, 2] < -h) | (lo[:, 2] > h)
+        faces, lo, hi = faces[~beside], lo[~beside], hi[~beside]
+        # how far the faces reach from the origin: the far corner of their bounding box
+        radius = np.sqrt(np.maximum(lo * lo, hi * hi).sum(axis=1))
         self.left_out = faces[:0]
         self.left_lo = self.left_hi = np.zeros((0, 3))
         self.left_radius = np.zeros(0)
         if touches is not None:
-            s = local_v[self.obj.faces[faces], 0]
-            lo, hi = corner_bounds(s)
             d = gripper.max_depth + margin
             s0, s1 = touches
-            reach = ((lo <= s0 + d) & (hi >= s0 - margin)) | ((lo <= s1 + margin) & (hi >= s1 - d))
-            faces, self.left_out = faces[reach], faces[~reach]
+            a, b = lo[:, 0], hi[:, 0]
+            reach = ((a <= s0 + d) & (b >= s0 - margin)) | ((a <= s1 + margin) & (b >= s1 - d))
             # the left-out faces' bounds and reach in this frame, for misses' first test
-            corners = local_v[self.obj.faces[self.left_out]]
-            self.left_lo, self.left_hi = corner_bounds(corners)
-            self.left_radius = np.sqrt(np.einsum("fvi,fvi->fv", corners, corners).max(axis=1))
+            self.left_out = faces[~reach]
+            self.left_lo, self.left_hi = lo[~reach], hi[~reach]
+            self.left_radius = radius[~reach]
+            faces, lo, hi, radius = faces[reach], lo[reach], hi[reach], radius[reach]
         self.faces = faces
         self.grasp = grasp
         # the chosen faces' bounds and reach in this frame, for pressed_states' first test
-        corners = local_v[self.obj.faces[faces]]
-        self.face_lo, self.face_hi = corner_bounds(corners)
-        self.face_radius = np.sqrt(np.einsum("fvi,fvi->fv", corners, corners).max(axis=1))
+        self.face_lo, self.face_hi, self.face_radius = lo, hi, radius
 
     def refresh(self, grasp: ParallelJawGrasp, jaws: tuple[float, float], body: float) -> None:
         """Choose the faces again about ``grasp``, from its first touches on all faces

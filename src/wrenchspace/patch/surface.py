@@ -59,10 +59,11 @@ def footprint_surface(
 ) -> tuple[NDArray, NDArray]:
     """The object surface over a rectangle of the grasp frame's ``y-z`` plane.
 
-    The object's faces (or the candidate ``faces``, indices) are moved into the grasp frame
-    (x: closing axis, z: approach) and clipped to ``y[0] <= y <= y[1]``,
-    ``z[0] <= z <= z[1]``, so that what is left is exactly the surface a body with that
-    footprint, moving along the closing axis, can meet.
+    The object's faces (or the candidate ``faces``, indices; by default those the
+    object's :attr:`~wrenchspace.objects.GraspableObject.face_grid` finds near the
+    rectangle) are moved into the grasp frame (x: closing axis, z: approach) and clipped to
+    ``y[0] <= y <= y[1]``, ``z[0] <= z <= z[1]``, so that what is left is exactly the
+    surface a body with that footprint, moving along the closing axis, can meet.
 
     Returns:
         ``(local, source)``: ``(m, 3, 3)`` clipped triangles in the grasp frame and the
@@ -70,22 +71,10 @@ def footprint_surface(
     """
     R, c = grasp.rotation, grasp.center
     if faces is None:
-        return footprint_of_vertices(obj, (obj.vertices - c) @ R, y, z)
+        faces = obj.faces_near_box(R, c, (-np.inf, y[0], z[0]), (np.inf, y[1], z[1]))
     idx = np.asarray(faces, dtype=np.int64)
     tris = (obj.triangles[idx] - c) @ R
     return clip_rect(tris, idx, y, z)
-
-
-def footprint_of_vertices(
-    obj: GraspableObject, local_v: NDArray, y: tuple[float, float], z: tuple[float, float]
-) -> tuple[NDArray, NDArray]:
-    """:func:`footprint_surface` of all faces from the object's vertices already in the
-    grasp frame (``local_v``), for several rectangles of one grasp."""
-    # Cheap first: faces whose corners all lie to one side of the rectangle miss it.
-    yv, zv = local_v[:, 1], local_v[:, 2]
-    out = np.stack([yv < y[0], yv > y[1], zv < z[0], zv > z[1]], axis=1)
-    idx = np.flatnonzero(~out[obj.faces].all(axis=1).any(axis=1))
-    return clip_rect(local_v[obj.faces[idx]], idx, y, z)
 
 
 #: :func:`first_touches`' answers per grasp.
