@@ -32,7 +32,8 @@ def rss():
 obj = load_object(path, mass=0.1)
 loaded = rss()
 t0 = time.perf_counter()
-_ = obj.face_grid
+if hasattr(type(obj), "face_grid"):  # (a checkout from before the index scans the mesh)
+    _ = obj.face_grid
 index_ms = 1e3 * (time.perf_counter() - t0)
 grasp = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
 gripper = ws.ParallelJawGripper(modulus=modulus)
@@ -51,13 +52,21 @@ print(f"| {shape} | {len(obj.faces):,} | {tris:,} | {index_ms:.0f} | {cells[0]} 
 """
 
 
+MAKE = """
+import sys
+import trimesh
+path, s, sx, sy, sz = sys.argv[1], int(sys.argv[2]), *map(float, sys.argv[3:6])
+mesh = trimesh.creation.icosphere(s, radius=0.02)
+mesh.vertices = mesh.vertices * [sx, sy, sz]
+mesh.export(path)
+"""
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--subdivisions", type=int, nargs="+", default=[6, 7, 8])
     parser.add_argument("--modulus", type=float, default=1.0e6, help="pad modulus, Pa")
     args = parser.parse_args()
-    import trimesh
-
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     print(
         "| shape | faces | patch triangles | index ms | settled: patch / model / solve ms | "
@@ -65,16 +74,16 @@ def main() -> None:
         "|---|---|---|---|---|---|---|---|",
         flush=True,
     )
+    # Each mesh is made in a process of its own, and this one stays small: a child's peak
+    # memory counts from its parent's at the fork.
     with tempfile.TemporaryDirectory() as tmp:
-        for shape, scale in (("sphere", (1.0, 1.0, 1.0)), ("ellipsoid", (0.75, 0.75, 7.5))):
+        # the ellipsoid's long axis along y, across the closing axis x and the approach z
+        for shape, scale in (("sphere", (1.0, 1.0, 1.0)), ("ellipsoid", (0.75, 7.5, 0.75))):
             for s in args.subdivisions:
-                mesh = trimesh.creation.icosphere(s, radius=0.02)
-                # the long axis along y, across the closing axis x and the approach z
-                mesh.vertices = mesh.vertices * [scale[0], scale[2], scale[1]]
-                path = Path(tmp) / f"{shape}{s}.ply"
-                mesh.export(path)
-                del mesh
-                code = [sys.executable, "-c", CHILD, str(path), shape, str(args.modulus)]
+                path = str(Path(tmp) / f"{shape}{s}.ply")
+                make = [sys.executable, "-c", MAKE, path, str(s), *map(str, scale)]
+                subprocess.run(make, check=True, env=env)
+                code = [sys.executable, "-c", CHILD, path, shape, str(args.modulus)]
                 subprocess.run(code, check=True, env=env)
 
 

@@ -1,6 +1,7 @@
-"""The face index (issue 19): every face that meets a box of the hand is found, against
-a brute-force clip of every face; the surface under the pads is the same through the index
-as from all faces."""
+"""The face index and the lean object (issue 19): every face that meets a box of the hand
+is found, against a brute-force clip of every face; the surface under the pads is the same
+through the index as from all faces; the loader's own watertight test, volume, centre of
+mass and longest edge against trimesh's and closed forms."""
 
 from __future__ import annotations
 
@@ -155,3 +156,16 @@ def test_max_edge_is_the_longest_edge():
     mesh = trimesh.creation.cylinder(radius=0.01, height=0.2, sections=24)
     obj = GraspableObject.from_mesh(mesh, mass=0.1)
     assert obj.max_edge == pytest.approx(float(obj.mesh.edges_unique_length.max()), rel=1e-15)
+
+
+def test_the_callers_mesh_is_left_alone_unless_copy_is_false():
+    # An inward-facing closed mesh is inverted by the loader: on a copy by default.
+    mesh = trimesh.creation.box([0.02, 0.03, 0.04])
+    mesh.invert()
+    before = mesh.faces.copy()
+    obj = GraspableObject.from_mesh(mesh, mass=0.1)
+    np.testing.assert_array_equal(mesh.faces, before)
+    assert obj.mesh.volume > 0 and mesh.volume < 0
+    lean = GraspableObject.from_mesh(mesh, mass=0.1, copy=False)
+    assert lean.mesh.volume == pytest.approx(obj.mesh.volume)
+    np.testing.assert_allclose(lean.com, [0, 0, 0], atol=1e-15)

@@ -12,6 +12,7 @@ object and cached.
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -41,8 +42,9 @@ DEFAULT_DENSITY = 1240.0
 DEFAULT_MU = 0.5
 
 
-def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
-    """A watertight copy of ``mesh`` with outward normals, or an :class:`InvalidInputError`.
+def clean_mesh(mesh: Any, name: str = "mesh", *, copy: bool = True) -> Any:
+    """A watertight copy of ``mesh`` with outward normals, or an :class:`InvalidInputError`
+    (``copy=False``: ``mesh`` itself may be changed on the way, which saves its memory).
 
     A mesh that is watertight as written (every edge shared by exactly two faces, by vertex
     index) is kept as it is: merging its coincident vertices could glue two parts that
@@ -60,8 +62,8 @@ def clean_mesh(mesh: Any, name: str = "mesh") -> Any:
         raise InvalidInputError(f"{name}: expected a triangle mesh, got {type(mesh).__name__}")
     if len(mesh.faces) == 0:
         raise InvalidInputError(f"{name}: the mesh has no faces")
-    m = mesh.copy()
-    closed = _closed_and_consistent(m.faces)  # the common case, in a fraction of the memory
+    closed = _closed_and_consistent(mesh.faces)  # the common case, in less memory
+    m = mesh if closed and not copy else mesh.copy()  # the repairs below need the original
     if not closed and not m.is_watertight:
         m.merge_vertices()
         if not m.is_watertight:  # e.g. parts glued at a pinch vertex by the merge
@@ -220,10 +222,12 @@ class GraspableObject:
         mu: float = DEFAULT_MU,
         density: float = DEFAULT_DENSITY,
         name: str = "object",
+        copy: bool = True,
     ) -> GraspableObject:
-        """An object from a mesh, cleaned; mass from ``density`` and COM from the solid
+        """An object from a mesh, cleaned (:func:`clean_mesh`; ``copy=False`` lets it
+        change ``mesh`` instead of a copy); mass from ``density`` and COM from the solid
         (uniform density) unless given."""
-        m = clean_mesh(mesh, name)
+        m = clean_mesh(mesh, name, copy=copy)
         volume, centre = solid_properties(m.vertices, m.faces)
         if mass is None:
             mass = _validate.real("density", density, minimum=0.0, strict=True) * volume
@@ -484,6 +488,9 @@ def load_object(
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise InvalidInputError(f"mesh: {str(path)!r} holds no triangles")
     mesh.apply_scale(scale)
-    return GraspableObject.from_mesh(
-        mesh, mass=mass, com=com, mu=mu, density=density, name=path.stem
+    obj = GraspableObject.from_mesh(
+        mesh, mass=mass, com=com, mu=mu, density=density, name=path.stem, copy=False
     )
+    del mesh
+    gc.collect()  # the loader's objects hold cycles: their arrays go now, not at random
+    return obj
