@@ -52,6 +52,26 @@ def test_same_results_whatever_the_engine_workers_and_chunks(dataset, tmp_path):
     assert (tmp_path / "a" / "predictions.csv").read_text().count("\n") == 25
 
 
+def test_no_progress_before_an_unreachable_scheduler(dataset, tmp_path, monkeypatch):
+    # The progress bar appears once the workers are reached: a scheduler that cannot be
+    # reached gives its error alone (it printed an empty bar first). The connection is
+    # refused at once here, where a real one times out after 30 s.
+    import distributed
+
+    def refuse(*args, **kwargs):
+        raise OSError("connection refused")
+
+    monkeypatch.setattr(distributed, "Client", refuse)
+    calls = []
+    with pytest.raises(ws.InvalidInputError, match=r"cannot connect to 'tcp://127\.0\.0\.1:1'"):
+        label_dataset(dataset, tmp_path / "x", engine="dask", scheduler="tcp://127.0.0.1:1",
+                      progress=lambda done, n: calls.append(done), **KW)  # fmt: skip
+    assert calls == []
+    res = label_dataset(dataset, tmp_path / "y", workers=1, progress=lambda d, n: calls.append(d),
+                        **KW)  # fmt: skip
+    assert calls[0] == 0 and calls[-1] == res.grasps == 24
+
+
 def test_resume_after_sigkill(dataset, tmp_path):
     ref = tmp_path / "ref"
     label_dataset(dataset, ref, workers=1, chunk_size=2, **KW)

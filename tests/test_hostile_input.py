@@ -93,6 +93,10 @@ def _object_named(name):
     return lambda d: _rewrite(d, lambda L: [L[0], L[1].replace("mug", name, 1)])
 
 
+def _huge_header(d):
+    _rewrite(d, lambda L: [L[0] + "," + "x" * 200_000, *(x + ",0" for x in L[1:])])
+
+
 def _gripper_folder(d):
     (d / "gripper.json").unlink()
     (d / "gripper.json").mkdir()
@@ -112,6 +116,7 @@ def test_bad_dataset_files(files, capsys):
         "extra-value": (_extra_value, "row 1: 22 values for 21 columns"),
         "column-twice": (_column_twice, "column(s) given twice: mu"),
         "huge-field": (_object_named("m" * 200_000), "row 1: field larger than field limit"),
+        "huge-header": (_huge_header, "grasps.csv header: field larger than field limit"),
         "outside": (_object_named("../../x/mug"), "object: must be a plain name"),
         "absolute": (_object_named("/etc/mug"), "object: must be a plain name"),
         "gripper-folder": (_gripper_folder, "gripper.json' is not a file"),
@@ -187,6 +192,20 @@ def test_json_output_is_strict(files, capsys, tmp_path):
     text = capsys.readouterr().out
     assert "NaN" not in text
     json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard JSON constant {c}"))
+
+
+def test_print_json_converts_numpy_paths_and_non_finite_numbers(capsys, tmp_path):
+    import json
+
+    import numpy as np
+
+    from wrenchspace.cli.common import print_json
+
+    print_json({"a": np.float64("nan"), "b": np.arange(2), "c": tmp_path, 1: (np.True_, np.inf)})
+    assert json.loads(capsys.readouterr().out) == {
+        "a": None, "b": [0, 1], "c": str(tmp_path), "1": [True, None]}  # fmt: skip
+    with pytest.raises(TypeError):  # an unknown type is a bug to see, not to hide
+        print_json({"x": object()})
 
 
 def test_physical_ranges_of_friction_edges_and_force(files, capsys, tmp_path):

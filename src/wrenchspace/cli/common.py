@@ -300,9 +300,11 @@ def add_criterion(parser: argparse.ArgumentParser) -> None:
 
 
 def _strict(value: Any) -> Any:
-    """``value`` with numpy scalars and arrays as Python numbers and lists, and every
-    non-finite float as ``None`` (JSON ``null``)."""
+    """``value`` with numpy scalars and arrays as Python numbers and lists, paths as
+    strings, and every non-finite float as ``None`` (JSON ``null``); any other type that
+    JSON does not know is a programming error, and ``json`` raises on it."""
     import math
+    import os
 
     import numpy as np
 
@@ -318,6 +320,8 @@ def _strict(value: Any) -> Any:
         return int(value)
     if isinstance(value, (float, np.floating)):
         return float(value) if math.isfinite(value) else None
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
     return value
 
 

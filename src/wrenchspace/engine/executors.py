@@ -195,6 +195,7 @@ def run_local(
     scheduler: str | None,
     retries: int,
     shared: tuple[str, Any] | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> Iterator[tuple[int, Any]]:
     """``fn(*args)`` for every ``(k, args)`` of ``tasks`` (consumed lazily) on a local
     process pool, at most two per worker in flight, yielding ``(k, result)`` as they finish.
@@ -202,7 +203,7 @@ def run_local(
     a dead worker is rebuilt and its unfinished chunks resubmitted (``retries`` times each),
     the task being submitted when the break is noticed included. Workers start from a
     clean server process (:func:`_pool_context`), with this process's registered
-    extensions (:func:`extensions`).
+    extensions (:func:`extensions`). ``on_start`` is called once, when the pool is up.
     """
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
@@ -218,6 +219,9 @@ def run_local(
         with ProcessPoolExecutor(
             max_workers=workers, mp_context=context, initializer=_init_worker, initargs=initargs
         ) as pool:
+            if on_start is not None:
+                on_start()
+                on_start = None
             running: dict[Any, tuple[int, tuple]] = {}
             try:
                 while True:
@@ -300,12 +304,13 @@ def run_dask(
     scheduler: str | None,
     retries: int,
     shared: tuple[str, Any] | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> Iterator[tuple[int, Any]]:
     """``fn(*args)`` for every ``(k, args)`` of ``tasks`` (consumed lazily) on Dask
     distributed (a LocalCluster, or the scheduler at ``scheduler``), at most two per worker
     thread in flight, yielding ``(k, result)`` as they finish. ``shared = (key, data)`` goes
     to every worker once, in a worker plugin. Dask reruns a task whose worker died (up to
-    its ``allowed-failures``)."""
+    its ``allowed-failures``). ``on_start`` is called once the cluster is reached."""
     try:
         from distributed import Client, LocalCluster, as_completed
         from distributed.scheduler import KilledWorker
@@ -338,6 +343,8 @@ def run_dask(
         if shared is not None:
             plugin = _shared_plugin(*shared)
             client.register_plugin(plugin)
+        if on_start is not None:
+            on_start()
         source = iter(tasks)
         running = as_completed(loop=client.loop)  # this client's loop, not the default one
         keys: dict[Any, int] = {}  # Dask's future keys

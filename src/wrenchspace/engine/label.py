@@ -228,14 +228,17 @@ def label_dataset(
         size = chunk_size or max(1, min(CHUNK_SIZE, -(-(n - skipped) // (4 * workers))))
         ranges = list(_ranges(index.runs, done, size))
         finished = skipped
-        if progress is not None:
-            progress(finished, n)
+
+        def started() -> None:  # the bar appears once the workers are reached
+            if progress is not None:
+                progress(finished, n)
+
         key = f"{root}#{os.getpid()}-{time.time_ns()}"
         tasks = _label_tasks(index, ranges, store.next_chunk(), key, params)
         shared = (key, (index.root, index.gripper, index.objects))
         runner = run_local if engine == "local" else run_dask
         for k, (first_row, q, seconds, timings) in runner(
-            _run_chunk, tasks, workers, scheduler, retries, shared
+            _run_chunk, tasks, workers, scheduler, retries, shared, started
         ):
             store.commit(k, first_row, models, q, seconds, timings)
             finished += len(q)

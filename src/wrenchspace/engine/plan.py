@@ -160,12 +160,17 @@ def plan_objects(
         todo = [i for i in range(len(objects)) if not done[i]]
         chunks = {first + j: i for j, i in enumerate(todo)}
         finished = int(done.sum())
-        if progress is not None:
-            progress(finished, len(objects))
+
+        def started() -> None:  # the bar appears once the workers are reached
+            if progress is not None:
+                progress(finished, len(objects))
+
         workers = workers or os.cpu_count() or 1
         tasks = ((k, (objects[i], gripper, params)) for k, i in chunks.items())
         runner = run_local if engine == "local" else run_dask
-        for k, (plan, seconds) in runner(_plan_chunk, tasks, workers, scheduler, retries):
+        for k, (plan, seconds) in runner(
+            _plan_chunk, tasks, workers, scheduler, retries, on_start=started
+        ):
             store.commit_plan(k, chunks[k], names[chunks[k]], plan, seconds)
             finished += 1
             if progress is not None:

@@ -102,7 +102,7 @@ def csv_records(
         reader = csv.reader(f)
         where = str(path)
 
-        def decoded(number: int) -> list[str] | None:
+        def decoded(part: str) -> list[str] | None:
             try:
                 return next(reader)
             except StopIteration:
@@ -110,9 +110,9 @@ def csv_records(
             except UnicodeDecodeError:
                 raise _undecodable(path, field) from None
             except csv.Error as exc:
-                raise InvalidInputError(f"{field}: {where} row {number}: {exc}") from None
+                raise InvalidInputError(f"{field}: {where} {part}: {exc}") from None
 
-        header = [h.strip() for h in (decoded(0) or [])]
+        header = [h.strip() for h in (decoded("header") or [])]
         repeated = sorted({h for h in header if header.count(h) > 1})
         if repeated:
             raise InvalidInputError(
@@ -122,7 +122,7 @@ def csv_records(
         def rows() -> Iterator[tuple[int, list[str]]]:
             number = 0
             while True:
-                values = decoded(number + 1)
+                values = decoded(f"row {number + 1}")
                 if values is None:
                     return
                 if not values or all(not v.strip() for v in values):
