@@ -533,3 +533,24 @@ def test_a_closing_counts_its_pressed_states():
     tilted = ws.ParallelJawGrasp([0, 0, 0], [np.cos(0.2), np.sin(0.2), 0], [0, 0, 1])
     settled = close_jaws(cube, tilted, ws.YUMI)
     assert settled.outcome == "settled" and settled.states > 2 + settled.iterations
+
+
+def test_turn_angles_of_stacks_match_the_scalar_form():
+    # widened's turn angles, computed for all surfaces at once, against turn_angle one by
+    # one and against the rotation vectors' norms (scipy), small and large turns alike.
+    from scipy.spatial.transform import Rotation
+
+    from wrenchspace.closing.states import turn_angle, turn_angles
+
+    rng = np.random.default_rng(4)
+    Ra = Rotation.random(50, random_state=5).as_matrix()
+    vec = rng.normal(size=(50, 3))
+    vec *= np.concatenate([np.full(25, 1e-7), np.linspace(0.01, 3.1, 25)])[
+        :, None
+    ] / np.linalg.norm(vec, axis=1, keepdims=True)
+    Rb = Ra @ Rotation.from_rotvec(vec).as_matrix()
+    got = turn_angles(Ra, Rb)
+    np.testing.assert_allclose(
+        got, [turn_angle(a, b) for a, b in zip(Ra, Rb, strict=True)], rtol=1e-9, atol=1e-15
+    )
+    np.testing.assert_allclose(got, np.linalg.norm(vec, axis=1), rtol=1e-7, atol=1e-14)

@@ -197,15 +197,23 @@ def cell_maps(
     ``mu F_c``; cells are :data:`FRICTION_CELLS` squared per group over its ``uv``
     extent."""
     g = FRICTION_CELLS
-    lo = np.stack([uv[group == k].min(axis=0) for k in range(group.max() + 1)])[group]
-    hi = np.stack([uv[group == k].max(axis=0) for k in range(group.max() + 1)])[group]
+    groups = int(group.max()) + 1
+    lo = np.stack([uv[group == k].min(axis=0) for k in range(groups)])[group]
+    hi = np.stack([uv[group == k].max(axis=0) for k in range(groups)])[group]
     cell_uv = np.minimum((g * (uv - lo) / np.maximum(hi - lo, 1e-12)).astype(int), g - 1)
     cell = (group * g + cell_uv[:, 0]) * g + cell_uv[:, 1]
     used, cell = np.unique(cell, return_inverse=True)
     C = len(used)
     Fc = np.bincount(cell, weights=f, minlength=C)
-    fn = f[:, None] * n
-    nbar = np.stack([np.bincount(cell, weights=fn[:, k], minlength=C) for k in range(3)], 1)
+
+    def sums(values: NDArray) -> NDArray:
+        """``(C, k)``: the per-cell sums of ``values`` (``(m, k)``), one bincount for all
+        columns (each bin adds its triangles in their order, as one bincount per column)."""
+        k = values.shape[1]
+        at = (cell[:, None] * k + np.arange(k)).ravel()
+        return np.bincount(at, weights=values.ravel(), minlength=C * k).reshape(C, k)
+
+    nbar = sums(f[:, None] * n)
     nbar = nbar / np.sqrt(np.einsum("ci,ci->c", nbar, nbar))[:, None]
     helper = np.where(np.abs(nbar[:, :1]) < 0.9, np.eye(3)[0], np.eye(3)[1])
     b1 = cross(nbar, helper)
@@ -216,8 +224,5 @@ def cell_maps(
     for k, b in enumerate((b1, b2)):
         bt = b[cell]  # the cell's tangent direction at each triangle
         pb = share * (bt - np.einsum("mi,mi->m", n, bt)[:, None] * n)  # share * P_t b
-        tq = cross(p, pb)
-        for r in range(3):
-            M[r, k::2] = np.bincount(cell, weights=pb[:, r], minlength=C)
-            M[3 + r, k::2] = np.bincount(cell, weights=tq[:, r], minlength=C)
+        M[:, k::2] = sums(np.hstack([pb, cross(p, pb)])).T
     return M, mu * Fc

@@ -162,6 +162,14 @@ def turn_angle(Ra: NDArray, Rb: NDArray) -> float:
     return float(np.arctan2(sin, 0.5 * (np.trace(R) - 1.0)))
 
 
+def turn_angles(Ra: NDArray, Rb: NDArray) -> NDArray:
+    """:func:`turn_angle` of stacks of frames, ``(n, 3, 3)`` each."""
+    R = np.einsum("nji,njk->nik", Ra, Rb)
+    axis = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]])
+    sin = 0.5 * np.sqrt(np.einsum("in,in->n", axis, axis))
+    return np.arctan2(sin, 0.5 * (R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2] - 1.0))
+
+
 def widened(
     surfaces: Sequence[Surface],
     grasps: Sequence[ParallelJawGrasp],
@@ -175,8 +183,9 @@ def widened(
     origin) widened to hold the faces in the frames of ``grasps``: a point at ``l`` there
     is now within ``theta |l| + |dc|`` of it (``theta`` the turn, ``dc`` the shift of the
     hand's origin since), plus a nanometre for rounding."""
-    pairs = zip(surfaces, grasps, strict=True)
-    turn = np.array([turn_angle(sf.grasp.rotation, g.rotation) for sf, g in pairs])
+    turn = turn_angles(
+        np.stack([sf.grasp.rotation for sf in surfaces]), np.stack([g.rotation for g in grasps])
+    )
     centres = np.stack([g.center for g in grasps])
     shift = np.linalg.norm(centres - np.stack([sf.grasp.center for sf in surfaces]), axis=1)
     slack = (turn[of] * radius + shift[of]) * (1.0 + 1e-9) + 1e-9
