@@ -110,6 +110,36 @@ def test_dataset_roundtrip_and_predictions(dataset):
     np.testing.assert_array_equal(q_sub, q[2:])
 
 
+def test_predictions_batched_equal_one_row_at_a_time(monkeypatch):
+    # reliabilities scores consecutive rows of one object together (their closings in
+    # lockstep): the same scores, margins and failures as one row at a time; the rows
+    # here change object, mass and friction, so that batches end where they must.
+    from wrenchspace import evaluation
+    from wrenchspace.bundled import bundled
+    from wrenchspace.io.dataset import Dataset
+    from wrenchspace.sampling import antipodal_grasps
+
+    objects = {"mug": bundled("mug"), "bracket": bundled("bracket")}
+    g = [0, 0, -9.81]
+    rows = [
+        LabelledGrasp("mug", x, 1.0, g)
+        for x in antipodal_grasps(objects["mug"], ws.YUMI, 5, rng=2)
+    ]
+    rows += [LabelledGrasp("mug", rows[1].grasp, 1.0, g, mu=0.2)]  # its own friction
+    rows += [LabelledGrasp("bracket", x, 0.0, g, mass=0.05)
+             for x in antipodal_grasps(objects["bracket"], ws.YUMI, 4, rng=2)]  # fmt: skip
+    ds = Dataset(None, ws.YUMI, objects, rows)
+    runs = list(evaluation.reliabilities(ds, ["point", "6dfc"], robust=3))
+    monkeypatch.setattr(evaluation, "BATCH_GRASPS", 1)
+    single = list(evaluation.reliabilities(ds, ["point", "6dfc"], robust=3))
+    for a, b in zip(runs, single, strict=True):
+        np.testing.assert_array_equal(a.margins, b.margins)
+        np.testing.assert_array_equal(a.held, b.held)
+        assert a.failures == b.failures
+    assert len({float(r.q[1, 0]) for r in runs}) > 1  # not all the same answer
+    assert runs[5].margins.sum() != runs[1].margins.sum()  # the friction row is its own
+
+
 def _rewrite(path, old, new):
     text = (path / "grasps.csv").read_text()
     (path / "grasps.csv").write_text(text.replace(old, new, 1))

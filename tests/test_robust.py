@@ -168,3 +168,41 @@ def test_a_grasps_samples_depend_on_the_grasp_not_on_its_row_or_the_other_models
         predict(moved, ["6dfc"], robust=8, uncertainty=u, rng=5)[::-1, 0], alone
     )
     assert alone.max() > 0.0 and alone.min() < 1.0  # the samples reach both outcomes
+
+
+def _same(a, b):
+    for field in ("q", "low", "high", "held", "margins", "turned"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field), err_msg=field)
+    assert a.failures == b.failures and a.models == b.models and a.n == b.n
+
+
+@pytest.mark.parametrize("uncertainty", ["default", "nominal"])
+def test_many_grasps_at_once_give_each_grasp_its_own_answer(uncertainty):
+    # reliability_many engages every sample of every grasp together (the closings in
+    # lockstep); each grasp must get exactly what reliability gives it alone, whatever
+    # the batch, including its failed samples and several gravities.
+    from wrenchspace.bundled import bundled
+    from wrenchspace.robust import reliability_many
+    from wrenchspace.sampling import antipodal_grasps
+
+    mug = bundled("mug")
+    grasps = antipodal_grasps(mug, ws.YUMI, 6, rng=3)
+    u = ws.NOMINAL if uncertainty == "nominal" else None
+    gravities = [[0, 0, -9.81]] * 5 + [[[0, 0, -9.81], [9.81, 0, 0]]]
+    seeds = [11, 12, 13, 14, 15, 16]
+    kw = {"uncertainty": u, "n": 4, "lift_accel": 1.0}
+    many = reliability_many(
+        mug, grasps, ws.YUMI, ["point", "6dfc"], rngs=seeds, gravities=gravities, **kw
+    )
+    alone = [
+        reliability(mug, g, ws.YUMI, ["point", "6dfc"], rng=s, gravity=gv, **kw)
+        for g, s, gv in zip(grasps, seeds, gravities, strict=True)
+    ]
+    for a, b in zip(many, alone, strict=True):
+        _same(a, b)
+    assert many[-1].q.shape == (2, 2)
+    if uncertainty == "default":  # the batch reaches failed samples and mixed answers
+        assert sum(r.misses for r in many) > 0
+        assert len({float(r.q[1, 0]) for r in many}) > 1
+    with pytest.raises(InvalidInputError, match="rngs: expected one per grasp"):
+        reliability_many(mug, grasps, ws.YUMI, rngs=seeds[:2])

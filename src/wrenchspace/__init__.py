@@ -90,6 +90,7 @@ _LAZY = {
     "grasp_map": "wrench",
     **dict.fromkeys(["Closing", "close_jaws", "close_jaws_many"], "closing"),
     "reliability": "robust",
+    "reliability_many": "robust",
     "Reliability": "robust",
     **dict.fromkeys(
         ["DEFAULT_UNCERTAINTY", "NOMINAL", "SUCTION_UNCERTAINTY", "Uncertainty"], "uncertainty"

@@ -31,7 +31,7 @@ from .errors import InvalidInputError
 from .grasp_models import grasp_model
 from .grippers import ParallelJawGripper
 from .objects import GraspableObject
-from .robust import Uncertainty, reliability
+from .robust import Uncertainty, batch_size, reliability_many
 
 __all__ = [
     "Plan",
@@ -43,6 +43,12 @@ __all__ = [
     "pose_counts",
     "suppress",
 ]
+
+#: :func:`plan_grasps` evaluates up to this many candidates together
+#: (:func:`~wrenchspace.robust.reliability_many`: their closings step in lockstep; fewer
+#: on large meshes, :func:`~wrenchspace.robust.batch_size`); the progress callback is
+#: called after each batch.
+PLAN_BATCH = 16
 
 
 def axis_angle(a: NDArray, b: NDArray) -> float:
@@ -379,23 +385,27 @@ def plan_grasps(
     q = np.full((len(chosen), len(T), len(cands)), np.nan)
     low, high, margin = np.full_like(q, np.nan), np.full_like(q, np.nan), np.full_like(q, np.nan)
     seeds = rng.integers(0, 2**63, size=len(cands))
-    for i, (g, k) in enumerate(zip(cands, owner, strict=True)):
-        r = reliability(
+    step = batch_size(obj, PLAN_BATCH)
+    for start in range(0, len(cands), step):  # closings of a batch in lockstep
+        part = range(start, min(start + step, len(cands)))
+        runs = reliability_many(
             obj,
-            g,
+            [cands[i] for i in part],
             model,
             chosen,
+            rngs=[seeds[i] for i in part],
+            gravities=[gravity[owner[i] : owner[i] + 1] for i in part],
             uncertainty=uncertainty,
             n=robust,
-            gravity=gravity[k : k + 1],
             lift_accel=lift_accel,
-            rng=seeds[i],
             criterion=criterion,
         )
-        q[:, k, i], low[:, k, i], high[:, k, i] = r.q[:, 0], r.low[:, 0], r.high[:, 0]
-        margin[:, k, i] = r.margin[:, 0]
+        for i, r in zip(part, runs, strict=True):
+            k = owner[i]
+            q[:, k, i], low[:, k, i], high[:, k, i] = r.q[:, 0], r.low[:, 0], r.high[:, 0]
+            margin[:, k, i] = r.margin[:, 0]
         if progress is not None:
-            progress(i + 1, len(cands))
+            progress(part[-1] + 1, len(cands))
     plans = []
     for k in range(len(T)):
         per_model = {}

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import time
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,11 +54,13 @@ __all__ = [
     "Reliability",
     "Sample",
     "Uncertainty",
+    "batch_size",
     "child_rng",
     "grasp_seed",
     "model_rng",
     "perturbed_samples",
     "reliability",
+    "reliability_many",
     "sample_stream",
     "seed_sequence",
     "wilson_interval",
@@ -244,6 +247,48 @@ def reliability(
     Raises:
         SolverError: a QP or LP failed.
     """
+    return reliability_many(
+        obj,
+        [grasp],
+        gripper,
+        models,
+        rngs=[rng],
+        gravities=[gravity],
+        uncertainty=uncertainty,
+        n=n,
+        lift_accel=lift_accel,
+        force=force,
+        patch_method=patch_method,
+        settle=settle,
+        patch_depth=patch_depth,
+        criterion=criterion,
+    )[0]
+
+
+def reliability_many(
+    obj: GraspableObject,
+    grasps: Sequence[Any],
+    gripper: Any,
+    models: Any = None,
+    *,
+    rngs: Sequence[RNG],
+    gravities: Sequence[ArrayLike] | None = None,
+    uncertainty: Uncertainty | None = None,
+    n: int = 10,
+    lift_accel: float = 0.0,
+    force: float | None = None,
+    patch_method: str = "clip",
+    settle: str = "quasi-static",
+    patch_depth: str = "force",
+    criterion: str | Criterion = "resists",
+) -> list[Reliability]:
+    """:func:`reliability` of several grasps of one object, the same answers: each grasp
+    has its own seed (``rngs``) and gravity vectors (``gravities``, each ``(3,)`` or
+    ``(k, 3)``; default :data:`~wrenchspace.constants.GRAVITY` for all), and the
+    engagements of all their samples are computed together (the jaws' closings step in
+    lockstep, :func:`~wrenchspace.closing.close_jaws_many`), which is what costs. Each
+    result's ``timings["patch"]`` is its share (``1/len(grasps)``) of that joint time.
+    """
     n = _validate.integer("n", n, minimum=1)
     judge = get_criterion(criterion)
     model = grasp_model(
@@ -251,21 +296,68 @@ def reliability(
     )
     chosen = model.contact_models(model.default_models if models is None else models)
     u = model.default_uncertainty if uncertainty is None else uncertainty
-    g = np.atleast_2d(np.asarray(gravity, dtype=float))
-    if g.shape[1] != 3 or not np.all(np.isfinite(g)):
-        raise InvalidInputError(f"gravity: expected (3,) or (k, 3) vectors, got {g}")
+    grasps = list(grasps)
+    rngs = list(rngs)
+    if len(rngs) != len(grasps):
+        raise InvalidInputError(f"rngs: expected one per grasp ({len(grasps)}), got {len(rngs)}")
+    if gravities is None:
+        gravities = [GRAVITY] * len(grasps)
+    gravities = list(gravities)
+    if len(gravities) != len(grasps):
+        raise InvalidInputError(
+            f"gravities: expected one per grasp ({len(grasps)}), got {len(gravities)}"
+        )
+    gs = [np.atleast_2d(np.asarray(g, dtype=float)) for g in gravities]
+    for g in gs:
+        if g.ndim != 2 or g.shape[1] != 3 or not np.all(np.isfinite(g)):
+            raise InvalidInputError(f"gravity: expected (3,) or (k, 3) vectors, got {g}")
     lift_accel = _validate.real("lift_accel", lift_accel, minimum=0.0)
-    seq = seed_sequence(rng)
-    samples = perturbed_samples(obj, grasp, u, n, sample_stream(seq))
+    seqs = [seed_sequence(r) for r in rngs]
+    samples = [
+        perturbed_samples(obj, grasp, u, n, sample_stream(seq))
+        for grasp, seq in zip(grasps, seqs, strict=True)
+    ]
+    t0 = time.perf_counter()
+    engagements = _engagements(obj, model, samples, u)
+    share = (time.perf_counter() - t0) / max(len(grasps), 1)
+    return [
+        _judged(obj, model, chosen, judge, s, e, g, lift_accel, seq, n, share)
+        for s, e, g, seq in zip(samples, engagements, gs, seqs, strict=True)
+    ]
+
+
+#: :func:`batch_size`: grasps scored together times the mesh's faces stays within this
+#: (each closing in flight keeps the faces near its pads: a few tens of bytes each).
+BATCH_FACES = 300_000
+
+
+def batch_size(obj: GraspableObject, most: int) -> int:
+    """How many grasps of ``obj`` to score together in :func:`reliability_many`: at most
+    ``most``, fewer on large meshes (:data:`BATCH_FACES`), at least one."""
+    return max(1, min(int(most), BATCH_FACES // max(len(obj.faces), 1)))
+
+
+def _judged(
+    obj: GraspableObject,
+    model: GraspModel,
+    chosen: list[Any],
+    judge: Criterion,
+    samples: list[Sample],
+    engagements: list[Engagement],
+    g: NDArray,
+    lift_accel: float,
+    seq: np.random.SeedSequence,
+    n: int,
+    patch_seconds: float,
+) -> Reliability:
+    """One grasp's :class:`Reliability` from its samples' engagements: every model's
+    contacts on each engagement judged against each gravity's load."""
     held = np.zeros((len(chosen), len(g), n), dtype=bool)
     margins = np.zeros((len(chosen), len(g), n))
     turned = np.full(n, np.nan)
     failures: dict[str, int] = {}
-    t = {"patch": 0.0, "model": 0.0, "solve": 0.0}
+    t = {"patch": patch_seconds, "model": 0.0, "solve": 0.0}
     per_model = np.zeros(len(chosen))
-    t0 = time.perf_counter()
-    engagements = _engagements(obj, model, samples, u)
-    t["patch"] += time.perf_counter() - t0
     cache: dict[int, ContactGrasp] = {}
     previous = None
     for i, (s, e) in enumerate(zip(samples, engagements, strict=True)):
@@ -307,15 +399,26 @@ def reliability(
 
 
 def _engagements(
-    obj: GraspableObject, model: GraspModel, samples: list[Sample], uncertainty: Uncertainty
-) -> list[Engagement]:
-    """Each sample's engagement, all computed together; samples that move nothing and
-    share their friction share one engagement (the same object, so that their contacts
-    are reused)."""
-    keys = [(i if uncertainty.moves_pose else 0, float(s.mu)) for i, s in enumerate(samples)]
+    obj: GraspableObject,
+    model: GraspModel,
+    samples: list[list[Sample]],
+    uncertainty: Uncertainty,
+) -> list[list[Engagement]]:
+    """Each grasp's samples' engagements (``samples``: one list per grasp), all computed
+    together; samples of one grasp that move nothing and share their friction share one
+    engagement (the same object, so that their contacts are reused)."""
+    keys = [
+        (k, i if uncertainty.moves_pose else 0, float(s.mu))
+        for k, grasp_samples in enumerate(samples)
+        for i, s in enumerate(grasp_samples)
+    ]
+    flat = [s for grasp_samples in samples for s in grasp_samples]
     first: dict[tuple, int] = {}
     for i, key in enumerate(keys):
         first.setdefault(key, i)
-    found = model.engage(obj, [samples[i] for i in first.values()])
+    found = model.engage(obj, [flat[i] for i in first.values()])
     of_key = dict(zip(first, found, strict=True))
-    return [of_key[key] for key in keys]
+    out: list[list[Engagement]] = [[] for _ in samples]
+    for key in keys:
+        out[key[0]].append(of_key[key])
+    return out
