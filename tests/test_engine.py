@@ -229,6 +229,10 @@ def test_local_worker_killed_mid_run_is_retried(dataset, tmp_path, after):
     assert killed and res.computed == 24
     assert _q(tmp_path / "k") == _q(ref.folder)
     assert sorted(_rows_stored(tmp_path / "k")) == [("6dfc", 24, 24), ("point", 24, 24)]
+    # the broken pool's other worker was killed with it, not left waiting
+    import multiprocessing
+
+    assert multiprocessing.active_children() == []
 
 
 @pytest.mark.parametrize("after", [0, 12])  # after the first chunk, and mid-run

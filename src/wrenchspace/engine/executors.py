@@ -216,9 +216,11 @@ def run_local(
     initargs = _worker_arguments(shared, started)
     exhausted = False
     while True:
-        with ProcessPoolExecutor(
+        pool = ProcessPoolExecutor(
             max_workers=workers, mp_context=context, initializer=_init_worker, initargs=initargs
-        ) as pool:
+        )
+        broken = False
+        try:
             if on_start is not None:
                 on_start()
                 on_start = None
@@ -245,6 +247,7 @@ def run_local(
                         result = fut.result()  # may raise BrokenProcessPool
                         yield running.pop(fut)[0], result
             except BrokenProcessPool:
+                broken = True
                 if not started.is_set():
                     raise WrenchSpaceError(NEVER_STARTED) from None
                 lost = sorted(running.values(), key=lambda t: t[0])
@@ -255,6 +258,26 @@ def run_local(
                             f"chunk {k}: its worker died {attempts[k]} times"
                         ) from None
                 retry = lost + retry
+        finally:
+            if broken:
+                _abandon(pool)
+            else:
+                pool.shutdown(wait=True)
+
+
+def _abandon(pool: Any) -> None:
+    """Give up a pool broken by a dead worker without waiting on it: its other workers are
+    killed and its threads left to end. (Waiting, as ``shutdown(wait=True)`` does, can
+    deadlock while the pool's own threads still handle the break, in Python versions
+    without the fix of CPython gh-125451, 3.11 among them; seen here as a rare hang of the
+    worker-kill test.)"""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+    for process in processes:
+        process.join(timeout=5)
 
 
 #: Dask settings of the LocalCluster that ``engine="dask"`` starts (give them to the workers
