@@ -169,3 +169,15 @@ def test_the_callers_mesh_is_left_alone_unless_copy_is_false():
     lean = GraspableObject.from_mesh(mesh, mass=0.1, copy=False)
     assert lean.mesh.volume == pytest.approx(obj.mesh.volume)
     np.testing.assert_allclose(lean.com, [0, 0, 0], atol=1e-15)
+
+
+def test_a_mesh_with_a_point_at_infinity_or_nan_is_refused_by_name():
+    from wrenchspace.errors import InvalidInputError
+
+    box = trimesh.creation.box([0.04] * 3)
+    for value in (np.nan, np.inf):
+        v = box.vertices.copy()
+        v[3, 1] = value
+        bad = trimesh.Trimesh(v, box.faces, process=False)
+        with pytest.raises(InvalidInputError, match="part: vertex 3 is not a finite point"):
+            GraspableObject.from_mesh(bad, mass=0.1, name="part")

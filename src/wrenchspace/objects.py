@@ -62,6 +62,13 @@ def clean_mesh(mesh: Any, name: str = "mesh", *, copy: bool = True) -> Any:
         raise InvalidInputError(f"{name}: expected a triangle mesh, got {type(mesh).__name__}")
     if len(mesh.faces) == 0:
         raise InvalidInputError(f"{name}: the mesh has no faces")
+    finite = np.isfinite(np.asarray(mesh.vertices, dtype=float)).all(axis=1)
+    if not finite.all():
+        bad = int(np.flatnonzero(~finite)[0])
+        raise InvalidInputError(
+            f"{name}: vertex {bad} is not a finite point "
+            f"({np.asarray(mesh.vertices)[bad].tolist()}; {int((~finite).sum())} such vertices)"
+        )
     closed = _closed_and_consistent(mesh.faces)  # the common case, in less memory
     m = mesh if closed and not copy else mesh.copy()  # the repairs below need the original
     if not closed and not m.is_watertight:
