@@ -103,7 +103,7 @@ def reliabilities(
     """Each grasp's :class:`~wrenchspace.robust.Reliability` under ``models``, in row order
     (the arguments as for :func:`predict`)."""
     from .grasp_models import grasp_model
-    from .robust import batch_size, grasp_seed
+    from .robust import batch_size, grasp_seed, reliability_many
 
     model = grasp_model(
         dataset.gripper if gripper is None else gripper,
@@ -113,9 +113,27 @@ def reliabilities(
     if mass is not None:
         mass = _validate.real("mass", mass, minimum=0.0, strict=True)
     seed = int(np.random.default_rng(rng).integers(2**62))
-    batch: list[tuple[Any, Any, list[int]]] = []  # (row, grasp, seed): one variant, force
+    batch: list[tuple[Any, Any, list[int]]] = []  # (row, grasp, seed) of one variant, force
     key: tuple | None = None
     variant: Any = None
+
+    def scored() -> list[Any]:  # the batch's reliabilities, in order
+        if not batch:
+            return []
+        return reliability_many(
+            variant,
+            [grasp for _, grasp, _ in batch],
+            model,
+            list(models),
+            rngs=[s for _, _, s in batch],
+            gravities=[lg.gravity for lg, _, _ in batch],
+            uncertainty=uncertainty,
+            n=robust,
+            lift_accel=lift_accel,
+            force=batch[0][0].force,
+            criterion=criterion,
+        )
+
     for lg in dataset.grasps:
         obj = dataset.objects[lg.object]
         mu_i = lg.mu if lg.mu is not None else (mu if mu is not None else obj.mu)
@@ -123,17 +141,14 @@ def reliabilities(
         com = None if lg.com is None else tuple(np.asarray(lg.com, dtype=float).tolist())
         row_key = (lg.object, m_i, com, mu_i, lg.force)
         if row_key != key or len(batch) >= batch_size(obj, BATCH_GRASPS):
-            yield from _batch_reliabilities(variant, batch, model, models, robust,
-                                            uncertainty, lift_accel, criterion)  # fmt: skip
+            yield from scored()
             batch, key = [], row_key
             variant = obj
             if m_i is not None or lg.com is not None or mu_i != obj.mu:
                 variant = obj.replaced(mass=m_i, com=lg.com, mu=mu_i)
         grasp = model.row_grasp(lg, variant)
         batch.append((lg, grasp, grasp_seed(seed, grasp, lg.object)))
-    yield from _batch_reliabilities(
-        variant, batch, model, models, robust, uncertainty, lift_accel, criterion
-    )
+    yield from scored()
 
 
 #: :func:`reliabilities` scores up to this many consecutive rows of one object (and
@@ -141,30 +156,6 @@ def reliabilities(
 #: lockstep), fewer on large meshes (:func:`~wrenchspace.robust.batch_size`): the same
 #: answers as one at a time, 17 % less time (point and 6DFC, 10 samples, bundled objects).
 BATCH_GRASPS = 32
-
-
-def _batch_reliabilities(
-    obj, batch, model, models, robust, uncertainty, lift_accel, criterion
-) -> Iterator[Any]:
-    """The reliabilities of a batch of :func:`reliabilities` (rows of one object variant
-    and closing force), in order."""
-    from .robust import reliability_many
-
-    if not batch:
-        return
-    yield from reliability_many(
-        obj,
-        [grasp for _, grasp, _ in batch],
-        model,
-        list(models),
-        rngs=[seed for _, _, seed in batch],
-        gravities=[lg.gravity for lg, _, _ in batch],
-        uncertainty=uncertainty,
-        n=robust,
-        lift_accel=lift_accel,
-        force=batch[0][0].force,
-        criterion=criterion,
-    )
 
 
 def predict(

@@ -30,6 +30,10 @@ from .geometry import corner_bounds
 #: test per face, and at this size neither dominates on meshes of 10^4 to 10^6 faces.
 FACES_PER_CELL = 64
 
+#: :meth:`FaceGrid.near_box` sorts an answer of fewer than this fraction of the mesh's
+#: faces (a cost of the answer's size) and marks a larger one on a mask of every face.
+SORT_FRACTION = 16
+
 #: The cells' bounds are widened by this much (metres, plus the same relative to the
 #: mesh's size) so that rounding in the frame change never drops a face on a box's edge.
 SLACK = 1e-9
@@ -90,8 +94,11 @@ class FaceGrid:
             return np.zeros(0, dtype=np.int64)
         # the faces of the cells, by position in the order: runs start[i] .. start[i] + n_i
         at = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(total)
+        faces = self._order[at]
+        if total * SORT_FRACTION < self.n_faces:  # few: sorting them beats a mesh-wide mask
+            return np.sort(faces)
         mask = np.zeros(self.n_faces, dtype=bool)
-        mask[self._order[at]] = True
+        mask[faces] = True
         return np.flatnonzero(mask)
 
 

@@ -56,6 +56,12 @@ def clean_mesh(mesh: Any, name: str = "mesh", *, copy: bool = True) -> Any:
     filled. The winding is then made consistent; a mesh of
     negative volume (inward normals) is inverted.
     """
+    return _cleaned(mesh, name, copy)[0]
+
+
+def _cleaned(mesh: Any, name: str, copy: bool) -> tuple[Any, float, NDArray]:
+    """:func:`clean_mesh` with the solid's volume and centre of mass
+    (:func:`solid_properties`), computed once on the way."""
     import trimesh
 
     if not isinstance(mesh, trimesh.Trimesh):
@@ -69,33 +75,45 @@ def clean_mesh(mesh: Any, name: str = "mesh", *, copy: bool = True) -> Any:
             f"{name}: vertex {bad} is not a finite point "
             f"({np.asarray(mesh.vertices)[bad].tolist()}; {int((~finite).sum())} such vertices)"
         )
-    closed = _closed_and_consistent(mesh.faces)  # the common case, in less memory
-    m = mesh if closed and not copy else mesh.copy()  # the repairs below need the original
-    if not closed and not m.is_watertight:
+    if _closed_and_consistent(mesh.faces):  # the common case, in less memory
+        m = mesh.copy() if copy else mesh
+    else:
+        m = _repaired(mesh, name)  # always a copy: the repairs need the original
+    # A fresh mesh: the checks' caches (edges, their groups, ...) cost more than the mesh.
+    m = trimesh.Trimesh(m.vertices, m.faces, process=False)
+    volume, com = solid_properties(m.vertices, m.faces)
+    if volume < 0:  # inward normals (the centre of mass is the same)
+        m.invert()
+        volume = -volume
+    if not volume > 0:
+        raise InvalidInputError(f"{name}: the mesh encloses no volume")
+    return m, volume, com
+
+
+def _repaired(mesh: Any, name: str) -> Any:
+    """A copy of a mesh that is not closed as written, closed by :func:`clean_mesh`'s
+    repairs and consistently wound, or an :class:`InvalidInputError`."""
+    import trimesh
+
+    m = mesh.copy()
+    if not m.is_watertight:  # watertight but wound inconsistently: no merge (see above)
         m.merge_vertices()
         if not m.is_watertight:  # e.g. parts glued at a pinch vertex by the merge
             m = _manifold_merge(mesh) or m
-    if not closed and not m.is_watertight:
+    if not m.is_watertight:
         # Degenerate and repeated faces only matter to an open mesh (dropping a sliver
         # from a closed one would open it): remove them, then try to close the holes.
         m.update_faces(m.nondegenerate_faces())
         m.update_faces(m.unique_faces())
         m.remove_unreferenced_vertices()
         trimesh.repair.fill_holes(m)
-    if not closed and not m.is_watertight:
+    if not m.is_watertight:
         raise InvalidInputError(
             f"{name}: the mesh is not watertight ({len(m.faces)} faces) and trimesh could "
             "not repair it; close its holes first"
         )
-    if not closed and not m.is_winding_consistent:
+    if not m.is_winding_consistent:
         trimesh.repair.fix_winding(m)
-    # A fresh mesh: the checks' caches (edges, their groups, ...) cost more than the mesh.
-    m = trimesh.Trimesh(m.vertices, m.faces, process=False)
-    volume, _ = solid_properties(m.vertices, m.faces)
-    if volume < 0:
-        m.invert()
-    if not abs(volume) > 0:
-        raise InvalidInputError(f"{name}: the mesh encloses no volume")
     return m
 
 
@@ -234,8 +252,7 @@ class GraspableObject:
         """An object from a mesh, cleaned (:func:`clean_mesh`; ``copy=False`` lets it
         change ``mesh`` instead of a copy); mass from ``density`` and COM from the solid
         (uniform density) unless given."""
-        m = clean_mesh(mesh, name, copy=copy)
-        volume, centre = solid_properties(m.vertices, m.faces)
+        m, volume, centre = _cleaned(mesh, name, copy)
         if mass is None:
             mass = _validate.real("density", density, minimum=0.0, strict=True) * volume
         if com is not None:

@@ -321,7 +321,7 @@ def reliability_many(
     engagements = _engagements(obj, model, samples, u)
     share = (time.perf_counter() - t0) / max(len(grasps), 1)
     return [
-        _judged(obj, model, chosen, judge, s, e, g, lift_accel, seq, n, share)
+        _judged(obj, model, chosen, judge, s, e, g, lift_accel, seq, share)
         for s, e, g, seq in zip(samples, engagements, gs, seqs, strict=True)
     ]
 
@@ -347,11 +347,11 @@ def _judged(
     g: NDArray,
     lift_accel: float,
     seq: np.random.SeedSequence,
-    n: int,
     patch_seconds: float,
 ) -> Reliability:
     """One grasp's :class:`Reliability` from its samples' engagements: every model's
     contacts on each engagement judged against each gravity's load."""
+    n = len(samples)
     held = np.zeros((len(chosen), len(g), n), dtype=bool)
     margins = np.zeros((len(chosen), len(g), n))
     turned = np.full(n, np.nan)
