@@ -247,6 +247,8 @@ def test_pressing_several_grasps_at_once_equals_one_by_one():
     )
     for (local, src, normals, s0, s1), f, m in zip(parts, forces, many, strict=True):
         one = press(local, src, normals, s0, s1, YUMI, f)
-        np.testing.assert_allclose(m.depth, one.depth, rtol=1e-12)
-        np.testing.assert_allclose(m.wrench, one.wrench, atol=1e-12)
+        # the same bits: each pad's sums run over its own triangles in their order,
+        # whichever pads share the search and however long the others search
+        np.testing.assert_array_equal(m.depth, one.depth)
+        np.testing.assert_array_equal(m.wrench, one.wrench)
         assert m.force == f and len(m.forces) == len(one.forces)

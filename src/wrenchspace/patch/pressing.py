@@ -75,17 +75,24 @@ def depths_for_force(
     checked = np.zeros(n, dtype=bool)
     saturated = np.zeros(n, dtype=bool)
     done = np.zeros(n, dtype=bool)
+    # Only the triangles of the pads still searching are evaluated (a pad's sums are
+    # over its own triangles in their order: the same bits as over all of them).
+    seg_a, area_a = seg, pad_area
     for _ in range(60):
-        value, frac = pressed_area_integral(s + d[seg][:, None], presorted=True)
-        excess = np.bincount(seg, weights=pad_area * value, minlength=n) - force
-        slope = np.bincount(seg, weights=pad_area * frac, minlength=n)
+        value, frac = pressed_area_integral(s + d[seg_a][:, None], presorted=True)
+        excess = np.bincount(seg_a, weights=area_a * value, minlength=n) - force
+        slope = np.bincount(seg_a, weights=area_a * frac, minlength=n)
         at_max = d == max_depth
         full = at_max & (excess <= 0.0) & ~done
         saturated |= full & (excess < -1e-9 * force)
-        done |= full | (np.abs(excess) <= 1e-10 * force)
+        newly = ~done & (full | (np.abs(excess) <= 1e-10 * force))
+        done |= newly
         checked |= at_max
         if done.all():
             break
+        if newly.any():
+            keep = ~done[seg_a]
+            s, seg_a, area_a = s[keep], seg_a[keep], area_a[keep]
         lo = np.where(excess < 0.0, d, lo)
         hi = np.where(excess > 0.0, d, hi)
         mid = 0.5 * (lo + hi)
