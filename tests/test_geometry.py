@@ -121,6 +121,22 @@ def test_se3_exp_matches_matrix_exponential(rng):
     np.testing.assert_allclose(p, [1.0, 2.0, 3.0], atol=1e-8)
 
 
+def test_so3_exp_of_one_vector_is_the_batched_one_to_the_bit(rng):
+    # One vector goes through scalar arithmetic (the settling descent's steps), a batch
+    # through scipy's Rotation: the same operations, so the same bits, on angles from
+    # 1e-9 rad (the Taylor branch, below 1e-3) to 3 rad; both are the matrix exponential
+    # of the skew matrix (an independent value, scipy.linalg.expm).
+    from scipy.linalg import expm
+
+    w = rng.standard_normal((4000, 3)) * 10.0 ** rng.uniform(-9, 0.5, (4000, 1))
+    w[:2] = [[1e-3, 0, 0], [0, 0, 0]]  # the branch point and the identity
+    batched = g.so3_exp(w)
+    one = np.stack([g.so3_exp(v) for v in w])
+    np.testing.assert_array_equal(one, batched)
+    for v, R in zip(w[::400], one[::400], strict=True):
+        np.testing.assert_allclose(R, expm(g.skew(v)), atol=1e-14)
+
+
 def test_sampling_is_uniform_and_seeded():
     v = g.sample_unit_vectors(20000, 1)
     np.testing.assert_allclose(np.linalg.norm(v, axis=1), 1.0)

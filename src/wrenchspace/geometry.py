@@ -19,6 +19,8 @@ Every function is batched over leading axes: ``R`` may be ``(..., 3, 3)`` with `
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
@@ -273,8 +275,34 @@ def sample_rotations(n: int, rng: RNG = 0) -> NDArray[np.float64]:
 def so3_exp(omega: ArrayLike) -> NDArray[np.float64]:
     """Rotation ``exp([omega]x)`` of rotation vectors ``(..., 3)`` (Rodrigues)."""
     w = np.asarray(omega, dtype=float)
+    if w.shape == (3,):  # one vector, as the settling descent's steps: scalar arithmetic
+        return _so3_exp_one(float(w[0]), float(w[1]), float(w[2]))
     flat = w.reshape(-1, 3)
     return Rotation.from_rotvec(flat).as_matrix().reshape(*w.shape[:-1], 3, 3)
+
+
+def _so3_exp_one(x: float, y: float, z: float) -> NDArray[np.float64]:
+    """:func:`so3_exp` of one vector through its unit quaternion
+    ``(sin(t/2) omega / t, cos(t/2))`` (``t = |omega|``; below 1e-3 rad ``sin(t/2) / t``
+    by its Taylor series) and the quaternion's rotation matrix: the arithmetic of scipy's
+    ``Rotation.from_rotvec(...).as_matrix()``, operation for operation, in Python floats
+    (a fifth of its cost for one vector; ``test_geometry`` checks the two agree)."""
+    angle = math.sqrt(x * x + y * y + z * z)
+    if angle <= 1e-3:
+        a2 = angle * angle
+        scale = 0.5 - a2 / 48 + a2 * a2 / 3840
+    else:
+        scale = math.sin(angle / 2) / angle
+    qx, qy, qz, qw = x * scale, y * scale, z * scale, math.cos(angle / 2)
+    x2, y2, z2, w2 = qx * qx, qy * qy, qz * qz, qw * qw
+    xy, zw, xz, yw, yz, xw = qx * qy, qz * qw, qx * qz, qy * qw, qy * qz, qx * qw
+    return np.array(
+        [
+            [x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw)],
+            [2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw)],
+            [2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2],
+        ]
+    )
 
 
 def so3_log(R: ArrayLike) -> NDArray[np.float64]:
