@@ -254,6 +254,83 @@ def test_friction_holds_agrees_with_the_cone_program():
     assert any(verdicts) and not all(verdicts)  # both answers were reached
 
 
+def test_friction_verdicts_of_many_states_are_each_states_own(monkeypatch):
+    # pressed_holds_many (the closings' verdicts of a round, batched) against holds() on
+    # each state alone (written apart: its own support test and cells), on pressed
+    # states of random poses of a capsule and of a box at the first touch's vanishing
+    # force and at the full force, each with two friction coefficients in one batch;
+    # both verdicts, and the cell path, must be reached.
+    shapes = [
+        trimesh.creation.capsule(height=0.03, radius=0.015),
+        trimesh.creation.box([0.04, 0.03, 0.05]).subdivide_to_size(0.01),
+    ]
+    rng = np.random.default_rng(2)
+    pressed, mus = [], []
+    for shape in shapes:
+        o = solid(shape)
+        for _ in range(30):
+            axis = np.array([1.0, 0.0, 0.0]) + 0.35 * rng.standard_normal(3)
+            g = ws.ParallelJawGrasp(0.004 * rng.standard_normal(3), axis)
+            for force in (0.02, 20.0):
+                try:
+                    st = states.pressed_state(o, g, ws.YUMI, force, None)
+                except ws.NoContactError:
+                    continue
+                pressed += [st.pressed, st.pressed]
+                mus += [0.15, float(rng.uniform(0.5, 1.0))]
+    seen = []  # the cell path's inputs (M, cap, w), in the order the states reach it
+    real = friction.reweighted
+
+    def recorded(M, cap, w):
+        seen.append((M, cap, w))
+        return real(M, cap, w)
+
+    monkeypatch.setattr(friction, "reweighted", recorded)
+    one = []
+    for p, mu in zip(pressed, mus, strict=True):
+        radius = float(np.max(np.linalg.norm(p.points - p.points.mean(axis=0), axis=1)))
+        one.append(
+            friction.holds(
+                p.points, p.normals, p.forces, p.jaw, p.points[:, 1:], mu, None,
+                length=max(0.5 * radius, 1e-6), scale=2.0 * p.force,
+            )
+        )  # fmt: skip
+    alone, seen[:] = seen[:], []
+    many = friction.pressed_holds_many(pressed, mus)
+    assert many == one
+    assert any(one) and not all(one) and 0 < len(alone) < len(pressed)
+    assert len(seen) == len(alone)
+    for a, b in zip(seen, alone, strict=True):  # the same cells, capacities and load
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_array_equal(x, y)
+    # the cells of several states (two groups each, one coefficient per group, the
+    # triangles in any order) are each state's own, to the bit and in the states' order
+    some = pressed[::7]
+    perm = [rng.permutation(len(p.forces)) for p in some]
+    parts = [
+        (p.points[i], p.normals[i], p.forces[i], p.jaw[i], p.points[i, 1:])
+        for p, i in zip(some, perm, strict=True)
+    ]
+    own = [friction.cell_maps(*part, 0.3 + k) for k, part in enumerate(parts)]
+    M, cap, of = friction.cell_maps(
+        *(np.concatenate([part[c] for part in parts]) for c in (0, 1, 2)),
+        np.concatenate([2 * k + part[3] for k, part in enumerate(parts)]),
+        np.concatenate([part[4] for part in parts]),
+        np.repeat(0.3 + np.arange(len(parts)), 2),
+    )
+    for k, p in enumerate(some):  # the triangles' order changes only the rounding
+        M_k, cap_k, _ = friction.cell_maps(
+            p.points, p.normals, p.forces, p.jaw, p.points[:, 1:], 0.3 + k
+        )
+        np.testing.assert_allclose(own[k][0], M_k, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(own[k][1], cap_k, rtol=1e-12)
+    np.testing.assert_array_equal(M, np.hstack([a[0] for a in own]))
+    np.testing.assert_array_equal(cap, np.concatenate([a[1] for a in own]))
+    np.testing.assert_array_equal(
+        of // 2, np.repeat(np.arange(len(own)), [len(a[1]) for a in own])
+    )
+
+
 def test_reweighted_certificates_are_sound_and_decide_near_the_boundary():
     # Random cell maps M (6 x 24) and capacities: a load balanced by a friction at 99.5 %
     # of every disc is inside the set by construction, and 1.01 times a support point of

@@ -94,13 +94,14 @@ from .descent import (
 )
 from .friction import (
     friction_holds,
-    pressed_holds,
+    pressed_holds_many,
 )
 from .states import (
     SURFACE_MARGIN,
     Request,
     State,
     Surface,
+    Verdict,
     pressed_states,
     residual,
 )
@@ -320,8 +321,9 @@ def close_jaws_many(
 ) -> list[Closing]:
     """:func:`close_jaws` for several grasps on one object (``mu``: one friction
     coefficient or one per grasp), the same answers: the closings step in lockstep and each
-    round's pressed states are computed together (:func:`pressed_states`), which is what costs
-    (a Monte Carlo run's perturbed samples of one grasp)."""
+    round's pressed states are computed together (:func:`pressed_states`), as are its
+    friction verdicts (:func:`~wrenchspace.closing.friction.pressed_holds_many`), which
+    is what costs (a Monte Carlo run's perturbed samples of one grasp)."""
     mus: list[Any] = (
         [mu] * len(grasps) if mu is None or np.ndim(mu) == 0 else list(np.asarray(mu).ravel())
     )
@@ -332,7 +334,7 @@ def close_jaws_many(
         for g, m in zip(grasps, mus, strict=True)
     ]
     out: list[Closing | None] = [None] * len(steps)
-    pending: dict[int, Request] = {}
+    pending: dict[int, Request | Verdict] = {}
     for i, gen in enumerate(steps):
         try:
             pending[i] = next(gen)
@@ -340,10 +342,22 @@ def close_jaws_many(
             out[i] = stop.value
     count = [0] * len(steps)
     while pending:
+        # A round answers every closing's request: the pressed states together
+        # (pressed_states), then the friction verdicts together (pressed_holds_many).
         keys = list(pending)
-        answers = pressed_states(obj, gripper, [pending[i] for i in keys])
-        for i, answer in zip(keys, answers, strict=True):
-            count[i] += 1
+        requests = {i: r for i in keys if isinstance(r := pending[i], Request)}
+        asked = {i: v for i in keys if isinstance(v := pending[i], Verdict)}
+        answers: dict[int, Any] = dict(
+            zip(requests, pressed_states(obj, gripper, list(requests.values())), strict=True)
+        )
+        held = pressed_holds_many(
+            [v.state.pressed for v in asked.values()], [v.mu for v in asked.values()]
+        )
+        for (i, v), h in zip(asked.items(), held, strict=True):
+            v.state.verdicts[v.mu] = answers[i] = h
+        for i in keys:
+            answer = answers[i]
+            count[i] += i in requests
             try:
                 if isinstance(answer, NoContactError):
                     pending[i] = steps[i].throw(answer)
@@ -363,7 +377,7 @@ def _closing(
     mu: float | None,
     settle: str,
     max_iterations: int,
-) -> Generator[Request, State, Closing]:
+) -> Generator[Request | Verdict, Any, Closing]:
     """:func:`close_jaws`' steps: yields each pressed state it needs as a
     :class:`Request`, is sent the :class:`State` (or thrown the
     :class:`~wrenchspace.errors.NoContactError` it met) and returns the :class:`Closing`."""
@@ -394,12 +408,16 @@ def _closing(
     # Step 2: at first touch (vanishing force) the object turns and slides until friction
     # holds it; then the pads press in to the full force, and it moves again if friction
     # no longer holds it there.
-    def stuck(st: State) -> bool:
-        return pressed_holds(st.pressed, mu)
+    def stuck(st: State) -> Generator[Verdict, bool, bool]:
+        """Whether friction holds the object at ``st`` (:func:`pressed_holds`, asked of
+        the driver, which answers a round's verdicts together)."""
+        if mu not in st.verdicts:
+            return (yield Verdict(st, mu))
+        return st.verdicts[mu]
 
     steps = 0
     touch = first
-    if stuck(touch):
+    if (yield from stuck(touch)):
         try:  # held where it first touches: pressed to the full force there
             state = yield Request(grasp, F, surface)
         except NoContactError as exc:
@@ -417,27 +435,30 @@ def _closing(
             length,
             max_iterations,
         )
-        failed = _failed(status, stuck, touch, grasp, F, com, steps)
+        held = (yield from stuck(touch)) if status == "stalled" else None
+        failed = _failed(status, held, touch, grasp, F, com, steps)
         if failed is not None:
             return failed
         state = yield Request(touch.grasp, F, surface, touch)
-    if not stuck(state):
+    if not (yield from stuck(state)):
         state, status, more, surface = yield from descend(
             obj, grasp, gripper, F, stuck, state, surface, margin, length, max_iterations
         )
         steps += more
-        failed = _failed(status, stuck, state, grasp, F, com, steps)
+        held = (yield from stuck(state)) if status == "stalled" else None
+        failed = _failed(status, held, state, grasp, F, com, steps)
         if failed is not None:
             return failed
     outcome = "held" if steps == 0 else "settled"
     return _finish(obj, grasp, gripper, state, outcome, OUTCOMES[outcome], steps, length)
 
 
-def _failed(status, stuck, state, commanded, F, com, steps) -> Closing | None:
-    """The squeezed-out result of a descent that escaped or found no rest, else ``None``."""
+def _failed(status, held, state, commanded, F, com, steps) -> Closing | None:
+    """The squeezed-out result of a descent that escaped or found no rest (``held``:
+    whether friction holds the object where a stalled one ended), else ``None``."""
     if status == "escaped":
         why = " (it slid more than a pad's size)"
-    elif status == "stalled" and not stuck(state):
+    elif status == "stalled" and not held:
         why = " (the pads' pressures do not come to balance)"
     else:
         return None

@@ -83,8 +83,9 @@ def trust_step(B: NDArray, g: NDArray, radius: float) -> NDArray:
 def descend(obj, commanded, gripper, force, stuck, state, surface, margin, length, budget):
     """Trust-region Newton descent of the pads' energy at ``force`` (module docstring,
     step 3), in coordinates where rotations are arcs of the pad's half diagonal, until
-    ``stuck(state)`` (friction holds the object) or the pressures balance; a generator of
-    the pressed states it needs, as :func:`_closing`.
+    friction holds the object (``stuck(state)``, a generator that asks for the verdict)
+    or the pressures balance; a generator of the pressed states and verdicts it needs,
+    as :func:`_closing`.
 
     While it lowers the energy, each step first tries :func:`flat_step` (the turn that
     lays the pressed faces flat). A step that passes the minimum along its direction (the
@@ -167,11 +168,11 @@ def descend(obj, commanded, gripper, force, stuck, state, surface, margin, lengt
         now_com = (obj.com - state.grasp.center) @ state.grasp.rotation
         if np.linalg.norm((now_com - start_com)[1:]) > 2.0 * length:
             return state, "escaped", it + 1, surface
-        if stuck(state):
+        if (yield from stuck(state)):
             lo, hi = 0.0, 1.0
             for _ in range(3):
                 mid = yield from at(previous, 0.5 * (lo + hi) * step)
-                if mid is not None and stuck(mid):
+                if mid is not None and (yield from stuck(mid)):
                     hi, state = 0.5 * (lo + hi), mid
                 else:
                     lo = 0.5 * (lo + hi)

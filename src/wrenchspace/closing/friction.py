@@ -4,6 +4,8 @@ distributions (:func:`friction_holds`), with cheap certificates first (see
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -77,8 +79,6 @@ def holds(points, normals, forces, group, uv, mu, extra, length, scale, quick=Tr
     """:func:`friction_holds` on arrays: per triangle its point (about the reference),
     inward normal, normal force, patch (``group``) and 2D coordinates ``uv`` in its
     patch's plane (for the cells)."""
-    from ..solvers import QPProblem, SecondOrderCone, solve_qp
-
     n, f = normals, forces
     total = np.concatenate([f @ n, f @ cross(points, n)])
     if extra is not None:
@@ -93,12 +93,20 @@ def holds(points, normals, forces, group, uv, mu, extra, length, scale, quick=Tr
         u -= np.einsum("mi,mi->m", u, n)[:, None] * n  # P_t (d_f + d_tau x p_t)
         if w @ w > 1.0001 * mu * float(f @ np.sqrt(np.einsum("mi,mi->m", u, u))):
             return False
-    M, cap = cell_maps(points, n, f, group, uv, mu)
+    M, cap, _ = cell_maps(points, n, f, group, uv, mu)
     M = S[:, None] * M  # (6, 2 C)
     if quick:
         verdict = reweighted(M, cap, w)
         if verdict is not None:
             return verdict
+    return _cone_holds(M, cap, w)
+
+
+def _cone_holds(M: NDArray, cap: NDArray, w: NDArray) -> bool:
+    """:func:`holds`' decision by the cone program, in its scaled space (``M``: the cells'
+    maps, ``cap``: their capacities, ``w``: the scaled load)."""
+    from ..solvers import QPProblem, SecondOrderCone, solve_qp
+
     # The cone program: min t over ||M u + w|| <= t and one cone (cap_c, u_c) per cell,
     # as one block of cones; t is the distance itself, so the solver's gap tolerance
     # bounds it directly (a squared objective would blur distances below its square root).
@@ -175,31 +183,83 @@ def reweighted(M: NDArray, cap: NDArray, w: NDArray) -> bool | None:
 
 def pressed_holds(p: Pressed, mu: float) -> bool:
     """:func:`friction_holds` of the pressed pads (hand frame, about its origin)."""
-    radius = float(np.max(np.linalg.norm(p.points - p.points.mean(axis=0), axis=1)))
-    return holds(
-        p.points,
-        p.normals,
-        p.forces,
-        p.jaw,
-        p.points[:, 1:],
-        mu,
-        None,
-        length=max(0.5 * radius, 1e-6),
-        scale=2.0 * p.force,
+    return pressed_holds_many([p], [mu])[0]
+
+
+def pressed_holds_many(pressed: Sequence[Pressed], mus: Sequence[float]) -> list[bool]:
+    """:func:`pressed_holds` of several pressed states (each with its friction
+    coefficient), the same verdicts: the loads and the support test of all of them in one
+    pass, then the cells of those it leaves open in one pass (:func:`cell_maps`); the
+    reweighted certificates and, where they decide nothing, the cone program per state.
+    Each state's lengths, loads and cells are computed as :func:`holds` does for it alone,
+    so only a load within rounding of the support test's bound could be answered
+    otherwise."""
+    n = len(pressed)
+    out = [True] * n
+    if not n:
+        return out
+    counts = np.array([len(p.forces) for p in pressed])
+    of = np.repeat(np.arange(n), counts)
+    P = np.concatenate([p.points for p in pressed])
+    N = np.concatenate([p.normals for p in pressed])
+    f = np.concatenate([p.forces for p in pressed])
+    jaw = np.concatenate([p.jaw for p in pressed])
+    mu = np.asarray(mus, dtype=float)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    # the torque scale: half the pads' radius about their points' mean
+    mean = np.stack([p.points.mean(axis=0) for p in pressed])
+    radius = np.maximum.reduceat(np.linalg.norm(P - mean[of], axis=1), starts)
+    S = np.ones((n, 6))
+    S[:, 3:] = (1.0 / np.maximum(0.5 * radius, 1e-6))[:, None]
+    w = S * np.stack([p.wrench for p in pressed])
+    scale = np.array([2.0 * p.force for p in pressed])
+    ww = np.einsum("ni,ni->n", w, w)
+    moving = np.sqrt(ww) > 1e-9 * np.maximum(scale, 1e-12)
+    # the exact set's support along -w (holds' quick test), all states at once
+    d = (-S * w)[of]
+    u = d[:, :3] + cross(d[:, 3:], P)
+    u -= np.einsum("mi,mi->m", u, N)[:, None] * N
+    support = mu * np.bincount(of, weights=f * np.sqrt(np.einsum("mi,mi->m", u, u)), minlength=n)
+    below = moving & (ww > 1.0001 * support)
+    for k in np.flatnonzero(below):
+        out[k] = False
+    open_ = np.flatnonzero(moving & ~below)
+    if not len(open_):
+        return out
+    rank = np.full(n, -1)
+    rank[open_] = np.arange(len(open_))
+    sel = rank[of] >= 0
+    group = 2 * rank[of[sel]] + jaw[sel]
+    M, cap, cell_group = cell_maps(
+        P[sel], N[sel], f[sel], group, P[sel][:, 1:], np.repeat(mu[open_], 2)
     )
+    bounds = np.searchsorted(cell_group // 2, np.arange(len(open_) + 1))
+    for r, k in enumerate(open_):
+        a, b = bounds[r], bounds[r + 1]
+        Mk, capk = S[k][:, None] * M[:, 2 * a : 2 * b], cap[a:b]
+        verdict = reweighted(Mk, capk, w[k])
+        out[k] = _cone_holds(Mk, capk, w[k]) if verdict is None else verdict
+    return out
 
 
 def cell_maps(
-    p: NDArray, n: NDArray, f: NDArray, group: NDArray, uv: NDArray, mu: float
-) -> tuple[NDArray, NDArray]:
+    p: NDArray, n: NDArray, f: NDArray, group: NDArray, uv: NDArray, mu: float | NDArray
+) -> tuple[NDArray, NDArray, NDArray]:
     """``M`` (``(6, 2 C)``) mapping each cell's tangential force (2 coordinates in its
-    mean tangent plane) to the wrench of its triangles, and each cell's capacity
-    ``mu F_c``; cells are :data:`FRICTION_CELLS` squared per group over its ``uv``
-    extent."""
+    mean tangent plane) to the wrench of its triangles, each cell's capacity
+    ``mu F_c`` (``mu`` one coefficient or one per group) and its group; cells are
+    :data:`FRICTION_CELLS` squared per group over its ``uv`` extent, in increasing order
+    of group."""
     g = FRICTION_CELLS
     groups = int(group.max()) + 1
-    lo = np.stack([uv[group == k].min(axis=0) for k in range(groups)])[group]
-    hi = np.stack([uv[group == k].max(axis=0) for k in range(groups)])[group]
+    order = np.argsort(group, kind="stable")
+    first = np.flatnonzero(np.diff(group[order], prepend=-1))
+    lo = np.zeros((groups, 2))
+    hi = np.zeros((groups, 2))
+    present = group[order][first]
+    lo[present] = np.minimum.reduceat(uv[order], first, axis=0)
+    hi[present] = np.maximum.reduceat(uv[order], first, axis=0)
+    lo, hi = lo[group], hi[group]
     cell_uv = np.minimum((g * (uv - lo) / np.maximum(hi - lo, 1e-12)).astype(int), g - 1)
     cell = (group * g + cell_uv[:, 0]) * g + cell_uv[:, 1]
     used, cell = np.unique(cell, return_inverse=True)
@@ -225,4 +285,6 @@ def cell_maps(
         bt = b[cell]  # the cell's tangent direction at each triangle
         pb = share * (bt - np.einsum("mi,mi->m", n, bt)[:, None] * n)  # share * P_t b
         M[:, k::2] = sums(np.hstack([pb, cross(p, pb)])).T
-    return M, mu * Fc
+    cell_group = used // (g * g)
+    mu_c = mu if np.ndim(mu) == 0 else np.asarray(mu)[cell_group]
+    return M, mu_c * Fc, cell_group

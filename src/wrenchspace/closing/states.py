@@ -6,7 +6,7 @@ see :mod:`wrenchspace.closing`, step 3)."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -45,6 +45,8 @@ class State:
     grasp: ParallelJawGrasp
     pressed: Pressed
     stiffness: float  # the pads' k, Pa/m
+    #: friction verdicts asked of this state, by friction coefficient (:class:`Verdict`)
+    verdicts: dict[float, bool] = field(default_factory=dict)
 
     @property
     def s0(self) -> float:
@@ -309,6 +311,17 @@ class Request:
     force: float
     surface: Surface | None
     near: State | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Verdict:
+    """A friction verdict that a closing asks for: whether friction with coefficient
+    ``mu`` holds the object at ``state``
+    (:func:`~wrenchspace.closing.friction.pressed_holds_many` answers a round's verdicts
+    together)."""
+
+    state: State
+    mu: float
 
 
 def pressed_state(
