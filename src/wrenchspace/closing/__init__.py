@@ -80,6 +80,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _validate
 from ..errors import InvalidInputError, NoContactError
+from ..face_grid import bounds_in_frame
 from ..geometry import corner_bounds, so3_log
 from ..grasps import ParallelJawGrasp
 from ..grippers import ParallelJawGripper
@@ -234,7 +235,12 @@ class Closing:
 def _hits(obj: GraspableObject, grasp: ParallelJawGrasp, lo: NDArray, hi: NDArray) -> bool:
     """Whether the object's surface enters the box ``[lo, hi]`` of the grasp frame (open
     along the closing axis: touching its end faces is not entering)."""
-    faces = obj.faces_near_box(grasp.rotation, grasp.center, lo, hi)
+    R, c = grasp.rotation, grasp.center
+    faces = obj.faces_near_box(R, c, lo, hi)
+    # only faces whose own bounds reach into the box can leave a piece there (a clipped
+    # piece lies within its face's bounds; a picometre spared for rounding)
+    f_lo, f_hi = bounds_in_frame(obj.triangles, faces, R, c)
+    faces = faces[np.all((f_hi > lo - 1e-12) & (f_lo < hi + 1e-12), axis=1)]
     if not len(faces):
         return False
     local, _ = footprint_surface(obj, grasp, (lo[1], hi[1]), (lo[2], hi[2]), faces)

@@ -132,7 +132,7 @@ class EllipsoidCone:
         """Variables ``(fx, fy, fz, tx, ty, tz[, fC])``; ``fC`` unless the load is fixed."""
         fN, F = self.normal_wrench, self.max_force
         half = self.surface.sqrt[0]
-        points, _ = tangent_planes(self.surface, self.planes)
+        points, normals = tangent_planes(self.surface, self.planes)
         inradius = plane_inradius(self.surface, self.planes)
         exact = self.linearisation == "exact"
         if exact:  # V-view: the points on the ellipsoid (inner)
@@ -141,7 +141,6 @@ class EllipsoidCone:
         else:  # V-view = H-view: the tangent-plane polytope's vertices (outer)
             gens = fN + tangent_polytope_vertices(self.surface, self.planes)
             error, kind = 1.0 / inradius - 1.0, "outer"
-        _, normals = tangent_planes(self.surface, self.planes)
         if self.fixed_load:
             n = 6
             W = np.eye(6)

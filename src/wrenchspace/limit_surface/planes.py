@@ -4,6 +4,7 @@ fitted subspace, their polytope and its inradius."""
 from __future__ import annotations
 
 import itertools
+import weakref
 from functools import cache
 from typing import TYPE_CHECKING
 
@@ -111,6 +112,22 @@ def _plane_directions(surface: LimitSurface, planes: int) -> tuple[NDArray, NDAr
     return U, vertices.reshape(-1, 6), inradius
 
 
+#: :func:`_plane_directions` per fitted surface and number of planes: every view of a
+#: contact's wrench set (its planes, polytope and inradius) asks for them.
+_PLANE_SETS: weakref.WeakKeyDictionary[LimitSurface, dict[int, tuple]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _planes_of(surface: LimitSurface, planes: int) -> tuple[NDArray, NDArray, float]:
+    """:func:`_plane_directions` of ``surface``, computed once per surface and count."""
+    planes = _validate.integer("planes", planes, minimum=12)
+    per = _PLANE_SETS.setdefault(surface, {})
+    if planes not in per:
+        per[planes] = _plane_directions(surface, planes)
+    return per[planes]
+
+
 def tangent_planes(surface: LimitSurface, planes: int = 136) -> tuple[NDArray, NDArray]:
     """Even resampling and tangent planes (sec. IV-C.3).
 
@@ -122,18 +139,18 @@ def tangent_planes(surface: LimitSurface, planes: int = 136) -> tuple[NDArray, N
     Returns:
         ``(points, normals)``, each ``(planes, 6)``.
     """
-    U, _, _ = _plane_directions(surface, _validate.integer("planes", planes, minimum=12))
+    U, _, _ = _planes_of(surface, planes)
     half, inv_half = surface.sqrt
     return U @ inv_half, U @ half
 
 
 def tangent_polytope_vertices(surface: LimitSurface, planes: int = 136) -> NDArray:
     """Vertices of the tangent-plane polytope of :func:`tangent_planes` (patch frame)."""
-    _, vertices, _ = _plane_directions(surface, _validate.integer("planes", planes, minimum=12))
+    _, vertices, _ = _planes_of(surface, planes)
     return vertices @ surface.sqrt[1]
 
 
 def plane_inradius(surface: LimitSurface, planes: int = 136) -> float:
     """The inradius of the plane directions' hull in the fitted subspace: the tangent
     polytope reaches at most ``1 / inradius`` times the ellipsoid there."""
-    return _plane_directions(surface, _validate.integer("planes", planes, minimum=12))[2]
+    return _planes_of(surface, planes)[2]
