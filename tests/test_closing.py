@@ -483,6 +483,38 @@ def test_a_pad_that_slides_off_a_ridge_drops_onto_the_surface_beyond():
     assert state.energy == pytest.approx(truth.energy)
 
 
+def test_where_the_jaws_close_from_in_a_batch_is_each_requests_own():
+    # closing_from_many over open and settling requests against closing_from one by one,
+    # and the closed form of a pure shift of the hand by t: every point of the box
+    # between the touches moves by |t|, so the jaws close from |t| plus a body's
+    # thickness beyond the touches, within the open faces (a 10 mm block, 50 mm open).
+    block = solid(trimesh.creation.box([0.01, 0.04, 0.04]))
+    g = ws.ParallelJawGrasp([0, 0, 0], [1, 0, 0], [0, 0, 1])
+    near = states.pressed_state(block, g, ws.YUMI, 20.0, None)
+    t = np.array([0.0, 0.0012, -0.0005])
+    shifted = ws.ParallelJawGrasp(t, [1, 0, 0], [0, 0, 1])
+    far = ws.ParallelJawGrasp([0, 0.02, 0], [1, 0, 0], [0, 0, 1], opening=0.04)
+    turned = states.moved(g, np.array([0.001, 0.0, 0.0, 0.02, -0.01, 0.03]))
+    spun = states.moved(g, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.05]))  # about the approach
+    nears = [None, near, near, None, near, near, near]
+    grasps = [g, shifted, turned, turned, g, far, spun]
+    jaws, body = states.closing_from_many(nears, grasps, ws.YUMI)
+    for k, (st, gk) in enumerate(zip(nears, grasps, strict=True)):
+        assert (tuple(jaws[k]), body[k]) == states.closing_from(st, gk, ws.YUMI)
+    thick, half = ws.YUMI.jaw_thickness, 0.5 * ws.YUMI.opening_for(g)
+    back = np.linalg.norm(t) + thick
+    np.testing.assert_allclose(jaws[1], [near.s0 - back, near.s1 + back], rtol=1e-12)
+    np.testing.assert_allclose(jaws[4], [near.s0 - thick, near.s1 + thick], rtol=1e-12)
+    np.testing.assert_allclose(jaws[[0, 3]], [[-half, half]] * 2)
+    np.testing.assert_allclose(jaws[5], [-0.02, 0.02])  # the far grasp's own opening
+    # a turn by 0.05 rad about the approach moves a corner at distance r from that axis
+    # by 2 r sin(0.025); the farthest is at the wider touch and the pad's half width
+    r = np.hypot(max(-near.s0, near.s1), 0.5 * ws.YUMI.pad_width)
+    back = 2.0 * r * np.sin(0.025) + thick
+    np.testing.assert_allclose(jaws[6], [near.s0 - back, near.s1 + back], rtol=1e-9)
+    assert list(body) == [thick, 0.0, 0.0, thick, 0.0, 0.0, 0.0]
+
+
 def test_a_far_wall_behind_a_closed_jaw_is_behind_it():
     # Geometry: a U channel, a 4 mm wall at x in [-2, 2] mm grasped square by 20 mm pads
     # opening 50 mm (jaw bodies 11 mm thick: the open jaw 0's body spans x in [-36, -25]

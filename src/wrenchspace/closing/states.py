@@ -361,9 +361,7 @@ def pressed_states(
     if not batch:
         return out  # type: ignore[return-value]
     reqs = [requests[i] for i in batch]
-    starts = [closing_from(r.near, r.grasp, gripper) for r in reqs]
-    jaws = np.array([c[0] for c in starts], dtype=float)
-    body = np.array([c[1] for c in starts], dtype=float)
+    jaws, body = closing_from_many([r.near for r in reqs], [r.grasp for r in reqs], gripper)
     surfaces = [sf for r in reqs if (sf := r.surface) is not None]  # all: see batch
     faces = np.concatenate([sf.faces for sf in surfaces])
     of = np.repeat(np.arange(len(reqs)), [len(sf.faces) for sf in surfaces])
@@ -476,18 +474,42 @@ def closing_from(
     the box is at a corner) pushes that force-driven jaw back; surface farther behind is
     behind the jaw (a far wall of a mug behind a pad closed inside it), and only surface
     across that plane has run into it. The open faces bound both."""
-    half = 0.5 * gripper.opening_for(grasp)
-    if near is None:
-        return (-half, half), gripper.jaw_thickness
+    jaws, body = closing_from_many([near], [grasp], gripper)
+    return (float(jaws[0, 0]), float(jaws[0, 1])), float(body[0])
+
+
+def closing_from_many(
+    nears: Sequence[State | None],
+    grasps: Sequence[ParallelJawGrasp],
+    gripper: ParallelJawGripper,
+) -> tuple[NDArray, NDArray]:
+    """:func:`closing_from` of several requests at once: ``(jaws, body)``, ``(n, 2)`` and
+    ``(n,)``."""
+    n = len(grasps)
+    half = 0.5 * np.array([gripper.opening_for(g) for g in grasps], dtype=float)
+    jaws = np.column_stack([-half, half])
+    body = np.full(n, float(gripper.jaw_thickness))
+    settling = [k for k, st in enumerate(nears) if st is not None]
+    if not settling:
+        return jaws, body
     w, h = 0.5 * gripper.pad_width, 0.5 * gripper.pad_height
-    corners = np.array(
-        [[s, y, z] for s in (near.s0, near.s1) for y in (-w, w) for z in (-h, h)], dtype=float
-    )
-    Ra, ca = near.grasp.rotation, near.grasp.center
-    Rb, cb = grasp.rotation, grasp.center
-    moved = (corners @ Ra.T + (ca - cb)) @ Rb  # the same object points at the new pose
-    back = float(np.max(np.linalg.norm(moved - corners, axis=1))) + gripper.jaw_thickness
-    return (max(near.s0 - back, -half), min(near.s1 + back, half)), 0.0
+    near = [st for st in nears if st is not None]
+    s = np.array([[st.s0, st.s1] for st in near], dtype=float)
+    corners = np.empty((len(near), 8, 3))
+    corners[:, :, 0] = np.repeat(s, 4, axis=1)
+    corners[:, :, 1] = np.tile(np.repeat([-w, w], 2), 2)
+    corners[:, :, 2] = np.tile([-h, h], 4)
+    Ra = np.stack([st.grasp.rotation for st in near])
+    ca = np.stack([st.grasp.center for st in near])
+    Rb = np.stack([grasps[k].rotation for k in settling])
+    cb = np.stack([grasps[k].center for k in settling])
+    # the same object points at the new pose
+    moved = (corners @ Ra.transpose(0, 2, 1) + (ca - cb)[:, None, :]) @ Rb
+    back = np.linalg.norm(moved - corners, axis=2).max(axis=1) + gripper.jaw_thickness
+    jaws[settling, 0] = np.maximum(s[:, 0] - back, -half[settling])
+    jaws[settling, 1] = np.minimum(s[:, 1] + back, half[settling])
+    body[settling] = 0.0
+    return jaws, body
 
 
 def moved(grasp: ParallelJawGrasp, xi: NDArray) -> ParallelJawGrasp:
