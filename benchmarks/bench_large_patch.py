@@ -1,12 +1,14 @@
 """Time and memory of one 6DFC grasp as the mesh and its patch grow (issue 19).
 
 Run:  python benchmarks/bench_large_patch.py  [--subdivisions 6 7 8] [--modulus 1e6]
+      [--format ply|stl]
 
 One BLAS thread. Two shapes, each an icosphere subdivided ``s`` times (81,920 faces at 6,
 1.3 million at 8): a 20 mm sphere, which the pads' footprint and the closing's search
 margin cover almost entirely, and an ellipsoid 300 mm long and 30 mm thick grasped across
-its middle, where they cover a small part. Each mesh is written as a PLY file and read in
-a process of its own through ``load_object`` (what a user's file costs); the process
+its middle, where they cover a small part. Each mesh is written as a PLY file (or an STL
+file, a triangle soup) and read in a process of its own through ``load_object`` (what a
+user's file costs); the process
 reports the face index's one-off build, the stage timings of the grasp (the median of
 three after a first), settled (the default) and at the commanded pose, and its resident
 memory: after reading the mesh and at its peak. Recorded in benchmarks/README.md.
@@ -66,6 +68,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--subdivisions", type=int, nargs="+", default=[6, 7, 8])
     parser.add_argument("--modulus", type=float, default=1.0e6, help="pad modulus, Pa")
+    parser.add_argument(
+        "--format", choices=("ply", "stl"), default="ply", help="file the mesh is read from"
+    )
     args = parser.parse_args()
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     print(
@@ -80,7 +85,7 @@ def main() -> None:
         # the ellipsoid's long axis along y, across the closing axis x and the approach z
         for shape, scale in (("sphere", (1.0, 1.0, 1.0)), ("ellipsoid", (0.75, 7.5, 0.75))):
             for s in args.subdivisions:
-                path = str(Path(tmp) / f"{shape}{s}.ply")
+                path = str(Path(tmp) / f"{shape}{s}.{args.format}")
                 make = [sys.executable, "-c", MAKE, path, str(s), *map(str, scale)]
                 subprocess.run(make, check=True, env=env)
                 code = [sys.executable, "-c", CHILD, path, shape, str(args.modulus)]

@@ -153,6 +153,30 @@ def test_a_union_of_parts_touching_at_an_edge_loads(tmp_path):
         _ = obj.manifold  # a valid solid for the patch Booleans
 
 
+@pytest.mark.parametrize("file_type", ["stl", "stl_ascii"])
+def test_an_stl_soup_closes_by_joining_equal_corners(tmp_path, monkeypatch, file_type):
+    # An STL file stores each facet's corners (binary: float32): the loader joins the
+    # corners equal to the bit, which closes a closed mesh without trimesh's repairs
+    # (refused here); the facets, their corners and the solid are those of the mesh
+    # written.
+    import wrenchspace.objects as objects
+
+    mesh = trimesh.creation.icosphere(3, radius=0.03)
+    path = tmp_path / "ball.stl"
+    mesh.export(path, file_type=file_type)
+    monkeypatch.setattr(objects, "_repaired", lambda *a: pytest.fail("repaired"))
+    obj = ws.load_object(path)
+    assert len(obj.mesh.vertices) == len(mesh.vertices) and len(obj.faces) == len(mesh.faces)
+    np.testing.assert_allclose(obj.triangles, mesh.triangles, atol=1e-8)  # float32 file
+    assert obj.mesh.is_watertight and obj.mesh.is_winding_consistent
+    assert obj.mesh.volume == pytest.approx(mesh.volume, rel=1e-6)
+    # the join itself: -0.0 is 0.0, corners keep their first occurrence's order
+    V = np.array([[5.0, 5, 5], [0, 1, 2], [-0.0, 1, 2], [5, 5, 5.0000001], [5, 5, 5]])
+    joined, faces = objects._exactly_merged(V, np.array([[0, 1, 2], [3, 4, 2]]))
+    np.testing.assert_array_equal(joined, V[[0, 1, 3]])
+    np.testing.assert_array_equal(faces, [[0, 1, 1], [2, 0, 1]])
+
+
 def test_without_embree_the_ray_users_agree():
     # Embree (embreex) has wheels for x86-64 only; elsewhere trimesh casts rays itself
     # (with rtree). Both engines must give the project's ray users the same answers: the

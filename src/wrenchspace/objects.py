@@ -49,7 +49,9 @@ def clean_mesh(mesh: Any, name: str = "mesh", *, copy: bool = True) -> Any:
     A mesh that is watertight as written (every edge shared by exactly two faces, by vertex
     index) is kept as it is: merging its coincident vertices could glue two parts that
     only touch along an edge or at a vertex, as a union of convex parts often does, into a
-    non-manifold mesh. Otherwise trimesh merges duplicate vertices; if that does not close
+    non-manifold mesh. Otherwise vertices equal to the bit are joined (how an STL file's
+    facets share their corners), which keeps a mesh it closes with consistent winding;
+    failing that, trimesh merges duplicate vertices; if that does not close
     the mesh (a triangle soup of such parts, as an STL file holds it), manifold3d's merge,
     which joins coincident vertices only where the result stays manifold, is tried; failing
     both, degenerate and duplicate faces are removed and the holes trimesh can fill are
@@ -78,7 +80,14 @@ def _cleaned(mesh: Any, name: str, copy: bool) -> tuple[Any, float, NDArray]:
     if _closed_and_consistent(mesh.faces):  # the common case, in less memory
         m = mesh.copy() if copy else mesh
     else:
-        m = _repaired(mesh, name)  # always a copy: the repairs need the original
+        # a triangle soup (an STL file) or split vertices: closed by joining the copies
+        # that are equal to the bit, it needs no repairs
+        V, F = _exactly_merged(mesh.vertices, mesh.faces)
+        if _closed_and_consistent(F):
+            m = trimesh.Trimesh(V, F, process=False)
+        else:
+            del V, F
+            m = _repaired(mesh, name)  # always a copy: the repairs need the original
     # A fresh mesh: the checks' caches (edges, their groups, ...) cost more than the mesh.
     m = trimesh.Trimesh(m.vertices, m.faces, process=False)
     volume, com = solid_properties(m.vertices, m.faces)
@@ -115,6 +124,25 @@ def _repaired(mesh: Any, name: str) -> Any:
     if not m.is_winding_consistent:
         trimesh.repair.fix_winding(m)
     return m
+
+
+def _exactly_merged(vertices: ArrayLike, faces: ArrayLike) -> tuple[NDArray, NDArray]:
+    """The vertices with equal coordinates joined (equal to the bit, ``-0.0`` as ``0.0``),
+    in the order each first occurs, and the faces on them: how an STL file's facets share
+    their corners. Unlike trimesh's merge (coordinates rounded to a tolerance, on
+    hashes of every vertex), it costs a sort of the vertices' bytes."""
+    V = np.array(vertices)  # a copy in the file's precision (an STL file's float32)
+    if V.dtype.kind != "f":
+        V = V.astype(float)
+    V += 0.0  # -0.0 + 0.0 is 0.0
+    key = V.reshape(-1, 3).view(np.dtype((np.void, V.itemsize * 3))).ravel()
+    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+    del key
+    order = np.argsort(first)  # unique rows by first occurrence
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[order] = np.arange(len(first))
+    joined = V[first[order]].astype(float)
+    return joined, rank[inverse.ravel()][np.asarray(faces, dtype=np.int64)]
 
 
 def _closed_and_consistent(faces: NDArray) -> bool:
@@ -480,6 +508,28 @@ def size_warnings(
     return out
 
 
+def _read_mesh(path: Path) -> Any:
+    """The mesh in a file, read by trimesh. An STL file's facets come with their corners
+    joined where equal to the bit (:func:`_exactly_merged`) when that closes them with
+    consistent winding (else as the soup, for :func:`clean_mesh`'s repairs): trimesh's
+    general loader would hold the soup in float64 and check its facet normals, 570 MB
+    for 1.3M facets against 140 MB for its STL reader."""
+    import trimesh
+
+    if path.suffix.lower() == ".stl":
+        from trimesh.exchange.stl import load_stl
+
+        with path.open("rb") as f:
+            kw = load_stl(f)
+        if "vertices" in kw and len(kw["faces"]):  # one solid (else: trimesh's loader)
+            V, F = _exactly_merged(kw["vertices"], kw["faces"])
+            if _closed_and_consistent(F):
+                return trimesh.Trimesh(V, F, process=False)
+            del V, F
+            return trimesh.Trimesh(np.asarray(kw["vertices"], float), kw["faces"], process=False)
+    return trimesh.load(path, force="mesh", process=False)
+
+
 def load_object(
     path: str | Path,
     *,
@@ -506,7 +556,7 @@ def load_object(
         raise InvalidInputError(f"mesh: no such file: {str(path)!r}")
     scale = _validate.real("scale", scale, minimum=0.0, strict=True)
     try:
-        mesh = trimesh.load(path, force="mesh", process=False)
+        mesh = _read_mesh(path)
     except Exception as exc:  # trimesh raises many types for unreadable files
         raise InvalidInputError(f"mesh: cannot read {str(path)!r} as a mesh ({exc})") from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
