@@ -16,6 +16,7 @@ from wrenchspace.limit_surface import (
     downsample,
     ellipsoid_error,
     fit_ellipsoid,
+    fit_support,
     limit_surface,
     sample_6dfc,
     sample_dense,
@@ -302,6 +303,33 @@ def test_tangent_planes_contain_the_ellipsoid(rng):
     assert np.all(inside @ normals.T <= 1 + 1e-9)
     U, inradius = unit_directions()
     assert len(U) == 136 and inradius == pytest.approx(0.7887, abs=1e-4)
+
+
+def test_a_surfaces_plane_set_is_computed_once_per_count(monkeypatch):
+    # The plane directions of a fitted surface are cached per surface and number of
+    # planes (every view of a contact's wrench set asks): each count its own set, the
+    # same as computed afresh, and one computation per surface and count.
+    from wrenchspace.limit_surface import planes
+
+    fr = disc("uniform", 300)
+    ls = fit_support(fr)
+    calls = []
+    real = planes._plane_directions
+
+    def counted(surface, n):
+        calls.append(n)
+        return real(surface, n)
+
+    monkeypatch.setattr(planes, "_plane_directions", counted)
+    for n in (136, 24, 136, 24):
+        x, normals = tangent_planes(ls, n)
+        U, _, _ = real(ls, n)
+        assert len(x) == n
+        np.testing.assert_array_equal(x, U @ ls.sqrt[1])
+        np.testing.assert_array_equal(normals, U @ ls.sqrt[0])
+    planes.tangent_polytope_vertices(ls, 24)
+    planes.plane_inradius(ls, 136)
+    assert calls == [136, 24]
 
 
 def test_the_tangent_planes_depend_on_the_ellipsoid_alone(rng):
