@@ -206,6 +206,36 @@ def _kill_one_child_after(killed, after):
     return progress
 
 
+@pytest.mark.parametrize("which", [0, 1])
+def test_a_worker_killed_after_the_last_chunk_does_not_hang_the_run(dataset, tmp_path, which):
+    # Killed once every result is in, an idle worker may hold the task queue's lock (the
+    # workers wait for tasks under it): the other worker then waits for it for ever, and
+    # a pool shut down by waiting for its workers hung with it. Either worker is killed
+    # (one of them holds the lock); the run must end, complete, leaving no worker.
+    import multiprocessing
+    import threading
+
+    def progress(done, total):
+        if done == total:
+            children = sorted(multiprocessing.active_children(), key=lambda p: p.pid)
+            os.kill(children[which].pid, signal.SIGKILL)
+
+    out = {}
+
+    def run():
+        out["res"] = label_dataset(
+            dataset, tmp_path / "k", workers=2, chunk_size=2, progress=progress, **KW
+        )
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(timeout=120)
+    assert not thread.is_alive(), "the run hung after its last chunk"
+    assert out["res"].computed == 24
+    assert sorted(_rows_stored(tmp_path / "k")) == [("6dfc", 24, 24), ("point", 24, 24)]
+    assert multiprocessing.active_children() == []
+
+
 def _rows_stored(folder):
     """(rows, distinct rows) per model in the store: each grasp must be there exactly once."""
     with sqlite3.connect(folder / "results.sqlite") as db:

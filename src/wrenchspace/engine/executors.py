@@ -4,6 +4,7 @@ to each worker once (see :mod:`wrenchspace.engine`)."""
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
@@ -259,20 +260,29 @@ def run_local(
                         ) from None
                 retry = lost + retry
         finally:
-            if broken:
-                _abandon(pool)
-            else:
-                pool.shutdown(wait=True)
+            _close(pool, broken)
 
 
-def _abandon(pool: Any) -> None:
-    """Give up a pool broken by a dead worker without waiting on it: its other workers are
-    killed and its threads left to end. (Waiting, as ``shutdown(wait=True)`` does, can
-    deadlock while the pool's own threads still handle the break, in Python versions
-    without the fix of CPython gh-125451, 3.11 among them; seen here as a rare hang of the
-    worker-kill test.)"""
+#: Seconds a finished pool's workers get to end before they are killed (:func:`_close`).
+CLOSE_TIMEOUT = 10.0
+
+
+def _close(pool: Any, broken: bool) -> None:
+    """Shut a pool down without waiting on it. A worker that dies while it waits for work
+    takes the task queue's lock with it (the workers read the queue under a shared lock),
+    and the others then wait for that lock for ever: so does ``shutdown(wait=True)``, which
+    waits for them (seen here: the worker-kill test hung there when the kill came with the
+    last chunks, the pool not yet noticed broken; and, in Python versions without the fix
+    of CPython gh-125451, 3.11 among them, waiting can also deadlock while the pool's own
+    threads still handle a break). The pool is told to shut down, its workers are given
+    :data:`CLOSE_TIMEOUT` to end (none when it is broken or a worker has died: every
+    result is in, so nothing is lost) and the rest are killed."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
+    pool.shutdown(wait=False, cancel_futures=broken)
+    dead = broken or any(p.exitcode is not None for p in processes)
+    deadline = time.monotonic() + (0.0 if dead else CLOSE_TIMEOUT)
+    for process in processes:
+        process.join(timeout=max(0.0, deadline - time.monotonic()))
     for process in processes:
         if process.is_alive():
             process.kill()
