@@ -386,7 +386,8 @@ def _closing(
 ) -> Generator[Request | Verdict, Any, Closing]:
     """:func:`close_jaws`' steps: yields each pressed state it needs as a
     :class:`Request`, is sent the :class:`State` (or thrown the
-    :class:`~wrenchspace.errors.NoContactError` it met) and returns the :class:`Closing`."""
+    :class:`~wrenchspace.errors.NoContactError` it met), yields each friction verdict it
+    needs as a :class:`Verdict`, is sent the answer, and returns the :class:`Closing`."""
     F = gripper.max_force if force is None else _validate.force("force", force)
     mu = obj.mu if mu is None else _validate.friction("mu", mu)
     settle = _validate.choice("settle", settle, SETTLE_MODES)
