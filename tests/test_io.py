@@ -177,6 +177,13 @@ def test_an_stl_soup_closes_by_joining_equal_corners(tmp_path, monkeypatch, file
     np.testing.assert_array_equal(faces, [[0, 1, 1], [2, 0, 1]])
 
 
+def test_a_file_named_stl_that_is_not_one_is_refused_clearly(tmp_path):
+    path = tmp_path / "noise.stl"
+    path.write_bytes(np.random.default_rng(0).bytes(300))
+    with pytest.raises(ws.InvalidInputError, match=r"neither a binary STL .* nor an ASCII one"):
+        ws.load_object(path)
+
+
 def test_without_embree_the_ray_users_agree():
     # Embree (embreex) has wheels for x86-64 only; elsewhere trimesh casts rays itself
     # (with rtree). Both engines must give the project's ray users the same answers: the

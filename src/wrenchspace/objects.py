@@ -519,8 +519,14 @@ def _read_mesh(path: Path) -> Any:
     if path.suffix.lower() == ".stl":
         from trimesh.exchange.stl import load_stl
 
-        with path.open("rb") as f:
-            kw = load_stl(f)
+        try:
+            with path.open("rb") as f:
+                kw = load_stl(f)
+        except Exception as exc:  # trimesh's text decoding of a binary file fails oddly
+            raise ValueError(
+                "neither a binary STL (an 80-byte header, the facet count, 50 bytes a "
+                "facet) nor an ASCII one"
+            ) from exc
         if "vertices" in kw and len(kw["faces"]):  # one solid (else: trimesh's loader)
             V, F = _exactly_merged(kw["vertices"], kw["faces"])
             if _closed_and_consistent(F):
