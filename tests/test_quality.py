@@ -536,3 +536,73 @@ def test_an_lp_highs_cannot_decide_goes_to_clarabel(monkeypatch):
     assert none.status == "infeasible" and none.solver == "clarabel"
     free = solvers.solve_lp(np.array([-1.0, 0.0]), A_eq=[[0, 1.0]], b_eq=[1.0])
     assert free.status == "unbounded"
+
+
+class _FixedBox:
+    """A contact model whose wrench set is the box ``|w - a|_inf <= 1`` about ``a = (5, 0,
+    ..., 0)`` (``W = I``): a fixed load, so the set does not hold the zero wrench."""
+
+    max_force = 1.0
+
+    def wrench_set(self):
+        from wrenchspace.contacts.base import WrenchSet
+
+        a = np.array([5.0, 0, 0, 0, 0, 0])
+        return WrenchSet(
+            W=np.eye(6),
+            F=np.vstack([np.eye(6), -np.eye(6)]),
+            h=np.concatenate([a + 1.0, 1.0 - a]),
+            E=np.zeros((0, 6)),
+            e=np.zeros(0),
+            cones=(),
+            generators=a[None, :],
+            max_force=1.0,
+            linearisation="outer",
+            error=0.0,
+            fixed_load=True,
+        )
+
+    def exact(self):
+        return self
+
+
+def test_resists_load_agrees_with_the_qp_and_skips_it_where_the_margin_decides(monkeypatch):
+    # resists_load: the load margin first, the resistance QP only where the margin leaves
+    # the verdict open. Its verdicts must be the QP's (Dex-Net 3.0 Prop. 1), on loads
+    # inside, near and outside the pinch's wrench set, and the QP must be skipped where
+    # the margin is at least MARGIN_SURE on a set that holds the zero wrench.
+    from wrenchspace.quality import MARGIN_SURE, resistance, resists_load
+
+    grasp = antipodal(ws.SoftPoint(MU, GAMMA, FMAX), R, axis=0, tangent=(0, 0, 1))
+    calls = []
+    real = resistance.wrench_resistance
+    monkeypatch.setattr(
+        resistance, "wrench_resistance", lambda *a, **k: calls.append(1) or real(*a, **k)
+    )
+    rng = np.random.default_rng(11)
+    skipped = asked = 0
+    for scale in (0.2, 1.0, 5.0, 20.0):
+        for _ in range(10):
+            v = scale * rng.standard_normal(6) * [1, 1, 1, 0.01, 0.01, 0.01]
+            before = len(calls)
+            held, margin = resists_load(grasp, v)
+            used_qp = len(calls) > before
+            assert held == real(grasp, v).resists
+            assert margin.margin == load_margin(grasp, v).margin
+            if margin.margin >= MARGIN_SURE:
+                assert held and not used_qp
+                skipped += 1
+            else:
+                assert used_qp
+                asked += 1
+    assert skipped > 5 and asked > 5  # both branches reached
+    # A fixed load whose set does not hold 0: the box about a = (5, 0, ...) resists the
+    # load w = (-3, 0, ...) as s w for s in [4/3, 2] only (a contact at the COM in the
+    # object's axes: G x = -s w with x in the box), so the margin is 2 and yet w itself
+    # (s = 1, x = (3, 0, ...)) is not resisted: the margin alone would over-claim.
+    box = ws.ContactGrasp((ws.Contact(_FixedBox(), np.eye(3), np.zeros(3)),))
+    w = np.array([-3.0, 0, 0, 0, 0, 0])
+    held, margin = resists_load(box, w)
+    assert margin.margin == pytest.approx(2.0, rel=1e-7)
+    assert not held and not real(box, w).resists
+    assert resists_load(box, 1.5 * w)[0]  # x = (4.5, 0, ...): in the box, by the QP

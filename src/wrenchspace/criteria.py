@@ -124,11 +124,9 @@ def get_criterion(criterion: str | Criterion) -> Criterion:
 
 
 def _resists(grasp: ContactGrasp, load: NDArray) -> tuple[bool, float]:
-    from .quality import holds_by_margin, load_margin, wrench_resistance
+    from .quality import resists_load
 
-    margin = load_margin(grasp, load)
-    # exact (conic) sets: the margin is the verdict, one program fewer
-    held = holds_by_margin(margin) if grasp.is_conic else wrench_resistance(grasp, load).resists
+    held, margin = resists_load(grasp, load)
     return held, margin.margin
 
 

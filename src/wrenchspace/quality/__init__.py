@@ -9,6 +9,8 @@ metrics the V-view.
 - :func:`gravity_resistance`: the same for the weight of the object at its COM.
 - :func:`load_margin`: the largest factor by which ``w`` can be scaled and still be
   resisted (an LP over the same H-views).
+- :func:`resists_load`: the verdict and the margin together, with the resistance QP only
+  where the margin does not decide the verdict.
 - :func:`task_scale`: largest ``q`` with every ``q t_j`` producible (Krug et al. 2016, eq. 8).
 - :func:`ferrari_canny`: radius of the largest origin-centred ball in the GWS (Ferrari &
   Canny 1992), read off the hull's facet equations in one pass.
@@ -37,11 +39,13 @@ from .hull import (
 from .resistance import (
     LOAD_MARGIN_CAP,
     MARGIN_HOLDS,
+    MARGIN_SURE,
     MarginResult,
     ResistanceResult,
     gravity_resistance,
     holds_by_margin,
     load_margin,
+    resists_load,
     wrench_resistance,
 )
 from .scaling import TaskScaleResult, task_scale
@@ -49,6 +53,7 @@ from .scaling import TaskScaleResult, task_scale
 __all__ = [
     "LOAD_MARGIN_CAP",
     "MARGIN_HOLDS",
+    "MARGIN_SURE",
     "CaliberResult",
     "FerrariCannyResult",
     "ForceClosureResult",
@@ -68,6 +73,7 @@ __all__ = [
     "gws_volume",
     "holds_by_margin",
     "load_margin",
+    "resists_load",
     "task_scale",
     "wrench_resistance",
 ]

@@ -270,6 +270,48 @@ def holds_by_margin(margin: MarginResult) -> bool:
     return margin.margin >= MARGIN_HOLDS
 
 
+#: A polyhedral set that resists a load at this margin or more resists the load itself
+#: (:func:`resists_load`): far above the margin program's accuracy.
+MARGIN_SURE = 1.0 + 1e-6
+
+
+def resists_load(
+    grasp: GraspLike,
+    w: ArrayLike,
+    *,
+    solver: str | None = None,
+    tolerances: Tolerances = tol,
+) -> tuple[bool, MarginResult]:
+    """:func:`wrench_resistance`'s verdict on ``w`` and :func:`load_margin` of ``w``, with
+    as few programs as the answer needs (what a Monte Carlo sample asks).
+
+    The margin comes first. For exact (conic) sets it is the verdict
+    (:func:`holds_by_margin`). For polyhedral sets, a margin of at least
+    :data:`MARGIN_SURE` decides it when the variables ``x = 0`` satisfy the H-view (the
+    set holds the zero wrench): the resisted wrenches are then a convex set that holds
+    ``0`` and ``margin * w``, so it holds ``w`` exactly, which the resistance QP would
+    find with a zero residual. Otherwise (a lower margin, whose verdict the QP's
+    tolerance decides; a fixed load, whose set need not hold ``0``, so that ``s w``
+    may be resisted for a range of ``s`` above 1 only) the QP answers, as before. REACH's
+    samples, one contact per triangle, are two conic programs each without this.
+
+    Returns:
+        ``(resists, margin)``.
+
+    Raises:
+        SolverError: a program could not be solved.
+    """
+    grasp = as_grasp(grasp)
+    margin = load_margin(grasp, w, solver=solver, tolerances=tolerances)
+    if grasp.is_conic:
+        return holds_by_margin(margin), margin
+    cons = grasp.constraints
+    holds_zero = bool(np.all(cons.h >= 0.0)) and not np.any(cons.e)
+    if holds_zero and margin.margin >= MARGIN_SURE:
+        return True, margin
+    return wrench_resistance(grasp, w, solver=solver, tolerances=tolerances).resists, margin
+
+
 def _margin_by_bisection(
     grasp: ContactGrasp, w: NDArray, cap: float, solver: str | None, tolerances: Tolerances
 ) -> float:
