@@ -663,3 +663,28 @@ def test_turn_angles_of_stacks_match_the_scalar_form():
         got, [turn_angle(a, b) for a, b in zip(Ra, Rb, strict=True)], rtol=1e-9, atol=1e-15
     )
     np.testing.assert_allclose(got, np.linalg.norm(vec, axis=1), rtol=1e-7, atol=1e-14)
+
+
+def test_to_hand_is_each_rows_own_product():
+    # to_hand, column by column: d @ R per row (against numpy's matmul of each row alone),
+    # and each row's bits are those of the row alone (batch-independence, on which the
+    # batched closings' sameness rests), for triangles (v = 3) and normals (v = 1).
+    from scipy.spatial.transform import Rotation
+
+    from wrenchspace.closing.states import to_hand
+
+    rng = np.random.default_rng(6)
+    R = Rotation.random(40, random_state=7).as_matrix()
+    for v in (3, 1):
+        d = rng.normal(size=(40, v, 3)) * 0.05
+        got = to_hand(d, R)
+        assert got.shape == (40, v, 3) and got.flags.c_contiguous
+        np.testing.assert_allclose(got, np.stack([d[i] @ R[i] for i in range(40)]), atol=1e-17)
+        for i in (0, 17, 39):
+            assert np.array_equal(got[i], to_hand(d[i : i + 1], R[i : i + 1])[0])
+        # the elementwise order (d0 R0j + d1 R1j) + d2 R2j, written out per element
+        j = rng.integers(3)
+        expect = (d[:, :, 0] * R[:, 0, j][:, None] + d[:, :, 1] * R[:, 1, j][:, None]) + d[
+            :, :, 2
+        ] * R[:, 2, j][:, None]
+        assert np.array_equal(got[:, :, j], expect)

@@ -236,7 +236,9 @@ def misses(
     under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
     maybe = np.flatnonzero(under & near(lo[:, 0], hi[:, 0], of))
     faces, of = faces[maybe], of[maybe]
-    lo, hi = corner_bounds(to_hand(obj.triangles[faces] - c[of][:, None, :], R[of]))
+    lo, hi = corner_bounds(
+        to_hand(_rows(obj.triangles, faces) - _rows(c, of)[:, None, :], _rows(R, of))
+    )
     under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
     suspect = under & near(lo[:, 0], hi[:, 0], of)
     for k in np.unique(of[suspect]):
@@ -381,7 +383,7 @@ def pressed_states(
     faces, of = faces[near], of[near]
     R = np.stack([r.grasp.rotation for r in reqs])
     c = np.stack([r.grasp.center for r in reqs])
-    tris = to_hand(obj.triangles[faces] - c[of][:, None, :], R[of])
+    tris = to_hand(_rows(obj.triangles, faces) - _rows(c, of)[:, None, :], _rows(R, of))
     local, at = clip_rect(tris, np.arange(len(faces)), (-w, w), (-h, h))
     req, src = of[at], faces[at]
     s0, s1, status = first_touches(local, req, None, body, jaws)
@@ -402,7 +404,7 @@ def pressed_states(
     index = np.full(len(reqs), -1)
     index[use] = np.arange(len(use))
     req = index[req]
-    normals = -to_hand(obj.face_normals[src][:, None, :], R[use][req])[:, 0, :]
+    normals = -to_hand(_rows(obj.face_normals, src)[:, None, :], _rows(R[use], req))[:, 0, :]
     guess = np.full((len(use), 2), np.nan)
     for row, k in enumerate(use):
         nearby = reqs[k].near
@@ -421,12 +423,24 @@ def pressed_states(
 
 def to_hand(d: NDArray, R: NDArray) -> NDArray:
     """``d @ R`` per row of ``(m, v, 3)`` points with ``(m, 3, 3)`` rotations, written out
-    elementwise so that each row's answer does not depend on the others."""
-    return (
-        d[..., 0:1] * R[:, None, 0, :]
-        + d[..., 1:2] * R[:, None, 1, :]
-        + d[..., 2:3] * R[:, None, 2, :]
-    )
+    elementwise so that each row's answer does not depend on the others: output column
+    ``j`` is ``(d_0 R_0j + d_1 R_1j) + d_2 R_2j``, one column at a time (numpy's loops over
+    the short last axis, broadcast, cost four times more)."""
+    dt = d.transpose(2, 0, 1)  # dt[i] = d[..., i]
+    Rt = R.transpose(1, 2, 0)  # Rt[i, j] = R[:, i, j]
+    out = np.empty(d.shape)
+    for j in range(3):
+        col = dt[0] * Rt[0, j][:, None]
+        col += dt[1] * Rt[1, j][:, None]
+        col += dt[2] * Rt[2, j][:, None]
+        out[:, :, j] = col
+    return out
+
+
+def _rows(a: NDArray, index: NDArray) -> NDArray:
+    """``a[index]`` along the first axis (``numpy.take``: the same rows, several times
+    faster than fancy indexing of a multi-dimensional array)."""
+    return np.take(a, index, axis=0)
 
 
 def _state_alone(

@@ -92,7 +92,7 @@ def depths_for_force(
             break
         if newly.any():
             keep = ~done[seg_a]
-            s, seg_a, area_a = s[keep], seg_a[keep], area_a[keep]
+            s, seg_a, area_a = np.compress(keep, s, axis=0), seg_a[keep], area_a[keep]
         lo = np.where(excess < 0.0, d, lo)
         hi = np.where(excess > 0.0, d, hi)
         mid = 0.5 * (lo + hi)
@@ -119,14 +119,15 @@ def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
     full = np.flatnonzero(count == 3)
     cut = np.flatnonzero((count == 1) | (count == 2))
     if not len(cut):  # nothing to cut (the common case on a fine mesh)
-        return tris[full], a[full], full
+        return np.take(tris, full, axis=0), np.take(a, full, axis=0), full
     # Roll each cut triangle so that its odd corner (the one inside when one is, the one
     # outside when two are) comes first; the two edges from it cross a = 0 at q1, q2.
     one = count[cut] == 1
     odd = np.where(one[:, None], inside[cut], ~inside[cut])
     order = (np.argmax(odd, axis=1)[:, None] + np.arange(3)) % 3
-    v = tris[cut[:, None], order]
-    f = a[cut[:, None], order]
+    corner = (3 * cut[:, None] + order).ravel()  # the rolled corners, as flat indices
+    v = np.take(tris.reshape(-1, 3), corner, axis=0).reshape(-1, 3, 3)
+    f = np.take(a.reshape(-1), corner).reshape(-1, 3)
     t = f[:, :1] / (f[:, :1] - f[:, 1:])  # (k, 2)
     q1 = v[:, 0] + t[:, :1] * (v[:, 1] - v[:, 0])
     q2 = v[:, 0] + t[:, 1:] * (v[:, 2] - v[:, 0])
@@ -134,7 +135,8 @@ def clip_below(tris: NDArray, a: NDArray) -> tuple[NDArray, NDArray, NDArray]:
     n3, n1, n2 = len(full), len(i1), len(i2)
     out_t = np.empty((n3 + n1 + 2 * n2, 3, 3))
     out_a = np.zeros((n3 + n1 + 2 * n2, 3))
-    out_t[:n3], out_a[:n3] = tris[full], a[full]
+    np.take(tris, full, axis=0, out=out_t[:n3])
+    np.take(a, full, axis=0, out=out_a[:n3])
     b, c = n3 + n1, n3 + n1 + n2
     out_t[n3:b, 0], out_t[n3:b, 1], out_t[n3:b, 2] = v[i1, 0], q1[i1], q2[i1]
     out_a[n3:b, 0] = f[i1, 0]
@@ -305,8 +307,8 @@ def press_many(
     for k in np.flatnonzero((facing == 0).any(axis=1)):
         j = int(np.argmin(facing[k]))
         errors[k] = NoContactError(f"jaw {j}: the pad touches no surface facing it")
-    tris = local[idx]
-    base = np.concatenate([base0[i0], base1[i1]])
+    tris = np.take(local, idx, axis=0)
+    base = np.concatenate([np.take(base0, i0, axis=0), np.take(base1, i1, axis=0)])
     cos = np.concatenate([c[i0], -c[i1]])
     k_pad = gripper.stiffness
     pad_area = k_pad * cos * triangle_areas(tris)

@@ -41,13 +41,16 @@ def clip_rect(
     hit = (hi[:, 0] >= y[0]) & (lo[:, 0] <= y[1]) & (hi[:, 1] >= z[0]) & (lo[:, 1] <= z[1])
     inside = (lo[:, 0] >= y[0]) & (hi[:, 0] <= y[1]) & (lo[:, 1] >= z[0]) & (hi[:, 1] <= z[1])
     cut = hit & ~inside  # only the triangles across the rectangle's edges need cutting
-    part, part_tags = tris[cut], tags[cut]
+    # (numpy.compress: the rows of a boolean mask, several times faster than a mask index
+    # on a multi-dimensional array)
+    part, part_tags = np.compress(cut, tris, axis=0), tags[cut]
     for axis, bound, sign in ((1, y[1], 1.0), (1, y[0], -1.0), (2, z[1], 1.0), (2, z[0], -1.0)):
         if not len(part):
             break
         part, _, src = clip_below(part, sign * (bound - part[:, :, axis]))
         part_tags = part_tags[src]
-    return np.concatenate([tris[inside], part]), np.concatenate([tags[inside], part_tags])
+    kept = np.compress(inside, tris, axis=0)
+    return np.concatenate([kept, part]), np.concatenate([tags[inside], part_tags])
 
 
 def footprint_surface(
