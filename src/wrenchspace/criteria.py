@@ -13,7 +13,9 @@ Built in (:data:`CRITERIA`):
 - ``resists`` (the default): wrench resistance of the load (Dex-Net 3.0 Prop. 1: the QP
   ``min ||G f + w||`` over the contact wrench sets reaches zero; for exact conic sets the
   load margin's verdict), scored by the load margin (how many times the load it could
-  hold, capped at :data:`~wrenchspace.quality.LOAD_MARGIN_CAP`);
+  hold, capped at :data:`~wrenchspace.quality.LOAD_MARGIN_CAP`); the margin is solved
+  first and the QP only where the margin leaves the verdict open
+  (:func:`~wrenchspace.quality.resists_load`);
 - ``task-scale``: Krug et al.'s task scale ``q*`` of the load (eq. 8: the largest factor
   by which the contacts can produce ``-w``) at least 1, scored by ``q*``;
 - ``force-closure``: the contacts can resist any wrench (the load is not used), scored by

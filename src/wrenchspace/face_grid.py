@@ -115,6 +115,6 @@ def bounds_in_frame(
     lo, hi = np.empty((len(faces), 3)), np.empty((len(faces), 3))
     for i in range(0, len(faces), BLOCK):
         lo[i : i + BLOCK], hi[i : i + BLOCK] = corner_bounds(
-            (triangles[faces[i : i + BLOCK]] - c) @ R
+            (np.take(triangles, faces[i : i + BLOCK], axis=0) - c) @ R
         )
     return lo, hi

@@ -230,8 +230,9 @@ def pressed_holds_many(pressed: Sequence[Pressed], mus: Sequence[float]) -> list
     rank[open_] = np.arange(len(open_))
     sel = rank[of] >= 0
     group = 2 * rank[of[sel]] + jaw[sel]
+    Ps = np.compress(sel, P, axis=0)
     M, cap, cell_group = cell_maps(
-        P[sel], N[sel], f[sel], group, P[sel][:, 1:], np.repeat(mu[open_], 2)
+        Ps, np.compress(sel, N, axis=0), f[sel], group, Ps[:, 1:], np.repeat(mu[open_], 2)
     )
     bounds = np.searchsorted(cell_group // 2, np.arange(len(open_) + 1))
     for r, k in enumerate(open_):

@@ -398,7 +398,7 @@ def pressed_states(
         body[ok],
     )
     keep = in_reach(local, s0, s1, req, gripper) & ~alone[req]
-    local, req, src = local[keep], req[keep], src[keep]
+    local, req, src = np.compress(keep, local, axis=0), req[keep], src[keep]
     # Renumber the batched requests so that the depth solve sees only them.
     use = np.flatnonzero(~alone)
     index = np.full(len(reqs), -1)

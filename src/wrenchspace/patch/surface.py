@@ -76,7 +76,7 @@ def footprint_surface(
     if faces is None:
         faces = obj.faces_near_box(R, c, (-np.inf, y[0], z[0]), (np.inf, y[1], z[1]))
     idx = np.asarray(faces, dtype=np.int64)
-    tris = (obj.triangles[idx] - c) @ R
+    tris = (np.take(obj.triangles, idx, axis=0) - c) @ R
     return clip_rect(tris, idx, y, z)
 
 
@@ -216,7 +216,7 @@ def pad_surface(
     except NoContactError as exc:
         raise miss(grasp, gripper, str(exc)) from None
     keep = in_reach(local, np.array([s0]), np.array([s1]), np.zeros(len(local), int), gripper)
-    return local[keep], src[keep], s0, s1
+    return np.compress(keep, local, axis=0), src[keep], s0, s1
 
 
 def in_reach(local: NDArray, s0: NDArray, s1: NDArray, req: NDArray, gripper) -> NDArray:
