@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import NoContactError
-from ..face_grid import bounds_in_frame
+from ..face_grid import BLOCK, bounds_in_frame
 from ..geometry import corner_bounds, cross, skew, so3_exp
 from ..grasps import ParallelJawGrasp
 from ..grippers import ParallelJawGripper
@@ -236,9 +236,7 @@ def misses(
     under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
     maybe = np.flatnonzero(under & near(lo[:, 0], hi[:, 0], of))
     faces, of = faces[maybe], of[maybe]
-    lo, hi = corner_bounds(
-        to_hand(_rows(obj.triangles, faces) - _rows(c, of)[:, None, :], _rows(R, of))
-    )
+    lo, hi = corner_bounds(hand_triangles(obj.triangles, faces, of, R, c))
     under = (lo[:, 1] <= w) & (hi[:, 1] >= -w) & (lo[:, 2] <= h) & (hi[:, 2] >= -h)
     suspect = under & near(lo[:, 0], hi[:, 0], of)
     for k in np.unique(of[suspect]):
@@ -383,7 +381,7 @@ def pressed_states(
     faces, of = faces[near], of[near]
     R = np.stack([r.grasp.rotation for r in reqs])
     c = np.stack([r.grasp.center for r in reqs])
-    tris = to_hand(_rows(obj.triangles, faces) - _rows(c, of)[:, None, :], _rows(R, of))
+    tris = hand_triangles(obj.triangles, faces, of, R, c)
     local, at = clip_rect(tris, np.arange(len(faces)), (-w, w), (-h, h))
     req, src = of[at], faces[at]
     s0, s1, status = first_touches(local, req, None, body, jaws)
@@ -434,6 +432,21 @@ def to_hand(d: NDArray, R: NDArray) -> NDArray:
         col += dt[1] * Rt[1, j][:, None]
         col += dt[2] * Rt[2, j][:, None]
         out[:, :, j] = col
+    return out
+
+
+def hand_triangles(
+    triangles: NDArray, faces: NDArray, of: NDArray, R: NDArray, c: NDArray
+) -> NDArray:
+    """``(m, 3, 3)`` the faces ``faces`` of ``triangles`` in the hand frames of their
+    requests (face ``i`` in the frame ``R[of[i]], c[of[i]]``: :func:`to_hand` of the corners
+    less ``c``), computed in blocks of :data:`~wrenchspace.face_grid.BLOCK` faces so that
+    the temporaries stay small on a large mesh (every face of a fine sphere can lie near
+    the pads); each row's numbers are its own, whatever the blocks."""
+    out = np.empty((len(faces), 3, 3))
+    for i in range(0, len(faces), BLOCK):
+        f, k = faces[i : i + BLOCK], of[i : i + BLOCK]
+        out[i : i + BLOCK] = to_hand(_rows(triangles, f) - _rows(c, k)[:, None, :], _rows(R, k))
     return out
 
 
