@@ -5,7 +5,7 @@ fit's error against the exact set."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -284,6 +284,20 @@ SAMPLERS = ("6dfc", "dense", "xu")
 CONSERVATIVE_PROBES = 400
 
 
+def _directions(n: int, rng: np.random.Generator) -> NDArray:
+    """``n`` uniform unit 6-D directions from ``rng``, then the six axes both ways."""
+    return np.vstack([sample_unit_vectors(n, rng, dim=6), np.eye(6), -np.eye(6)])
+
+
+@lru_cache(maxsize=16)
+def _seeded_directions(n: int, seed: int) -> NDArray:
+    """:func:`_directions` of a seed, computed once (read-only; the fixed seeds of the fits
+    and probes, and a few of the callers')."""
+    d = _directions(n, np.random.default_rng(seed))
+    d.flags.writeable = False
+    return d
+
+
 def _exact_subspace(friction: PatchFriction, n: int, rng) -> tuple[NDArray, NDArray]:
     """An orthonormal basis ``(k, 6)`` of the subspace the exact set spans (torques scaled
     by the patch's length), and unit directions in it, in that basis (``(n + j, k)``):
@@ -298,13 +312,15 @@ def _exact_subspace(friction: PatchFriction, n: int, rng) -> tuple[NDArray, NDAr
     to a uniform one of the subspace), so they do not depend on which basis ``eigh``
     picks where ``G`` has equal eigenvalues, as a symmetric patch's has: the fits are
     then the same whatever the patch's pose."""
-    rng = np.random.default_rng(rng)
     S = friction.scaling
     Mw = friction._maps[1] * S  # rows w_t M_t, columns scaled
     lam, vecs = np.linalg.eigh(Mw.T @ Mw)
     lam, vecs = lam[::-1], vecs[:, ::-1]
     basis = vecs[:, lam > 1e-12 * max(float(lam[0]), 1e-300)].T
-    d = np.vstack([sample_unit_vectors(n, rng, dim=6), np.eye(6), -np.eye(6)])
+    if isinstance(rng, int):  # the fits' and probes' fixed seeds: drawn once
+        d = _seeded_directions(n, rng)
+    else:
+        d = _directions(n, np.random.default_rng(rng))
     q = d @ basis.T
     norm = np.sqrt(np.einsum("ij,ij->i", q, q))
     keep = np.ones(len(q), dtype=bool)
