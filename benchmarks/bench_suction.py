@@ -47,7 +47,12 @@ def main() -> None:
     print("|---|---:|---:|---:|---:|")
     for name, obj in objects.items():
         targets = suction_targets(obj, args.targets, rng=0)
-        suction_resistance(obj, targets[0], CUP)  # builds the ray engine's tree once
+        for g in targets:  # builds the ray engine's tree once (a target inside a mug's
+            try:  # wall, approached through the wall, is refused: the next one then)
+                suction_resistance(obj, g, CUP)
+                break
+            except ws.NoContactError:
+                continue
         t, sealed = [], []
         for g in targets:
             start = time.perf_counter()

@@ -360,3 +360,22 @@ def test_the_tangent_planes_depend_on_the_ellipsoid_alone(rng):
             for r in ("clip", "csg")
         ]
         assert m[0].margin == pytest.approx(m[1].margin, rel=1e-4)
+
+
+def test_the_seeded_directions_are_drawn_once_and_are_the_seeds_own():
+    # The fits' and probes' fixed seeds: the cached directions are those a fresh generator
+    # of the seed draws (the same subspace directions to the bit, so fits do not change),
+    # read-only (a caller cannot spoil the cache), and a generator is still drawn from.
+    from wrenchspace.limit_surface import fit
+
+    fr = disc("uniform", 300)
+    cached = fit._exact_subspace(fr, 400, 17)
+    fresh = fit._exact_subspace(fr, 400, np.random.default_rng(17))
+    for a, b in zip(cached, fresh, strict=True):
+        np.testing.assert_array_equal(a, b)
+    d = fit._seeded_directions(400, 17)
+    assert d is fit._seeded_directions(400, 17) and not d.flags.writeable
+    np.testing.assert_array_equal(d, fit._directions(400, np.random.default_rng(17)))
+    gen = np.random.default_rng(3)
+    first = fit._exact_subspace(fr, 50, gen)[1]
+    assert not np.array_equal(first, fit._exact_subspace(fr, 50, gen)[1])

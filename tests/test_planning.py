@@ -120,7 +120,10 @@ def test_plan_is_reproducible_and_respects_suppression():
     assert nested_close(back.to_dict(), a.to_dict()) and back.q.shape == (2, 2, 0)
     pg, pb = a.poses[0].grasps["6dfc"][0], back.poses[0].grasps["6dfc"][0]
     assert type(pb.grasp) is type(pg.grasp) and np.array_equal(pb.grasp.axis, pg.grasp.axis)
-    cup = plan_grasps(obj, ws.BELLOWS_20MM, "ring", poses=1, candidates=6, robust=1, rng=1)
+    # a suction plan on a cube (its flat faces seal, so some target holds whatever the
+    # machine's rounding; on the vase's curved surface few of six do)
+    cube = ws.GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1)
+    cup = plan_grasps(cube, ws.BELLOWS_20MM, "ring", poses=1, candidates=6, robust=1, rng=1)
     again = Plan.from_dict(cup.to_dict())
     assert isinstance(again.poses[0].grasps["ring"][0].grasp, ws.SuctionGrasp)
     assert nested_close(again.to_dict(), cup.to_dict())
@@ -274,15 +277,25 @@ def test_plans_as_data_put_the_pads_on_the_object(tmp_path, capsys):
     assert rows and {r["model"] for r in rows} == {"6dfc"}
     vase = bundled("vase")
     T, _ = vase.stable_poses(max_poses=2)
+    half_w, half_h = ws.YUMI.pad_width / 2, ws.YUMI.pad_height / 2
+    yy, zz = np.meshgrid(np.linspace(-half_w, half_w, 9), np.linspace(-half_h, half_h, 9))
+    ones = np.ones(yy.size)
     for r in rows:
         To, Tt = np.asarray(r["T_object"]), np.asarray(r["T_table"])
         np.testing.assert_allclose(Tt, T[r["pose"]] @ To, atol=1e-12)
         np.testing.assert_allclose(To[:3, 3], r["center"], atol=1e-12)
         np.testing.assert_allclose(To[:3, 0], r["axis"], atol=1e-12)
         Ts = np.asarray(r["T_settled"])
-        faces = np.array([[-r["width"] / 2, 0, 0, 1.0], [r["width"] / 2, 0, 0, 1.0]]) @ Ts.T
-        _, dist, _ = trimesh.proximity.closest_point(vase.mesh, faces[:, :3])
-        assert np.all(dist < ws.YUMI.max_depth + 1e-4), dist
+        assert r["pad_face_1"] - r["pad_face_0"] == pytest.approx(r["width"], abs=1e-12)
+        for x in (r["pad_face_0"], r["pad_face_1"]):
+            # the pad face (a grid over it, settled hand frame) presses into the object
+            # somewhere and nowhere deeper than the pads' compression: a point of the face
+            # inside the object is no farther from the surface than its depth along the
+            # closing axis. (Its centre need not touch: on a concave surface a saturated
+            # pad presses with its rim.)
+            pts = np.column_stack([np.full(yy.size, x), yy.ravel(), zz.ravel(), ones])
+            depth = trimesh.proximity.signed_distance(vase.mesh, (pts @ Ts.T)[:, :3])
+            assert -1e-4 < depth.max() <= ws.YUMI.max_depth + 1e-6, depth.max()
     assert cli.main([*argv, "--out", str(tmp_path / "plans.csv")]) == 0
     with (tmp_path / "plans.csv").open() as f:
         table = list(csv.DictReader(f))

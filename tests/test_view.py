@@ -160,7 +160,8 @@ def test_cli_view_options(tmp_path, capsys):
     assert cli.main(["plan", "--object", "vase", *small, "--view", str(tmp_path / "p.html")]) == 0
     assert "3D view:" in capsys.readouterr().out
     assert _data(tmp_path / "p.html")["scenes"][0]["title"].startswith("vase, pose 0")
-    suction = ["plan", "--object", "bottle", "--gripper", "suction", *small]
+    # a suction plan on the cube (flat faces seal: some target holds, so one is drawn)
+    suction = ["plan", str(mesh), "--gripper", "suction", *small]
     assert cli.main([*suction, "--view", str(tmp_path / "s.html")]) == 0
     layers = _data(tmp_path / "s.html")["scenes"][0]["layers"]
     assert any(layer["name"].endswith("cup ring and approach") for layer in layers)

@@ -252,8 +252,11 @@ def plan_rows(
     centre, object frame) and ``T_table`` (the same in the table frame of the stable
     pose). With the object and a parallel-jaw ``gripper``, also ``T_settled``, the hand's
     pose once the jaws have closed on the free object (:func:`~wrenchspace.closing.
-    close_jaws`, with the plan's ``settle``; ``None`` where they do not close on it), and
-    ``width``, the distance between the pad faces then."""
+    close_jaws`, with the plan's ``settle``; ``None`` where they do not close on it),
+    ``width``, the distance between the pad faces then, and ``pad_face_0``,
+    ``pad_face_1``, where jaw 0's and jaw 1's pad faces are then along the settled frame's
+    closing axis (each jaw is driven by its force, so the two need not lie at
+    ``-+width / 2``)."""
     from .geometry import pose_matrix
 
     rows = []
@@ -288,6 +291,8 @@ def plan_rows(
                         pose_matrix(c.grasp.rotation, c.grasp.center) if c.ok else None
                     )
                     row["width"] = float(c.width) if c.ok else None
+                    faces = c.pads if c.ok and c.pads is not None else (None, None)
+                    row["pad_face_0"], row["pad_face_1"] = faces
                 rows.append(row)
     return rows
 
