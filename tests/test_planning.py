@@ -120,10 +120,12 @@ def test_plan_is_reproducible_and_respects_suppression():
     assert nested_close(back.to_dict(), a.to_dict()) and back.q.shape == (2, 2, 0)
     pg, pb = a.poses[0].grasps["6dfc"][0], back.poses[0].grasps["6dfc"][0]
     assert type(pb.grasp) is type(pg.grasp) and np.array_equal(pb.grasp.axis, pg.grasp.axis)
-    # a suction plan on a cube (its flat faces seal, so some target holds whatever the
-    # machine's rounding; on the vase's curved surface few of six do)
-    cube = ws.GraspableObject.from_mesh(trimesh.creation.box([0.04] * 3), mass=0.1)
-    cup = plan_grasps(cube, ws.BELLOWS_20MM, "ring", poses=1, candidates=6, robust=1, rng=1)
+    # a suction plan that has grasps whatever the machine's rounding: a light cube, whose
+    # flat faces seal away from their edges, and twenty targets (six or eight on the vase
+    # or the bottle held or not with OpenBLAS's kernel choice, which moves a candidate
+    # across the table-clearance threshold; here 6-8 of 20 hold with either kernel)
+    cube = ws.GraspableObject.from_mesh(trimesh.creation.box([0.06] * 3), mass=0.01)
+    cup = plan_grasps(cube, ws.BELLOWS_20MM, "ring", poses=1, candidates=20, robust=1, rng=1)
     again = Plan.from_dict(cup.to_dict())
     assert isinstance(again.poses[0].grasps["ring"][0].grasp, ws.SuctionGrasp)
     assert nested_close(again.to_dict(), cup.to_dict())

@@ -160,8 +160,12 @@ def test_cli_view_options(tmp_path, capsys):
     assert cli.main(["plan", "--object", "vase", *small, "--view", str(tmp_path / "p.html")]) == 0
     assert "3D view:" in capsys.readouterr().out
     assert _data(tmp_path / "p.html")["scenes"][0]["title"].startswith("vase, pose 0")
-    # a suction plan on the cube (flat faces seal: some target holds, so one is drawn)
-    suction = ["plan", str(mesh), "--gripper", "suction", *small]
+    # a suction plan on a light 60 mm cube (flat faces seal away from their edges: of
+    # twenty targets some hold, so one is drawn, whatever the machine's rounding)
+    cube = tmp_path / "cube.stl"
+    trimesh.creation.box([0.06] * 3).export(cube)
+    suction = ["plan", str(cube), "--gripper", "suction", "--mass", "0.01", "--candidates",
+               "20", "--robust", "1", "--poses", "1", "--quiet"]  # fmt: skip
     assert cli.main([*suction, "--view", str(tmp_path / "s.html")]) == 0
     layers = _data(tmp_path / "s.html")["scenes"][0]["layers"]
     assert any(layer["name"].endswith("cup ring and approach") for layer in layers)
