@@ -115,6 +115,24 @@ def test_patches_subdivided_together_are_subdivided_alone():
     assert all(refined_patch(p) is r for p, r in zip(fresh, refined, strict=True))
 
 
+def test_the_refinement_cache_lets_its_patches_go():
+    # The cache is per patch while it is alive: once a patch is dropped it must go, and
+    # its refinement with it, on a fine mesh (whose patches are their own refinement:
+    # kept as their own values, they kept themselves alive, 13 MB a grasp on a 1.3M-face
+    # sphere) and on a coarse one alike.
+    import gc
+    import weakref
+
+    for fine in (True, False):
+        patch = contact_patches(box(fine=fine), X, YUMI)[0]
+        refined = refined_patch(patch)
+        assert (refined is patch) == fine
+        gone, gone_refined = weakref.ref(patch), weakref.ref(refined)
+        del patch, refined
+        gc.collect()
+        assert gone() is None and gone_refined() is None, fine
+
+
 # ------------------------------------------------------------------ closed forms
 
 

@@ -174,9 +174,13 @@ def refined_patches(
         todo.append(patch)
         limits.append(max_edge)
     for patch, refined in zip(todo, subdivide_many(todo, limits), strict=True):
-        _REFINED.setdefault(patch, {})[edge] = refined
-    return [_REFINED[patch][edge] for patch in patches]
+        # a patch that needs no split is its own answer: kept as None, as a value that
+        # is its key would keep the key alive (and so every patch of a fine mesh, for ever)
+        _REFINED.setdefault(patch, {})[edge] = None if refined is patch else refined
+    answers = [_REFINED[patch][edge] for patch in patches]
+    return [p if r is None else r for p, r in zip(patches, answers, strict=True)]
 
 
-#: :func:`refined_patch`'s answers, per patch while it is alive.
+#: :func:`refined_patch`'s answers, per patch while it is alive (``None``: the patch
+#: itself).
 _REFINED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
