@@ -402,7 +402,8 @@ def pressed_states(
     index = np.full(len(reqs), -1)
     index[use] = np.arange(len(use))
     req = index[req]
-    normals = -to_hand(_rows(obj.face_normals, src)[:, None, :], _rows(R[use], req))[:, 0, :]
+    n_src = np.take(obj.face_normals, src, axis=0)[:, None, :]
+    normals = -to_hand(n_src, np.take(R[use], req, axis=0))[:, 0, :]
     guess = np.full((len(use), 2), np.nan)
     for row, k in enumerate(use):
         nearby = reqs[k].near
@@ -446,14 +447,10 @@ def hand_triangles(
     out = np.empty((len(faces), 3, 3))
     for i in range(0, len(faces), BLOCK):
         f, k = faces[i : i + BLOCK], of[i : i + BLOCK]
-        out[i : i + BLOCK] = to_hand(_rows(triangles, f) - _rows(c, k)[:, None, :], _rows(R, k))
+        # (numpy.take: the same rows, several times faster than fancy indexing here)
+        d = np.take(triangles, f, axis=0) - np.take(c, k, axis=0)[:, None, :]
+        out[i : i + BLOCK] = to_hand(d, np.take(R, k, axis=0))
     return out
-
-
-def _rows(a: NDArray, index: NDArray) -> NDArray:
-    """``a[index]`` along the first axis (``numpy.take``: the same rows, several times
-    faster than fancy indexing of a multi-dimensional array)."""
-    return np.take(a, index, axis=0)
 
 
 def _state_alone(
